@@ -1,0 +1,56 @@
+# Two commands do everything on a fresh machine: `make demo` (the main job) and `make test`.
+SHELL := /bin/bash
+.DEFAULT_GOAL := help
+ROOT := $(CURDIR)
+VENV := $(ROOT)/.venv
+PY := $(VENV)/bin/python
+REQ_STAMP := $(VENV)/.requirements-installed
+BUILT := ros_ws/install/.built
+PKG_SOURCES := $(shell find ros_ws/src -name package.xml -o -name setup.py -o -name setup.cfg \
+	-o -path '*/config/*' -o -path '*/launch/*' -o -path '*/resource/*' 2>/dev/null)
+CORE_MODULES = $(shell find ros_ws/src/*/* -maxdepth 1 -name '*.py' ! -name '*_node.py' \
+	! -name 'ros_io.py' ! -name 'setup.py' ! -path '*/test/*')
+PYTEST_ARGS ?=
+ENV := source scripts/env.sh &&
+
+.PHONY: help setup test lint typecheck pytest demo bench clean
+help:
+	@echo "make demo   - set up, then run the main job on the data the project carries"
+	@echo "make test   - set up, then ruff, mypy and every test"
+	@echo "make bench  - set up, then the benchmarks (writes bench/results.json)"
+	@echo "make setup  - create .venv from requirements.txt and colcon build the workspace"
+
+setup: $(BUILT)
+
+$(REQ_STAMP): requirements.txt
+	test -x $(PY) || python3 -m venv $(VENV)
+	$(PY) -m pip install -q --disable-pip-version-check pip==26.3
+	$(PY) -m pip install -q --disable-pip-version-check -r requirements.txt
+	touch $@
+
+$(BUILT): $(REQ_STAMP) $(PKG_SOURCES)
+	cd ros_ws && source $(VENV)/bin/activate && AMENT_PREFIX_PATH=$(VENV) \
+		colcon --log-base log build --symlink-install --event-handlers console_cohesion- \
+		> build.log 2>&1 || { cat build.log; exit 1; }
+	touch $@
+
+lint: setup
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+
+typecheck: setup
+	cd ros_ws/src && $(VENV)/bin/mypy $(patsubst ros_ws/src/%,%,$(CORE_MODULES))
+
+pytest: setup
+	$(ENV) python -m pytest $(PYTEST_ARGS)
+
+test: lint typecheck pytest
+
+demo: setup
+	$(ENV) python -m mocap_bridge.demo --out out/demo
+
+bench: setup
+	$(ENV) python bench/run.py --out bench/results.json
+
+clean:
+	rm -rf ros_ws/build ros_ws/install ros_ws/log ros_ws/build.log log out

@@ -1,0 +1,17 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>limit_filters</name>
+  <version>0.1.0</version>
+  <description>Joint-limit scaling and the forward/backward velocity limiter, offline and streaming with a lookahead buffer.</description>
+  <maintainer email="maintainers@puppeteer.invalid">Puppeteer maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <!-- Skeleton: dependencies are added with the code that needs them. -->
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

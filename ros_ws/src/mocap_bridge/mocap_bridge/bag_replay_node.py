@@ -1,0 +1,133 @@
+"""``bag_replay``: a recorded bag → its topics, at recorded timing (or scaled).
+
+Messages are re-published as recorded (CDR bytes, header stamps untouched) at the recorded
+receive times, scaled by ``rate_scale``; the bag's trial events come along, so the graph
+downstream sees the same trials. Descriptions are published latched.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from dataclasses import dataclass
+
+from rclpy.duration import Duration
+from rclpy.node import Node
+
+from . import ros_io
+from .bag import read_bag
+from .errors import MocapBridgeError
+
+
+class BagReplayOptionsError(MocapBridgeError):
+    """A bag_replay parameter is out of range (the message names it)."""
+
+
+@dataclass(frozen=True)
+class BagReplayOptions:
+    """Parameters of the ``bag_replay`` node.
+
+    Attributes:
+        bag: the bag folder (or its .mcap file).
+        topics: topics to publish (empty = all in the bag).
+        rate_scale: replay speed, 1.0 = as recorded; ``.inf`` = as fast as possible.
+        start_delay: wait before the first message [s].
+        wait_for_subscribers: wait until this many subscriptions match ``wait_topic``.
+        wait_topic: the topic whose subscribers are awaited.
+        wait_timeout: give up waiting after this long [s] (then start, with a warning).
+        exit_when_done: end the process after the last message.
+    """
+
+    bag: str = ''
+    topics: tuple[str, ...] = ()
+    rate_scale: float = 1.0
+    start_delay: float = 0.0
+    wait_for_subscribers: int = 0
+    wait_topic: str = ros_io.HUMAN_JOINT_STATES
+    wait_timeout: float = 10.0
+    exit_when_done: bool = True
+
+    def __post_init__(self) -> None:
+        if not self.bag:
+            raise BagReplayOptionsError("parameter 'bag' is required: the bag folder to play")
+        if not self.rate_scale > 0:
+            raise BagReplayOptionsError(f"parameter 'rate_scale' must be > 0, got {self.rate_scale}")
+        for name in ('start_delay', 'wait_timeout'):
+            value = getattr(self, name)
+            if not (value >= 0 and math.isfinite(value)):
+                raise BagReplayOptionsError(f'parameter {name!r} must be finite and >= 0')
+        if self.wait_for_subscribers < 0:
+            raise BagReplayOptionsError("parameter 'wait_for_subscribers' must be >= 0")
+
+
+class BagReplayNode(Node):
+    """Publishes a recorded bag's messages at their recorded timing."""
+
+    def __init__(self) -> None:
+        super().__init__('bag_replay')
+        self.options = ros_io.declare_options(self, BagReplayOptions)
+        wanted = set(t.lstrip('/') for t in self.options.topics)
+        self.messages = [
+            m for m in read_bag(self.options.bag) if not wanted or m.topic.lstrip('/') in wanted
+        ]
+        if not self.messages:
+            raise BagReplayOptionsError(f'{self.options.bag}: no messages to replay')
+        self.publishers_by_topic = {}
+        for message in self.messages:
+            if message.topic not in self.publishers_by_topic:
+                self.publishers_by_topic[message.topic] = self.create_publisher(
+                    ros_io.message_class(message.msgtype), message.topic,
+                    ros_io.qos_for(message.topic),
+                )
+        self.sent = 0
+        self.finished = False
+        self._stop = threading.Event()
+        self.get_logger().info(
+            f'{self.options.bag}: {len(self.messages)} messages on '
+            f'{len(self.publishers_by_topic)} topics'
+        )
+        self._thread = threading.Thread(target=self._play, daemon=True)
+        self._thread.start()
+
+    def _play(self) -> None:
+        opts = self.options
+        if opts.wait_for_subscribers:
+            pub = self.publishers_by_topic.get(opts.wait_topic) or self.create_publisher(
+                ros_io.message_class(ros_io.GRAPH_TOPICS[ros_io.HUMAN_JOINT_STATES]),
+                opts.wait_topic, ros_io.STREAM_QOS,
+            )
+            deadline = time.monotonic() + opts.wait_timeout
+            while pub.get_subscription_count() < opts.wait_for_subscribers:
+                if time.monotonic() > deadline:
+                    self.get_logger().warning(f'{opts.wait_topic}: too few subscribers; starting')
+                    break
+                if self._stop.wait(0.01):
+                    return
+        if self._stop.wait(opts.start_delay):
+            return
+        t0_log = self.messages[0].log_time_ns
+        t0 = time.monotonic()
+        for message in self.messages:
+            if not math.isinf(opts.rate_scale):
+                delay = t0 + (message.log_time_ns - t0_log) * 1e-9 / opts.rate_scale
+                if self._stop.wait(max(0.0, delay - time.monotonic())):
+                    return
+            self.publishers_by_topic[message.topic].publish(message.data)
+            self.sent += 1
+        for pub in self.publishers_by_topic.values():
+            pub.wait_for_all_acked(timeout=Duration(seconds=5))
+        self.get_logger().info(f'sent {self.sent} messages')
+        self.finished = opts.exit_when_done
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=2.0)
+
+
+def main(args: list[str] | None = None) -> int:
+    return ros_io.run(BagReplayNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,175 @@
+"""Which bag each recorded message goes to: one rosbag2 folder per trial (no ROS here).
+
+A ``start`` event opens ``<output_dir>/<trial>_iter<k>/`` and writes the latest message of
+every latched topic (the URDFs) first, so each bag stands alone. Messages go into the open
+bag; an ``end`` event is written and the bag is closed ``end_grace_s`` later (frames still in
+flight downstream of the source arrive after the end event), or at the next ``start``.
+Messages outside any trial (a live source that sends no events) go into a ``live_<time>``
+bag, closed after ``idle_timeout_s`` without messages. Nothing received is dropped.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Protocol
+
+from .errors import MocapBridgeError
+from .trial import TrialEvent
+
+
+class RecordOptionsError(MocapBridgeError):
+    """A recorder parameter is out of range (the message names it)."""
+
+
+@dataclass(frozen=True)
+class RecordOptions:
+    """Parameters of the ``record`` node.
+
+    Attributes:
+        output_dir: folder that receives one bag folder per trial.
+        topics: topics to record, each ``name`` or ``name:pkg/msg/Type`` (a graph topic's type
+            is known; others are found by discovery).
+        end_grace_s: how long after a trial's end event its bag stays open [s].
+        idle_timeout_s: a bag outside trials is closed after this long without messages [s].
+        flush_period_s: longest time a received message waits before it is on disk [s]; a
+            SIGKILLed recorder loses at most this tail (see :mod:`mocap_bridge.bag`).
+    """
+
+    output_dir: str = 'bags'
+    topics: tuple[str, ...] = ()
+    end_grace_s: float = 0.5
+    idle_timeout_s: float = 2.0
+    flush_period_s: float = 0.25
+
+    def __post_init__(self) -> None:
+        if not self.output_dir:
+            raise RecordOptionsError("parameter 'output_dir' must not be empty")
+        for name in ('end_grace_s', 'idle_timeout_s', 'flush_period_s'):
+            value = getattr(self, name)
+            if not (value > 0 and math.isfinite(value)):
+                raise RecordOptionsError(f'parameter {name!r} must be finite and > 0, got {value}')
+        for entry in self.topics:
+            name, _, msgtype = entry.partition(':')
+            if not name or (msgtype and msgtype.count('/') != 2):
+                raise RecordOptionsError(
+                    f"parameter 'topics': expected 'name' or 'name:pkg/msg/Type', got {entry!r}"
+                )
+
+
+class Writer(Protocol):
+    def add_topic(self, name: str, msgtype: str, *, qos_profiles: str | None = None) -> None: ...
+    def write(self, topic: str, log_time_ns: int, cdr: bytes) -> None: ...
+    def flush(self) -> None: ...
+    def close(self) -> None: ...
+
+
+class TrialRecorder:
+    """Routes messages to per-trial bags.
+
+    Args:
+        output_dir: where bag folders are created.
+        open_writer: makes a writer for a new bag folder.
+        latched: topics whose last message is repeated at the start of each bag.
+        qos_of: the offered-QoS YAML of a topic for the bag's metadata.
+    """
+
+    def __init__(
+        self,
+        options: RecordOptions,
+        open_writer: Callable[[Path], Writer],
+        latched: frozenset[str],
+        qos_of: Callable[[str], str | None],
+    ) -> None:
+        self.options = options
+        self.output = Path(options.output_dir)
+        self.open_writer = open_writer
+        self.latched = latched
+        self.qos_of = qos_of
+        self.writer: Writer | None = None
+        self.bag: Path | None = None
+        self.bags: list[Path] = []
+        self.live = False
+        self.close_at_ns: int | None = None
+        self.last_message_ns = 0
+        self.topics_in_bag: set[str] = set()
+        self.latest: dict[str, tuple[str, bytes]] = {}
+        self.messages = 0
+
+    def _open(self, name: str) -> None:
+        self._close()
+        self.output.mkdir(parents=True, exist_ok=True)
+        path = self.output / name
+        n = 1
+        while path.exists():
+            path = self.output / f'{name}_{n}'
+            n += 1
+        self.writer = self.open_writer(path)
+        self.bag = path
+        self.bags.append(path)
+        self.topics_in_bag = set()
+        self.close_at_ns = None
+
+    def _close(self) -> None:
+        if self.writer is not None:
+            self.writer.close()
+        self.writer = None
+        self.bag = None
+        self.live = False
+        self.close_at_ns = None
+
+    def _write(self, topic: str, msgtype: str, cdr: bytes, now_ns: int) -> None:
+        assert self.writer is not None
+        if topic not in self.topics_in_bag:
+            self.writer.add_topic(topic, msgtype, qos_profiles=self.qos_of(topic))
+            self.topics_in_bag.add(topic)
+        self.writer.write(topic, now_ns, cdr)
+        self.messages += 1
+
+    def on_event(self, event: TrialEvent, topic: str, msgtype: str, cdr: bytes, now_ns: int) -> None:
+        """A trial event arrived (its raw bytes are recorded too)."""
+        if event.kind == 'start':
+            self._open(event.bag_name)
+            for latched_topic, (latched_type, data) in self.latest.items():
+                self._write(latched_topic, latched_type, data, now_ns)
+        elif self.writer is None:
+            self._open_live()
+        self._write(topic, msgtype, cdr, now_ns)
+        if event.kind == 'end':
+            self.close_at_ns = now_ns + round(self.options.end_grace_s * 1e9)
+        self.last_message_ns = now_ns
+
+    def _open_live(self) -> None:
+        self._open('live_' + time.strftime('%Y%m%d-%H%M%S'))
+        self.live = True
+        for latched_topic, (latched_type, data) in self.latest.items():
+            self._write(latched_topic, latched_type, data, self.last_message_ns)
+
+    def on_message(self, topic: str, msgtype: str, cdr: bytes, now_ns: int) -> None:
+        """Any other recorded message arrived."""
+        if topic in self.latched:
+            self.latest[topic] = (msgtype, cdr)
+            if self.writer is None:
+                return  # written at the start of the next bag
+        elif self.writer is None:
+            self._open_live()
+        self._write(topic, msgtype, cdr, now_ns)
+        self.last_message_ns = now_ns
+
+    def tick(self, now_ns: int) -> None:
+        """Called periodically: closes bags whose grace or idle time is over, flushes."""
+        if self.writer is None:
+            return
+        if self.close_at_ns is not None and now_ns >= self.close_at_ns:
+            self._close()
+        elif self.live and now_ns - self.last_message_ns > self.options.idle_timeout_s * 1e9:
+            self._close()
+        else:
+            self.writer.flush()
+
+    def close(self) -> None:
+        """Finalize the open bag (on SIGINT/SIGTERM)."""
+        self._close()

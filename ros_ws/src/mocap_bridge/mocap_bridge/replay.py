@@ -1,0 +1,85 @@
+"""Replay of a motion file at its real timing: options and schedule (no ROS here).
+
+Frame ``i`` of iteration ``k`` is stamped ``t0_k + i / rate_hz`` (trial time: the same
+whatever the replay speed, so stamp-driven nodes downstream give the same result at any
+speed) and sent at wall time ``t0_k + (i / rate_hz) / rate_scale``. ``rate_scale = inf``
+sends as fast as the transport takes it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .errors import MocapBridgeError
+
+
+class ReplayOptionsError(MocapBridgeError):
+    """A replay parameter is out of range (the message names it)."""
+
+
+@dataclass(frozen=True)
+class ReplayOptions:
+    """Parameters of the ``replay`` node (units: seconds, Hz ratios).
+
+    Attributes:
+        file: the motion file (.bvh, .amc, .c3d).
+        asf: skeleton of an AMC file ('' = look it up by the file name).
+        rate_scale: replay speed, 1.0 = the file's rate; ``.inf`` = as fast as possible.
+        iterations: how many times to play the trial (each one a trial with its events).
+        loop: play forever (iterations ignored).
+        start_delay: wait before the first frame [s].
+        iteration_pause: pause between iterations [s].
+        trial: trial label ('' = the file's stem).
+        frame_id: ``header.frame_id`` of the joint states.
+        wait_for_subscribers: wait until this many subscriptions match the joint-state
+            publisher before starting (0 = do not wait).
+        wait_timeout: give up waiting after this long [s] (then start anyway, with a warning).
+        exit_when_done: end the process after the last iteration.
+        length_unit: BVH metres per file unit (0 = infer from the skeleton).
+        max_gap_s: C3D: longest marker gap filled by interpolation [s].
+    """
+
+    file: str = ''
+    asf: str = ''
+    rate_scale: float = 1.0
+    iterations: int = 1
+    loop: bool = False
+    start_delay: float = 0.0
+    iteration_pause: float = 0.5
+    trial: str = ''
+    frame_id: str = 'world'
+    wait_for_subscribers: int = 0
+    wait_timeout: float = 10.0
+    exit_when_done: bool = True
+    length_unit: float = 0.0
+    max_gap_s: float = 0.1
+
+    def __post_init__(self) -> None:
+        if not self.file:
+            raise ReplayOptionsError("parameter 'file' is required: the motion file to replay")
+        if not self.rate_scale > 0:
+            raise ReplayOptionsError(
+                f"parameter 'rate_scale' must be > 0 (.inf = as fast as possible), "
+                f'got {self.rate_scale}'
+            )
+        if self.iterations < 1:
+            raise ReplayOptionsError(f"parameter 'iterations' must be >= 1, got {self.iterations}")
+        for name in ('start_delay', 'iteration_pause', 'wait_timeout', 'length_unit'):
+            value = getattr(self, name)
+            if not (value >= 0 and math.isfinite(value)):
+                raise ReplayOptionsError(f'parameter {name!r} must be finite and >= 0, got {value}')
+        if self.wait_for_subscribers < 0:
+            raise ReplayOptionsError("parameter 'wait_for_subscribers' must be >= 0")
+        if not self.max_gap_s >= 0:
+            raise ReplayOptionsError("parameter 'max_gap_s' must be >= 0")
+
+
+def frame_stamp_ns(t0_ns: int, index: int, rate_hz: float) -> int:
+    """Stamp of frame ``index`` of a trial that started at ``t0_ns`` [ns]."""
+    return t0_ns + round(index * 1e9 / rate_hz)
+
+
+def send_offset_s(index: int, rate_hz: float, rate_scale: float) -> float:
+    """Wall time from the trial's start at which frame ``index`` is sent [s]."""
+    return 0.0 if math.isinf(rate_scale) else index / rate_hz / rate_scale

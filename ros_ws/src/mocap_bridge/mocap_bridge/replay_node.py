@@ -1,0 +1,144 @@
+"""``replay``: a motion file → ``human/robot_description`` + ``human/joint_states`` in real time.
+
+Publishes the performer's URDF once (transient local), then for each iteration a ``start``
+event, every frame at the file's rate (scaled by ``rate_scale``) stamped in trial time, and an
+``end`` event (:mod:`mocap_bridge.replay`, :mod:`mocap_bridge.trial`). Frames that hold NaN
+(a marker gap too long to fill) are not sent; they are counted and logged.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from rclpy.duration import Duration
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from . import ros_io
+from .readers import read_motion
+from .replay import ReplayOptions, frame_stamp_ns, send_offset_s
+from .trial import TrialEvent
+from .urdf import skeleton_to_urdf
+
+
+def stamp_msg(ns: int) -> Time:
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+class ReplayNode(Node):
+    """Plays one motion file as a trial (or several iterations of it)."""
+
+    def __init__(self) -> None:
+        super().__init__('replay')
+        self.options = ros_io.declare_options(self, ReplayOptions)
+        opts = self.options
+        self.motion = read_motion(
+            opts.file,
+            asf=opts.asf or None,
+            length_unit=opts.length_unit or None,
+            max_gap_s=opts.max_gap_s,
+        )
+        self.trial = opts.trial or Path(opts.file).stem
+        self.names = self.motion.skeleton.channel_names
+        self.finite = np.isfinite(self.motion.values).all(axis=1)
+        self.joint_pub = self.create_publisher(
+            JointState, ros_io.HUMAN_JOINT_STATES, ros_io.STREAM_QOS
+        )
+        self.event_pub = self.create_publisher(String, ros_io.TRIAL_EVENTS, ros_io.EVENT_QOS)
+        self.description_pub = self.create_publisher(
+            String, ros_io.HUMAN_DESCRIPTION, ros_io.LATCHED_QOS
+        )
+        self.description_pub.publish(String(data=skeleton_to_urdf(self.motion.skeleton)))
+        self.sent = 0
+        self.dropped = 0
+        self.finished = False
+        self._stop = threading.Event()
+        self.get_logger().info(
+            f'{opts.file}: {self.motion.frames} frames at {self.motion.rate_hz:g} Hz, '
+            f'{len(self.names)} joints; rate_scale {opts.rate_scale:g}'
+        )
+        self._thread = threading.Thread(target=self._play, daemon=True)
+        self._thread.start()
+
+    def _wait_for_subscribers(self) -> None:
+        opts = self.options
+        if opts.wait_for_subscribers <= 0:
+            return
+        deadline = time.monotonic() + opts.wait_timeout
+        while self.joint_pub.get_subscription_count() < opts.wait_for_subscribers:
+            if time.monotonic() > deadline or self._stop.is_set():
+                self.get_logger().warning(
+                    f'{self.joint_pub.get_subscription_count()} of '
+                    f'{opts.wait_for_subscribers} subscribers after {opts.wait_timeout:g} s; '
+                    'starting anyway'
+                )
+                return
+            time.sleep(0.01)
+
+    def _event(self, kind: str, iteration: int, stamp_ns: int, frames: int) -> None:
+        event = TrialEvent(
+            kind=kind,
+            trial=self.trial,
+            iteration=iteration,
+            stamp_ns=stamp_ns,
+            frames=frames,
+            rate_hz=self.motion.rate_hz,
+            source=self.options.file,
+        )
+        self.event_pub.publish(String(data=event.to_json()))
+
+    def _play(self) -> None:
+        opts = self.options
+        motion = self.motion
+        self._wait_for_subscribers()
+        if self._stop.wait(opts.start_delay):
+            return
+        iteration = 0
+        while not self._stop.is_set() and (opts.loop or iteration < opts.iterations):
+            if iteration > 0 and self._stop.wait(opts.iteration_pause):
+                break
+            t0_ns = self.get_clock().now().nanoseconds
+            t0_mono = time.monotonic()
+            sent_before = self.sent
+            self._event('start', iteration, t0_ns, int(self.finite.sum()))
+            for i in range(motion.frames):
+                delay = t0_mono + send_offset_s(i, motion.rate_hz, opts.rate_scale) - time.monotonic()
+                if delay > 0 and self._stop.wait(delay):
+                    return
+                if not self.finite[i]:
+                    self.dropped += 1
+                    continue
+                msg = JointState()
+                msg.header.stamp = stamp_msg(frame_stamp_ns(t0_ns, i, motion.rate_hz))
+                msg.header.frame_id = opts.frame_id
+                msg.name = self.names
+                msg.position = motion.values[i].tolist()
+                self.joint_pub.publish(msg)
+                self.sent += 1
+            last_ns = frame_stamp_ns(t0_ns, motion.frames - 1, motion.rate_hz)
+            self._event('end', iteration, last_ns, self.sent - sent_before)
+            self.get_logger().info(
+                f'trial {self.trial} iteration {iteration}: sent {self.sent - sent_before} '
+                f'frames, dropped {self.dropped} non-finite frames so far'
+            )
+            iteration += 1
+        for pub in (self.joint_pub, self.event_pub):
+            pub.wait_for_all_acked(timeout=Duration(seconds=5))
+        self.finished = opts.exit_when_done
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=2.0)
+
+
+def main(args: list[str] | None = None) -> int:
+    return ros_io.run(ReplayNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

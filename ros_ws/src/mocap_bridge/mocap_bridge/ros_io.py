@@ -1,0 +1,138 @@
+"""ROS plumbing shared by the graph's nodes: QoS, topic names, message lookup, node start-up.
+
+This is the only module of the package, with the ``*_node.py`` files, that imports rclpy.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import fields
+from typing import Any, TypeVar
+
+import rclpy
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
+
+from .errors import MocapBridgeError
+
+#: Joint streams: reliable and unbounded, so a trial replayed faster than real time loses no
+#: frame (ENVIRONMENT.md: KEEP_LAST 10 lost frames at 1 kHz; KEEP_ALL on both ends did not).
+STREAM_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_ALL,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+#: Descriptions (URDF strings): the latest one is kept for subscribers that join later.
+LATCHED_QOS = QoSProfile(
+    depth=1,
+    history=HistoryPolicy.KEEP_LAST,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+EVENT_QOS = STREAM_QOS
+
+HUMAN_JOINT_STATES = 'human/joint_states'
+HUMAN_DESCRIPTION = 'human/robot_description'
+TRIAL_EVENTS = 'trial/events'
+
+#: The graph's topics and their types (SPEC §3), recorded by default.
+GRAPH_TOPICS: dict[str, str] = {
+    HUMAN_JOINT_STATES: 'sensor_msgs/msg/JointState',
+    HUMAN_DESCRIPTION: 'std_msgs/msg/String',
+    TRIAL_EVENTS: 'std_msgs/msg/String',
+    'retarget/joint_states': 'sensor_msgs/msg/JointState',
+    'limits/position/joint_states': 'sensor_msgs/msg/JointState',
+    'limits/velocity/joint_states': 'sensor_msgs/msg/JointState',
+    'db/joint_states': 'sensor_msgs/msg/JointState',
+    'feedforward/effort': 'sensor_msgs/msg/JointState',
+    'robot_description': 'std_msgs/msg/String',
+}
+LATCHED_TOPICS = frozenset({HUMAN_DESCRIPTION, 'robot_description'})
+
+
+def message_class(msgtype: str) -> Any:
+    """The Python class of a ROS message type such as ``sensor_msgs/msg/JointState``."""
+    parts = msgtype.split('/')
+    if len(parts) != 3 or parts[1] != 'msg':
+        raise ValueError(f"message type must look like 'pkg/msg/Type', got {msgtype!r}")
+    try:
+        return getattr(importlib.import_module(f'{parts[0]}.msg'), parts[2])
+    except (ImportError, AttributeError):
+        raise ValueError(f'message type {msgtype!r} is not installed') from None
+
+
+def qos_for(topic: str) -> QoSProfile:
+    """The QoS the graph uses on a topic (latched for descriptions, else the stream QoS)."""
+    return LATCHED_QOS if topic.rstrip('/').split('/')[-1] == 'robot_description' else STREAM_QOS
+
+
+T = TypeVar('T')
+
+
+def declare_options(node: Node, cls: type[T]) -> T:
+    """Declare one ROS parameter per field of a frozen options dataclass and build it.
+
+    The field defaults are the parameter defaults; the values go through the dataclass's own
+    validation, so a YAML file and the command line are checked the same way and a bad value
+    is refused with a message naming the parameter. A parameter set at run time is refused:
+    these nodes read their parameters at start-up only.
+    """
+
+    def refuse(params: list[Parameter]) -> SetParametersResult:
+        return SetParametersResult(
+            successful=False,
+            reason=f'{node.get_name()}: parameters are read at start-up only '
+            f'({", ".join(p.name for p in params)})',
+        )
+
+    values: dict[str, Any] = {}
+    for field in fields(cls):  # type: ignore[arg-type]
+        default = field.default
+        if isinstance(default, tuple):
+            descriptor = ParameterDescriptor(type=ParameterType.PARAMETER_STRING_ARRAY)
+            value = node.declare_parameter(field.name, list(default), descriptor).value
+            values[field.name] = tuple(value or ())
+            continue
+        value = node.declare_parameter(field.name, default).value
+        if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        values[field.name] = value
+    options = cls(**values)
+    node.add_on_set_parameters_callback(refuse)
+    return options
+
+
+def run(make_node: Callable[[], Node], args: Sequence[str] | None = None) -> int:
+    """Start rclpy, spin the node until SIGINT/SIGTERM or until it sets ``finished``.
+
+    An error raised while the node is constructed (a bad parameter, an unreadable file) is
+    printed as one line without a traceback and gives exit code 2. Before exiting, the node's
+    ``close()`` (if any) runs, so recorders finalize their bags.
+    """
+    rclpy.init(args=args)
+    node: Node | None = None
+    code = 0
+    try:
+        try:
+            node = make_node()
+        except (MocapBridgeError, ParameterException, ValueError, TypeError, OSError) as exc:
+            print(f'[FATAL] {exc}', file=sys.stderr)
+            return 2
+        while rclpy.ok() and not getattr(node, 'finished', False):
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            close = getattr(node, 'close', None)
+            if callable(close):
+                close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code

@@ -1,0 +1,87 @@
+"""Trial start/end events (SPEC §3): what every node of the graph sees of a trial's bounds.
+
+An event travels as JSON in a ``std_msgs/String`` on ``trial/events``; any ROS tool can show it
+(``ros2 topic echo trial/events``) and a user's own software can send one. A trial starts with
+a ``start`` event stamped with the trial's first frame and ends with an ``end`` event stamped
+with its last, carrying how many frames were sent so that buffering nodes know when to flush.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import asdict, dataclass
+
+from .errors import MocapBridgeError
+
+EVENT_KINDS = ('start', 'end')
+
+
+class TrialEventError(MocapBridgeError):
+    """A trial event message could not be understood."""
+
+
+@dataclass(frozen=True)
+class TrialEvent:
+    """A trial's start or end.
+
+    Attributes:
+        kind: ``'start'`` or ``'end'``.
+        trial: the trial's label (by default the motion file's stem).
+        iteration: repetition index of this trial (0 for the first time it is played).
+        stamp_ns: stamp of the trial's first (start) or last (end) frame [ns].
+        frames: frames in the trial (start: frames to come; end: frames actually sent).
+        rate_hz: the trial's frame rate [Hz].
+        source: file or bag the trial comes from ('' for a live source).
+    """
+
+    kind: str
+    trial: str
+    iteration: int
+    stamp_ns: int
+    frames: int
+    rate_hz: float
+    source: str = ''
+
+    def __post_init__(self) -> None:
+        if self.kind not in EVENT_KINDS:
+            raise TrialEventError(f'event kind must be one of {EVENT_KINDS}, got {self.kind!r}')
+        if self.iteration < 0 or self.frames < 0 or not self.rate_hz > 0:
+            raise TrialEventError(
+                f'iteration and frames must be >= 0 and rate_hz > 0, got {asdict(self)}'
+            )
+
+    @property
+    def bag_name(self) -> str:
+        """A folder name for this trial's bag: ``<trial>_iter<k>`` in safe characters."""
+        safe = re.sub(r'[^A-Za-z0-9_.-]+', '_', self.trial) or 'trial'
+        return f'{safe}_iter{self.iteration}'
+
+    def to_json(self) -> str:
+        return json.dumps(asdict(self), sort_keys=True)
+
+    @classmethod
+    def from_json(cls, text: str) -> TrialEvent:
+        """Parse an event; raises :class:`TrialEventError` saying what is wrong."""
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise TrialEventError(f'trial event is not JSON ({exc}): {text[:80]!r}') from None
+        if not isinstance(data, dict):
+            raise TrialEventError(f'trial event must be a JSON object, got {text[:80]!r}')
+        fields = {'kind': str, 'trial': str, 'iteration': int, 'stamp_ns': int, 'frames': int}
+        for key, kind in fields.items():
+            if not isinstance(data.get(key), kind) or isinstance(data.get(key), bool):
+                raise TrialEventError(f'trial event field {key!r} must be {kind.__name__}')
+        rate = data.get('rate_hz')
+        if not isinstance(rate, int | float) or isinstance(rate, bool):
+            raise TrialEventError("trial event field 'rate_hz' must be a number")
+        return cls(
+            kind=data['kind'],
+            trial=data['trial'],
+            iteration=data['iteration'],
+            stamp_ns=data['stamp_ns'],
+            frames=data['frames'],
+            rate_hz=float(rate),
+            source=str(data.get('source', '')),
+        )

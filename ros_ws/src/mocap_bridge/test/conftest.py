@@ -1,0 +1,6 @@
+"""Make the package importable from a source checkout (colcon test runs it installed)."""
+
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))

@@ -1,0 +1,1 @@
+"""tracking_learner: Feedforward torque learning across trials, trial orchestration and the paper's assessment."""

@@ -1,0 +1,13 @@
+# Source this file (bash) to enter the project's ROS environment: the venv, the workspace
+# overlay, localhost-only DDS and a log folder. `make setup` must have run.
+_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# shellcheck disable=SC1091
+source "$_root/.venv/bin/activate"
+export AMENT_PREFIX_PATH="$_root/.venv${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
+# shellcheck disable=SC1091
+source "$_root/ros_ws/install/local_setup.bash"
+export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+export ROS_LOG_DIR="${ROS_LOG_DIR:-$_root/log/ros}"
+export PUPPET_ROOT="$_root"
+mkdir -p "$ROS_LOG_DIR"
+unset _root
