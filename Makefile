@@ -47,7 +47,7 @@ pytest: setup
 test: lint typecheck pytest
 
 demo: setup
-	$(ENV) python -m mocap_bridge.demo --out out/demo
+	$(ENV) python scripts/demo.py --out out/demo
 
 bench: setup
 	$(ENV) python bench/run.py --out bench/results.json

@@ -1,6 +1,24 @@
-"""Make the package importable from a source checkout (colcon test runs it installed)."""
+"""Test set-up: the package importable from a source checkout, one DDS domain per test."""
+
+from __future__ import annotations
 
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
+import pytest
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+PROJECT_ROOT = Path(__file__).resolve().parents[4]
+DATA = PROJECT_ROOT / 'data' / 'mocap'
+SHARED_MOCAP = PROJECT_ROOT.parent / 'shared' / 'mocap'
+
+
+@pytest.fixture
+def ros_domain() -> Iterator[int]:
+    """A ROS_DOMAIN_ID no other test run on this machine is using."""
+    from domain_coordinator import domain_id
+
+    with domain_id() as domain:
+        yield int(domain)

@@ -1,0 +1,134 @@
+"""Benchmarks: measured figures printed and merged into ``bench/results.json``.
+
+``make bench`` runs this. Each figure is a median over repeats, measured on the machine that
+runs it (recorded under ``machine``). The JSON is a flat object of named figures that later
+benchmarks extend; figures of other benchmarks already in the file are kept.
+
+Figures:
+    reader_fps_bvh, reader_fps_amc, reader_fps_c3d: frames read per second (file → Motion,
+        including forward kinematics / segment frames), one core.
+    replay_timing_error_ms_p50, replay_timing_error_ms_p99: |arrival − schedule| of the
+        ``replay`` node's frames at 1×, seen by a subscriber in another process (so DDS
+        transport is included), over the HDM05 rotateArms trials.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / 'data' / 'mocap'
+SHARED = ROOT.parent / 'shared' / 'mocap'
+
+
+def machine() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path('/proc/cpuinfo').read_text().splitlines():
+            if line.startswith('model name'):
+                cpu = line.split(':', 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f'{platform.node()}: {os.cpu_count()} cores, {cpu}, Python {platform.python_version()}'
+
+
+def reader_fps(files: list[Path], repeats: int = 5) -> float:
+    from mocap_bridge.readers import read_motion
+
+    rates = []
+    for _ in range(repeats):
+        frames = 0
+        start = time.perf_counter()
+        for path in files:
+            frames += read_motion(path).frames
+        rates.append(frames / (time.perf_counter() - start))
+    return statistics.median(rates)
+
+
+def replay_timing(files: list[Path], repeats: int = 3) -> tuple[float, float]:
+    import rclpy
+    from rclpy.node import Node
+    from sensor_msgs.msg import JointState
+
+    from mocap_bridge import ros_io
+    from mocap_bridge.graph import NodeProcess, child_env, wait_until
+
+    errors: list[float] = []
+    log_dir = ROOT / 'log' / 'bench'
+    rclpy.init()
+    node = Node('bench_replay_timing')
+    arrivals: list[float] = []
+
+    def received(msg: JointState) -> None:
+        now = node.get_clock().now().nanoseconds
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        arrivals.append((now - stamp) * 1e-6)
+
+    node.create_subscription(JointState, ros_io.HUMAN_JOINT_STATES, received, ros_io.STREAM_QOS)
+    try:
+        for _ in range(repeats):
+            for path in files:
+                arrivals.clear()
+                replay = NodeProcess(
+                    'mocap_bridge', 'replay', log_dir=log_dir, env=child_env(),
+                    params={'file': str(path), 'wait_for_subscribers': 1},
+                ).start()
+                while replay.running():
+                    rclpy.spin_once(node, timeout_sec=0.01)
+                for _ in range(20):
+                    rclpy.spin_once(node, timeout_sec=0.01)
+                if replay.stop() != 0:
+                    raise RuntimeError(replay.log_tail())
+                wait_until(lambda: bool(arrivals), 1.0, 'frames')
+                errors.extend(abs(a) for a in arrivals)
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+    values = np.array(errors)
+    return float(np.percentile(values, 50)), float(np.percentile(values, 99))
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--out', type=Path, default=ROOT / 'bench' / 'results.json')
+    args = parser.parse_args()
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    from domain_coordinator import domain_id
+
+    amc = sorted((DATA / 'hdm05' / 'amc').rglob('*.amc'))
+    c3d = sorted(DATA.rglob('*.[cC]3[dD]'))
+    bvh = sorted((SHARED / 'bandai_namco').rglob('*.bvh')) or sorted(
+        (ROOT / 'ros_ws').rglob('test/data/*.bvh')
+    )
+    results: dict[str, object] = {}
+    if args.out.exists():
+        results.update(json.loads(args.out.read_text()))
+    results['machine'] = machine()
+    results['reader_fps_bvh'] = round(reader_fps(bvh), 1)
+    results['reader_fps_amc'] = round(reader_fps(amc), 1)
+    results['reader_fps_c3d'] = round(reader_fps(c3d), 1)
+    with domain_id() as domain:
+        os.environ['ROS_DOMAIN_ID'] = str(domain)
+        trials = sorted((DATA / 'hdm05/amc/rotateArmsBothBackward1Reps').glob('*.amc'))
+        p50, p99 = replay_timing(trials)
+    results['replay_timing_error_ms_p50'] = round(p50, 3)
+    results['replay_timing_error_ms_p99'] = round(p99, 3)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(results, indent=2, sort_keys=True) + '\n')
+    for key in sorted(results):
+        print(f'{key:32} {results[key]}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,1435 @@
+"""Crash-safe rosbag2 (MCAP) bags of serialized ROS 2 messages, without ROS.
+
+This module writes and reads rosbag2 bag folders — ``metadata.yaml`` plus one ``.mcap`` file —
+from CDR bytes and message type names such as ``sensor_msgs/msg/JointState``. It imports no
+``rclpy``, so the same code runs in a recorder node (which subscribes with ``raw=True`` and
+hands the bytes to :meth:`BagWriter.write`), in scripts and in tests.
+
+The file is what ``ros2 bag record -s mcap`` (Jazzy) writes: MCAP profile ``ros2``; one schema
+per type with encoding ``ros2msg`` and the full definition text that rosbag2 embeds (the
+``.msg`` file as installed, then every dependency once behind a
+``================================================================================`` /
+``MSG: pkg/Type`` line, dependencies in sorted order, depth first); channels with message
+encoding ``cdr`` and the metadata keys ``offered_qos_profiles`` and ``topic_type_hash``;
+zstd-compressed chunks with message indexes; on close, a ``rosbag2`` metadata record, the
+summary (schemas, channels, statistics, chunk indexes) and the footer. ``metadata.yaml`` is
+rosbag2's version 9 layout with ``ros_distro: jazzy``.
+
+Crash safety
+------------
+A recorder may be SIGKILLed. :class:`BagWriter` is built so that a killed writer still
+leaves a bag whose every complete chunk is readable:
+
+* ``metadata.yaml`` is written when the bag is opened and rewritten atomically (temporary
+  file, then :func:`os.replace`) after every flush, so it is never half written and its counts
+  are those of the data already handed to the operating system.
+* The chunk in progress is finalized (compressed, written with its message index, and the
+  file object flushed to the OS) when it reaches ``chunk_size`` bytes, on the first
+  :meth:`BagWriter.write` at least ``flush_period_s`` after the chunk's first message, and on
+  :meth:`BagWriter.flush` / :meth:`BagWriter.flush_if_due` (a node calls one from a timer).
+  This uses only the public ``mcap.writer.Writer.flush()``; the MCAP writer's own size
+  trigger is disabled so that every chunk boundary is also an OS flush.
+* Only what sits in the chunk in progress is in process memory, so a kill loses exactly the
+  messages written since the last flush, no others. The bound is stated in
+  :class:`BagWriter`.
+
+Process death is not power loss: data flushed to the OS survives a SIGKILL without
+:func:`os.fsync`. Pass ``fsync=True`` to also survive a power cut, at the cost of one disk
+sync per flush.
+
+The unfinished file has no summary and no footer. :func:`read_bag` and :func:`bag_info` read
+it sequentially and stop cleanly at the truncation; :func:`recover` rewrites it into a
+finished file, so tools that need the summary (``rosbags``, ``mcap`` seeking readers,
+``ros2 bag``) read it.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import os
+import re
+import struct
+import sys
+import threading
+import time
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from types import TracebackType
+from typing import IO, Any, Literal, Self
+
+import yaml
+from mcap.data_stream import ReadDataStream
+from mcap.exceptions import McapError
+from mcap.opcode import Opcode
+from mcap.reader import make_reader
+from mcap.records import Channel, Chunk, Footer, Header, Message, Schema
+from mcap.stream_reader import breakup_chunk
+from mcap.writer import CompressionType, IndexType
+from mcap.writer import Writer as McapWriter
+
+from mocap_bridge.errors import BagError
+
+__all__ = [
+    'BagMessage',
+    'BagWriter',
+    'bag_info',
+    'message_definition',
+    'qos_profile',
+    'read_bag',
+    'recover',
+    'type_description_hash',
+]
+
+Compression = Literal['zstd', 'lz4', 'none']
+
+#: The ``ros_distro`` written into ``metadata.yaml``.
+ROS_DISTRO = 'jazzy'
+#: rosbag2 metadata version written (Jazzy).
+METADATA_VERSION = 9
+#: Default chunk size [bytes]: the MCAP C++ writer's default, which rosbag2 uses.
+DEFAULT_CHUNK_SIZE = 768 * 1024
+#: Default longest time a message waits in the chunk in progress [s].
+DEFAULT_FLUSH_PERIOD_S = 0.25
+
+_MAGIC = b'\x89MCAP0\r\n'
+_MSG_SEPARATOR = '=' * 80 + '\n'
+_MAX_DEFINITION_DEPTH = 50
+#: ``starting_time`` rosbag2 and rosbags write for a bag without messages.
+_NO_START = 2**63 - 1
+#: Bytes a Message record takes in a chunk besides its data: opcode, length, channel id,
+#: sequence, log time, publish time.
+_MESSAGE_OVERHEAD = 1 + 8 + 2 + 4 + 8 + 8
+#: The MCAP writer's own size trigger, set out of reach: this module decides chunk boundaries.
+_NEVER = 2**62
+
+#: rclpy's infinite duration as rosbag2 writes it in offered_qos_profiles.
+_INFINITE = {'sec': 9223372036, 'nsec': 854775807}
+#: Allowed values of the QoS policies, in the order of their rmw integer values.
+_QOS_POLICIES: dict[str, tuple[str, ...]] = {
+    'history': ('system_default', 'keep_last', 'keep_all', 'unknown'),
+    'reliability': ('system_default', 'reliable', 'best_effort', 'unknown', 'best_available'),
+    'durability': ('system_default', 'transient_local', 'volatile', 'unknown', 'best_available'),
+    'liveliness': (
+        'system_default',
+        'automatic',
+        'manual_by_node',
+        'manual_by_topic',
+        'unknown',
+        'best_available',
+    ),
+}
+_QOS_DURATIONS = ('deadline', 'lifespan', 'liveliness_lease_duration')
+_QOS_KEYS = (
+    'history',
+    'depth',
+    'reliability',
+    'durability',
+    'deadline',
+    'lifespan',
+    'liveliness',
+    'liveliness_lease_duration',
+    'avoid_ros_namespace_conventions',
+)
+
+# ---------------------------------------------------------------------------------------------
+# Message definitions and type hashes
+# ---------------------------------------------------------------------------------------------
+
+_TYPE_NAME = re.compile(r'^([A-Za-z][A-Za-z0-9_]*)/(?:([A-Za-z][A-Za-z0-9_]*)/)?([A-Za-z]\w*)$')
+# The first token of every line of a .msg file (rosbag2's dependency scan: comments and
+# constants start with '#' or a primitive type and are skipped).
+_FIELD_TYPE = re.compile(r'(?:^|\n)\s*([a-zA-Z0-9_/]+)(?:\[[^\]]*\])?\s+')
+_PRIMITIVES = frozenset(
+    (
+        'bool',
+        'byte',
+        'char',
+        'float32',
+        'float64',
+        'int8',
+        'uint8',
+        'int16',
+        'uint16',
+        'int32',
+        'uint32',
+        'int64',
+        'uint64',
+        'string',
+    )
+)
+
+
+class _DefinitionNotFound(Exception):
+    """No .msg file for a type name (internal; becomes a fallback or a BagError)."""
+
+
+def _split_type(msgtype: str) -> tuple[str, str, str]:
+    """Split ``pkg/msg/Type`` or ``pkg/Type`` into package, namespace and name.
+
+    Raises:
+        BagError: the name is not a ROS 2 interface type name.
+    """
+    match = _TYPE_NAME.match(msgtype)
+    if match is None:
+        raise BagError(f"message type '{msgtype}': expected 'pkg/msg/Type'")
+    package, namespace, name = match.groups()
+    return package, namespace or 'msg', name
+
+
+def _canonical_type(msgtype: str) -> str:
+    package, namespace, name = _split_type(msgtype)
+    return f'{package}/{namespace}/{name}'
+
+
+def _share_dirs() -> list[Path]:
+    """Folders searched for ``<pkg>/msg/<Type>.msg``, in order of preference."""
+    prefixes: list[str] = []
+    prefixes.extend(p for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p)
+    if venv := os.environ.get('VIRTUAL_ENV'):
+        prefixes.append(venv)
+    prefixes.append(sys.prefix)
+    seen: set[Path] = set()
+    out: list[Path] = []
+    for prefix in prefixes:
+        share = Path(prefix) / 'share'
+        if share not in seen:
+            seen.add(share)
+            out.append(share)
+    return out
+
+
+def _interface_file(msgtype: str, suffix: str) -> Path | None:
+    package, namespace, name = _split_type(msgtype)
+    for share in _share_dirs():
+        candidate = share / package / namespace / f'{name}{suffix}'
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+def _msg_dependencies(text: str, package: str) -> list[str]:
+    """Non-primitive field types named in a .msg text, as spelled, sorted (as rosbag2)."""
+    deps: set[str] = set()
+    for match in _FIELD_TYPE.finditer(text):
+        token = match.group(1)
+        if token in _PRIMITIVES:
+            continue
+        deps.add(token if '/' in token else f'{package}/{token}')
+    return sorted(deps)
+
+
+def _msg_full_text(root: str) -> str:
+    """The definition text ``ros2 bag record`` embeds, built from the installed .msg files.
+
+    Raises:
+        _DefinitionNotFound: the root or a dependency has no .msg file.
+    """
+    seen: set[str] = set()
+
+    def expand(msgtype: str, depth: int) -> str:
+        if depth <= 0:
+            raise BagError(f"message type '{root}': definition nests deeper than {depth}")
+        path = _interface_file(msgtype, '.msg')
+        if path is None:
+            raise _DefinitionNotFound(msgtype)
+        text = path.read_text(encoding='utf-8')
+        parts = [text]
+        for dep in _msg_dependencies(text, _split_type(msgtype)[0]):
+            if dep not in seen:
+                seen.add(dep)
+                parts.append(f'\n{_MSG_SEPARATOR}MSG: {dep}\n')
+                parts.append(expand(dep, depth - 1))
+        return ''.join(parts)
+
+    return expand(root, _MAX_DEFINITION_DEPTH)
+
+
+@lru_cache(maxsize=1)
+def _typestore() -> Any:
+    from rosbags.typesys import Stores, get_typestore
+
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
+@lru_cache(maxsize=256)
+def message_definition(msgtype: str) -> str:
+    """Full ``ros2msg`` definition text of a message type, as ``ros2 bag record`` embeds it.
+
+    The installed ``<prefix>/share/<pkg>/msg/<Type>.msg`` files are searched in
+    ``AMENT_PREFIX_PATH``, ``$VIRTUAL_ENV`` and ``sys.prefix``. The text is the root file as
+    installed, then each dependency not yet included, depth first in sorted order, each behind
+    an 80-``=`` line and ``MSG: <type as spelled in the field>``. A type with no .msg file falls
+    back to the rosbags Jazzy typestore's text (same layout, comments stripped).
+
+    Args:
+        msgtype: e.g. ``'sensor_msgs/msg/JointState'`` (``'sensor_msgs/JointState'`` also works).
+
+    Returns:
+        The definition text (empty for ``std_msgs/msg/Empty``).
+
+    Raises:
+        BagError: the type is unknown to both sources; the message names it.
+    """
+    canonical = _canonical_type(msgtype)
+    try:
+        return _msg_full_text(canonical)
+    except _DefinitionNotFound:
+        pass
+    try:
+        text, _ = _typestore().generate_msgdef(canonical, ros_version=2)
+    except Exception as err:  # rosbags raises several types for an unknown name
+        raise BagError(
+            f"message type '{canonical}': no .msg file in {[str(p) for p in _share_dirs()]} "
+            f'and not in the rosbags Jazzy typestore ({err})'
+        ) from None
+    return str(text)
+
+
+@lru_cache(maxsize=256)
+def type_description_hash(msgtype: str) -> str:
+    """The ``RIHS01_...`` type description hash of a message type.
+
+    Read from the ``.json`` type description installed beside the ``.msg`` file, else computed
+    by the rosbags Jazzy typestore.
+
+    Args:
+        msgtype: e.g. ``'std_msgs/msg/String'``.
+
+    Returns:
+        The hash string, e.g. ``'RIHS01_df66...'``.
+
+    Raises:
+        BagError: the type is unknown; the message names it.
+    """
+    canonical = _canonical_type(msgtype)
+    json_path = _interface_file(canonical, '.json')
+    if json_path is not None:
+        try:
+            described = json.loads(json_path.read_text(encoding='utf-8'))
+            for entry in described.get('type_hashes', []):
+                if entry.get('type_name') == canonical:
+                    return str(entry['hash_string'])
+        except (OSError, ValueError, KeyError, AttributeError, TypeError):
+            pass
+    try:
+        return str(_typestore().hash_rihs01(canonical))
+    except Exception as err:
+        raise BagError(
+            f"message type '{canonical}': no type description hash ({err})"
+        ) from None
+
+
+# ---------------------------------------------------------------------------------------------
+# QoS profiles and metadata.yaml
+# ---------------------------------------------------------------------------------------------
+
+
+def qos_profile(
+    *,
+    reliability: str = 'reliable',
+    durability: str = 'volatile',
+    history: str = 'unknown',
+    depth: int = 0,
+) -> dict[str, Any]:
+    """One offered QoS profile in rosbag2's version-9 form.
+
+    The defaults are what ``ros2 bag record`` stores for an ordinary publisher seen through
+    discovery (history is not discoverable: ``unknown``, depth 0; infinite deadline, lifespan
+    and lease; automatic liveliness).
+
+    Args:
+        reliability: ``'reliable'``, ``'best_effort'``, ...
+        durability: ``'volatile'`` or ``'transient_local'``, ...
+        history: ``'unknown'``, ``'keep_last'``, ``'keep_all'``, ...
+        depth: history depth.
+
+    Returns:
+        A mapping with the nine keys rosbag2 writes, in its order.
+    """
+    return _normalize_profile(
+        {'reliability': reliability, 'durability': durability, 'history': history, 'depth': depth},
+        'qos_profile()',
+    )
+
+
+def _normalize_profile(raw: object, where: str) -> dict[str, Any]:
+    if not isinstance(raw, Mapping):
+        raise BagError(f'{where}: a QoS profile must be a mapping, got {raw!r}')
+    unknown = set(raw) - set(_QOS_KEYS)
+    if unknown:
+        raise BagError(f'{where}: unknown QoS keys {sorted(unknown)}; expected {_QOS_KEYS}')
+    out: dict[str, Any] = {}
+    for key in _QOS_KEYS:
+        value = raw.get(key)
+        if key in _QOS_POLICIES:
+            choices = _QOS_POLICIES[key]
+            default = {'history': 'unknown', 'liveliness': 'automatic'}.get(key)
+            default = default or {'reliability': 'reliable', 'durability': 'volatile'}[key]
+            if value is None:
+                value = default
+            elif isinstance(value, int) and not isinstance(value, bool):
+                if not 0 <= value < len(choices):
+                    raise BagError(f'{where}: QoS {key} {value} out of range')
+                value = choices[value]
+            elif not isinstance(value, str) or value.lower() not in choices:
+                raise BagError(f'{where}: QoS {key} {value!r}; expected one of {choices}')
+            out[key] = str(value).lower()
+        elif key == 'depth':
+            if value is None:
+                value = 0
+            if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+                raise BagError(f'{where}: QoS depth {value!r}; expected an int >= 0')
+            out[key] = value
+        elif key in _QOS_DURATIONS:
+            if value is None:
+                value = _INFINITE
+            if (
+                not isinstance(value, Mapping)
+                or set(value) != {'sec', 'nsec'}
+                or not all(isinstance(value[k], int) for k in ('sec', 'nsec'))
+            ):
+                raise BagError(f'{where}: QoS {key} {value!r}; expected {{sec: int, nsec: int}}')
+            out[key] = {'sec': int(value['sec']), 'nsec': int(value['nsec'])}
+        else:
+            out[key] = bool(value) if value is not None else False
+    return out
+
+
+def _normalize_qos(
+    qos_profiles: str | Sequence[Mapping[str, Any]] | None, topic: str, where: str
+) -> list[dict[str, Any]]:
+    if qos_profiles is None:
+        name = topic.rstrip('/').rsplit('/', 1)[-1]
+        durability = 'transient_local' if name.endswith('description') else 'volatile'
+        return [qos_profile(durability=durability)]
+    if isinstance(qos_profiles, str):
+        try:
+            loaded = yaml.safe_load(qos_profiles) if qos_profiles.strip() else []
+        except yaml.YAMLError as err:
+            raise BagError(f"{where}: topic '{topic}': QoS YAML does not parse: {err}") from None
+        if not isinstance(loaded, list):
+            raise BagError(f"{where}: topic '{topic}': QoS YAML must be a list of profiles")
+        qos_profiles = loaded
+    return [_normalize_profile(p, f"{where}: topic '{topic}'") for p in qos_profiles]
+
+
+class _MetadataDumper(yaml.SafeDumper):
+    """Indents block sequences under their key, as rosbag2's yaml-cpp output does."""
+
+    def increase_indent(self, flow: bool = False, indentless: bool = False) -> None:
+        super().increase_indent(flow, False)
+
+
+def _dump_yaml(data: object) -> str:
+    return yaml.dump(data, Dumper=_MetadataDumper, sort_keys=False, default_flow_style=False)
+
+
+@dataclass
+class _TopicState:
+    name: str
+    msgtype: str
+    type_hash: str
+    qos: list[dict[str, Any]]
+    channel_id: int
+    count: int = 0
+
+
+def _bag_metadata(
+    file_name: str,
+    topics: Iterable[_TopicState],
+    start_ns: int | None,
+    end_ns: int | None,
+    custom_data: Mapping[str, str],
+) -> dict[str, Any]:
+    """The ``rosbag2_bagfile_information`` mapping, keys in rosbag2's order."""
+    topics = list(topics)
+    count = sum(t.count for t in topics)
+    start = start_ns if start_ns is not None and count else _NO_START
+    duration = (end_ns - start_ns) if start_ns is not None and end_ns is not None and count else 0
+    return {
+        'version': METADATA_VERSION,
+        'storage_identifier': 'mcap',
+        'duration': {'nanoseconds': duration},
+        'starting_time': {'nanoseconds_since_epoch': start},
+        'message_count': count,
+        'topics_with_message_count': [
+            {
+                'topic_metadata': {
+                    'name': t.name,
+                    'type': t.msgtype,
+                    'serialization_format': 'cdr',
+                    'offered_qos_profiles': t.qos,
+                    'type_description_hash': t.type_hash,
+                },
+                'message_count': t.count,
+            }
+            for t in topics
+        ],
+        # Chunk compression is the MCAP storage plugin's business: rosbag2 reports no
+        # bag-level compression for it (as rosbags does for CompressionMode.STORAGE).
+        'compression_format': '',
+        'compression_mode': '',
+        'relative_file_paths': [file_name],
+        'files': [
+            {
+                'path': file_name,
+                'starting_time': {'nanoseconds_since_epoch': start},
+                'duration': {'nanoseconds': duration},
+                'message_count': count,
+            }
+        ],
+        'custom_data': dict(custom_data) or None,
+        'ros_distro': ROS_DISTRO,
+    }
+
+
+def _write_metadata_yaml(folder: Path, info: Mapping[str, Any], *, fsync: bool) -> None:
+    """Atomically replace ``folder/metadata.yaml`` (temporary file, then os.replace)."""
+    text = _dump_yaml({'rosbag2_bagfile_information': dict(info)})
+    target = folder / 'metadata.yaml'
+    tmp = folder / 'metadata.yaml.tmp'
+    with tmp.open('w', encoding='utf-8') as out:
+        out.write(text)
+        if fsync:
+            out.flush()
+            os.fsync(out.fileno())
+    os.replace(tmp, target)
+    if fsync:
+        _fsync_dir(folder)
+
+
+def _fsync_dir(folder: Path) -> None:
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def _channel_metadata(qos: list[dict[str, Any]], type_hash: str) -> dict[str, str]:
+    return {
+        'offered_qos_profiles': _dump_yaml(qos).strip() if qos else '',
+        'topic_type_hash': type_hash,
+    }
+
+
+_COMPRESSIONS: dict[str, CompressionType] = {
+    'zstd': CompressionType.ZSTD,
+    'lz4': CompressionType.LZ4,
+    'none': CompressionType.NONE,
+}
+
+
+def _open_mcap_writer(stream: IO[bytes], compression: str, where: str) -> McapWriter:
+    if compression not in _COMPRESSIONS:
+        raise BagError(f'{where}: compression {compression!r}; expected one of {_COMPRESSIONS}')
+    try:
+        writer = McapWriter(
+            stream,
+            chunk_size=_NEVER,
+            compression=_COMPRESSIONS[compression],
+            index_types=IndexType.ALL,
+            repeat_channels=True,
+            repeat_schemas=True,
+            use_chunking=True,
+            use_statistics=True,
+            use_summary_offsets=True,
+            enable_crcs=True,
+        )
+    except McapError as err:
+        raise BagError(f'{where}: {err}') from None
+    writer.start(profile='ros2', library='mocap_bridge.bag (mcap-python)')
+    return writer
+
+
+# ---------------------------------------------------------------------------------------------
+# Writer
+# ---------------------------------------------------------------------------------------------
+
+
+class BagWriter:
+    """Writes a rosbag2 bag folder (``metadata.yaml`` + ``<name>_0.mcap``) crash-safely.
+
+    Usage::
+
+        with BagWriter('trial_03') as bag:
+            bag.add_topic('/joint_states', 'sensor_msgs/msg/JointState')
+            bag.write('/joint_states', stamp_ns, cdr_bytes)
+
+    A node calls :meth:`flush_if_due` (or :meth:`flush`) from a timer so that a quiet topic
+    does not keep its last messages in memory; the writer is thread-safe.
+
+    **Loss bound on SIGKILL.** Exactly the messages passed to :meth:`write` after the last
+    completed flush are lost; every earlier message is readable. A flush completes on the
+    first write at least ``flush_period_s`` after the first message of the chunk in progress
+    (that write included), when the chunk reaches ``chunk_size`` bytes, and on
+    :meth:`flush` / :meth:`flush_if_due`. Hence the lost messages were all handed to
+    :meth:`write` within less than ``flush_period_s`` of each other (plus the one write whose
+    flush the kill interrupted), and they hold less than ``chunk_size`` bytes of message
+    records. For a recorder stamping ``log_time_ns`` with its receive time this is "at most the
+    last ``flush_period_s`` of log time before the kill, plus one message". If writes stop, a
+    timer calling :meth:`flush_if_due` every ``T`` seconds bounds how long the tail can stay
+    unflushed to ``flush_period_s + T`` (``T`` with :meth:`flush`). ``metadata.yaml`` is
+    rewritten after each flush, so after a kill it may undercount by the messages of one
+    flush; :func:`recover` rewrites it from the file.
+
+    Args:
+        path: bag folder to create; must not exist. The MCAP file is
+            ``<path>/<folder name>_0.mcap`` as rosbag2 names it.
+        chunk_size: finalize the chunk in progress at this many bytes of records [bytes].
+        flush_period_s: longest time the first message of a chunk waits before the chunk is
+            finalized, checked on each write [s]; ``math.inf`` disables the time trigger.
+        compression: chunk compression, ``'zstd'`` (default), ``'lz4'`` or ``'none'``.
+        fsync: also ``os.fsync`` the file and metadata on each flush (survives power loss;
+            not needed for process death).
+        custom_data: ``custom_data`` key/value strings for ``metadata.yaml``.
+
+    Raises:
+        BagError: the folder exists or cannot be created, or an argument is invalid.
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        *,
+        chunk_size: int = DEFAULT_CHUNK_SIZE,
+        flush_period_s: float = DEFAULT_FLUSH_PERIOD_S,
+        compression: Compression = 'zstd',
+        fsync: bool = False,
+        custom_data: Mapping[str, str] | None = None,
+    ) -> None:
+        self._folder = Path(path)
+        if not isinstance(chunk_size, int) or chunk_size <= 0:
+            raise BagError(f'{self._folder}: chunk_size {chunk_size!r}; expected an int > 0')
+        if not (flush_period_s > 0):  # also rejects NaN
+            raise BagError(f'{self._folder}: flush_period_s {flush_period_s!r}; expected > 0')
+        custom = dict(custom_data or {})
+        if not all(isinstance(k, str) and isinstance(v, str) for k, v in custom.items()):
+            raise BagError(f'{self._folder}: custom_data must map str to str')
+        if compression not in _COMPRESSIONS:
+            raise BagError(
+                f'{self._folder}: compression {compression!r}; expected one of '
+                f'{tuple(_COMPRESSIONS)}'
+            )
+        self._chunk_size = chunk_size
+        self._flush_period_s = float(flush_period_s)
+        self._fsync = fsync
+        self._custom_data = custom
+        self._lock = threading.RLock()
+        self._topics: dict[str, _TopicState] = {}
+        self._schemas: dict[str, int] = {}
+        self._start_ns: int | None = None
+        self._end_ns: int | None = None
+        self._pending_bytes = 0
+        self._pending_messages = 0
+        self._chunk_t0: float | None = None
+        self._dirty = False
+        self._closed = False
+        self._file_name = f'{self._folder.name}_0.mcap'
+        self._mcap_path = self._folder / self._file_name
+        try:
+            self._folder.mkdir(parents=True)
+        except FileExistsError:
+            raise BagError(f'{self._folder}: exists already; BagWriter creates new bags') from None
+        except OSError as err:
+            raise BagError(f'{self._folder}: cannot create bag folder: {err}') from None
+        try:
+            self._stream: IO[bytes] = self._mcap_path.open('xb')
+            self._mcap = _open_mcap_writer(self._stream, compression, str(self._folder))
+            self._mcap.flush()  # type: ignore[no-untyped-call]
+            self._write_metadata()
+        except OSError as err:
+            raise BagError(f'{self._folder}: cannot open bag for writing: {err}') from None
+
+    # -- properties -------------------------------------------------------------------------
+
+    @property
+    def path(self) -> Path:
+        """The bag folder."""
+        return self._folder
+
+    @property
+    def mcap_path(self) -> Path:
+        """The MCAP file inside the bag folder."""
+        return self._mcap_path
+
+    @property
+    def message_count(self) -> int:
+        """Messages written so far (flushed or not)."""
+        return sum(t.count for t in self._topics.values())
+
+    @property
+    def pending_messages(self) -> int:
+        """Messages in the chunk in progress: what a kill now would lose."""
+        return self._pending_messages
+
+    @property
+    def closed(self) -> bool:
+        """Whether :meth:`close` has run."""
+        return self._closed
+
+    # -- writing ----------------------------------------------------------------------------
+
+    def add_topic(
+        self,
+        name: str,
+        msgtype: str,
+        *,
+        qos_profiles: str | Sequence[Mapping[str, Any]] | None = None,
+    ) -> None:
+        """Register a topic (an MCAP channel; its schema once per type).
+
+        Args:
+            name: topic name, e.g. ``'/joint_states'``.
+            msgtype: message type, e.g. ``'sensor_msgs/msg/JointState'``.
+            qos_profiles: offered QoS profiles, as a list of mappings (see
+                :func:`qos_profile`; missing keys take its defaults) or as YAML text of such a
+                list. Default: one reliable/volatile profile, transient_local for a topic whose
+                last name part ends in ``description`` (e.g. ``robot_description``).
+
+        Raises:
+            BagError: the bag is closed, the topic exists, the type is unknown or the QoS
+                profiles are invalid.
+        """
+        with self._lock:
+            self._check_open(name)
+            if not isinstance(name, str) or not name:
+                raise BagError(f'{self._folder}: topic name {name!r}; expected a non-empty str')
+            if name in self._topics:
+                raise BagError(f"{self._folder}: topic '{name}': added twice")
+            canonical = _canonical_type(msgtype)
+            qos = _normalize_qos(qos_profiles, name, str(self._folder))
+            type_hash = type_description_hash(canonical)
+            try:
+                schema_id = self._schemas.get(canonical)
+                if schema_id is None:
+                    text = message_definition(canonical)
+                    schema_id = self._mcap.register_schema(
+                        name=canonical, encoding='ros2msg', data=text.encode('utf-8')
+                    )
+                    self._schemas[canonical] = schema_id
+                channel_id = self._mcap.register_channel(
+                    topic=name,
+                    message_encoding='cdr',
+                    schema_id=schema_id,
+                    metadata=_channel_metadata(qos, type_hash),
+                )
+            except BagError as err:
+                raise BagError(f"{self._folder}: topic '{name}': {err}") from None
+            self._topics[name] = _TopicState(name, canonical, type_hash, qos, channel_id)
+            self._dirty = True
+
+    def write(
+        self,
+        topic: str,
+        log_time_ns: int,
+        cdr: bytes | bytearray | memoryview,
+        *,
+        publish_time_ns: int | None = None,
+    ) -> None:
+        """Append one serialized message.
+
+        Args:
+            topic: a topic registered with :meth:`add_topic`.
+            log_time_ns: receive time [ns since the epoch] (rosbag2's ``recv_timestamp``).
+            cdr: the CDR-serialized message (e.g. from a ``raw=True`` subscription).
+            publish_time_ns: send time [ns]; defaults to ``log_time_ns``.
+
+        Raises:
+            BagError: closed bag, unknown topic, a time outside ``[0, 2**64)`` or an OS error.
+        """
+        with self._lock:
+            self._check_open(topic)
+            state = self._topics.get(topic)
+            if state is None:
+                raise BagError(f"{self._folder}: topic '{topic}': not added (call add_topic)")
+            publish = log_time_ns if publish_time_ns is None else publish_time_ns
+            for label, value in (('log_time_ns', log_time_ns), ('publish_time_ns', publish)):
+                if not isinstance(value, int) or not 0 <= value < 2**64:
+                    raise BagError(
+                        f"{self._folder}: topic '{topic}': {label} {value!r}; "
+                        'expected an int in [0, 2**64)'
+                    )
+            now = time.monotonic()
+            try:
+                self._mcap.add_message(
+                    channel_id=state.channel_id,
+                    log_time=log_time_ns,
+                    data=cdr,  # type: ignore[arg-type]  # the record builder takes buffers
+                    publish_time=publish,
+                    sequence=state.count & 0xFFFFFFFF,
+                )
+            except (OSError, struct.error, TypeError) as err:
+                raise BagError(f"{self._folder}: topic '{topic}': write failed: {err}") from None
+            state.count += 1
+            self._start_ns = log_time_ns if self._start_ns is None else min(self._start_ns, log_time_ns)
+            self._end_ns = log_time_ns if self._end_ns is None else max(self._end_ns, log_time_ns)
+            self._pending_bytes += _MESSAGE_OVERHEAD + len(cdr)
+            self._pending_messages += 1
+            self._dirty = True
+            if self._chunk_t0 is None:
+                self._chunk_t0 = now
+            if (
+                self._pending_bytes >= self._chunk_size
+                or now - self._chunk_t0 >= self._flush_period_s
+            ):
+                self._flush_locked()
+
+    def flush(self) -> None:
+        """Finalize the chunk in progress, hand it to the OS and rewrite ``metadata.yaml``.
+
+        A no-op after :meth:`close`. Cheap when nothing changed.
+
+        Raises:
+            BagError: an OS error.
+        """
+        with self._lock:
+            if not self._closed:
+                self._flush_locked()
+
+    def flush_if_due(self) -> bool:
+        """Flush if the chunk in progress has waited ``flush_period_s`` (for a node's timer).
+
+        Returns:
+            Whether a flush happened.
+
+        Raises:
+            BagError: an OS error.
+        """
+        with self._lock:
+            if self._closed or self._chunk_t0 is None:
+                return False
+            if time.monotonic() - self._chunk_t0 < self._flush_period_s:
+                return False
+            self._flush_locked()
+            return True
+
+    def close(self) -> None:
+        """Finish the bag: last chunk, ``rosbag2`` metadata record, summary, footer, metadata.
+
+        Idempotent.
+
+        Raises:
+            BagError: an OS error (the file is closed anyway).
+        """
+        with self._lock:
+            if self._closed:
+                return
+            self._closed = True
+            try:
+                self._mcap.flush()  # type: ignore[no-untyped-call]
+                info = self._metadata()
+                self._mcap.add_metadata('rosbag2', {'serialized_metadata': _dump_yaml(info)})
+                self._mcap.finish()  # type: ignore[no-untyped-call]
+                self._stream.flush()
+                if self._fsync:
+                    os.fsync(self._stream.fileno())
+                self._stream.close()
+                _write_metadata_yaml(self._folder, info, fsync=self._fsync)
+            except OSError as err:
+                raise BagError(f'{self._folder}: closing the bag failed: {err}') from None
+            finally:
+                if not self._stream.closed:
+                    self._stream.close()
+            self._pending_bytes = self._pending_messages = 0
+            self._chunk_t0 = None
+
+    def __enter__(self) -> Self:
+        """Return the writer; the bag is open from construction."""
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        """Close the bag, also on an exception (what was written stays readable)."""
+        self.close()
+
+    # -- internals --------------------------------------------------------------------------
+
+    def _check_open(self, topic: object) -> None:
+        if self._closed:
+            raise BagError(f"{self._folder}: topic '{topic}': bag is closed")
+
+    def _metadata(self) -> dict[str, Any]:
+        return _bag_metadata(
+            self._file_name, self._topics.values(), self._start_ns, self._end_ns, self._custom_data
+        )
+
+    def _write_metadata(self) -> None:
+        _write_metadata_yaml(self._folder, self._metadata(), fsync=self._fsync)
+        self._dirty = False
+
+    def _flush_locked(self) -> None:
+        try:
+            if self._pending_messages:
+                self._mcap.flush()  # type: ignore[no-untyped-call]
+                if self._fsync:
+                    os.fsync(self._stream.fileno())
+            self._pending_bytes = self._pending_messages = 0
+            self._chunk_t0 = None
+            if self._dirty:
+                self._write_metadata()
+        except OSError as err:
+            raise BagError(f'{self._folder}: flush failed: {err}') from None
+
+
+# ---------------------------------------------------------------------------------------------
+# Reading
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class BagMessage:
+    """One message read from a bag.
+
+    Attributes:
+        topic: topic name.
+        msgtype: message type, e.g. ``'sensor_msgs/msg/JointState'``.
+        log_time_ns: receive time [ns].
+        publish_time_ns: send time [ns].
+        data: the CDR-serialized message.
+    """
+
+    topic: str
+    msgtype: str
+    log_time_ns: int
+    publish_time_ns: int
+    data: bytes
+
+
+@dataclass
+class _Scan:
+    """What a sequential read of one MCAP file found."""
+
+    path: Path
+    size: int = 0
+    complete_bytes: int = 0  # offset just past the last complete record
+    finished: bool = False  # footer and closing magic present
+    header: Header | None = None
+    schemas: dict[int, Schema] = field(default_factory=dict)
+    channels: dict[int, Channel] = field(default_factory=dict)
+    counts: dict[int, int] = field(default_factory=dict)
+    start_ns: int | None = None
+    end_ns: int | None = None
+
+    @property
+    def message_count(self) -> int:
+        return sum(self.counts.values())
+
+
+def _parse_record(opcode: int, body: bytes, path: Path, offset: int) -> object:
+    stream = ReadDataStream(io.BytesIO(body))
+    try:
+        if opcode == Opcode.HEADER:
+            return Header.read(stream)
+        if opcode == Opcode.SCHEMA:
+            return Schema.read(stream)
+        if opcode == Opcode.CHANNEL:
+            return Channel.read(stream)
+        if opcode == Opcode.MESSAGE:
+            return Message.read(stream, len(body))
+        if opcode == Opcode.CHUNK:
+            chunk = Chunk.read(stream)
+            if stream.count != len(body) and len(chunk.data) != len(body) - (stream.count - 0):
+                pass
+            return chunk
+        if opcode == Opcode.FOOTER:
+            return Footer.read(stream)
+    except (McapError, struct.error, UnicodeDecodeError, ValueError) as err:
+        raise BagError(f'{path}: corrupt MCAP record (opcode {opcode}) at byte {offset}: {err}')
+    return None
+
+
+def _iter_records(scan: _Scan) -> Iterator[Schema | Channel | Message]:
+    """Yield the data section's schemas, channels and messages in file order.
+
+    Reads top-level records one by one, each only once its full length is in the file, so a
+    file cut anywhere (a killed writer) ends the iteration cleanly after the last complete
+    record. Records of the summary section are skipped; ``scan.finished`` tells whether the
+    footer and the closing magic were found.
+    """
+    path = scan.path
+    try:
+        stream = path.open('rb')
+    except OSError as err:
+        raise BagError(f'{path}: cannot open MCAP file: {err}') from None
+    with stream:
+        scan.size = os.fstat(stream.fileno()).st_size
+        magic = stream.read(len(_MAGIC))
+        if magic != _MAGIC:
+            if _MAGIC.startswith(magic):
+                return  # cut inside the opening magic: an empty, unfinished file
+            raise BagError(f'{path}: not an MCAP file (starts with {magic!r})')
+        scan.complete_bytes = offset = len(_MAGIC)
+        in_data = True
+        while True:
+            head = stream.read(9)
+            if len(head) < 9:
+                return
+            opcode, length = struct.unpack('<BQ', head)
+            if length > scan.size - offset - 9:
+                return  # record cut by the end of the file
+            body = stream.read(length)
+            if len(body) < length:
+                return
+            record = _parse_record(opcode, body, path, offset) if in_data or opcode == 2 else None
+            offset += 9 + length
+            scan.complete_bytes = offset
+            if opcode == Opcode.DATA_END:
+                in_data = False
+            elif isinstance(record, Footer):
+                scan.finished = stream.read(len(_MAGIC)) == _MAGIC
+                return
+            elif isinstance(record, Header):
+                scan.header = record
+            elif isinstance(record, Chunk):
+                try:
+                    inner = breakup_chunk(record, validate_crc=True)
+                except Exception as err:  # zstd/lz4/crc/struct errors of a damaged chunk
+                    raise BagError(f'{path}: corrupt chunk at byte {offset}: {err}') from None
+                for item in inner:
+                    if isinstance(item, (Schema, Channel, Message)):
+                        yield item
+            elif isinstance(record, (Schema, Channel, Message)):
+                yield record
+
+
+def _iter_file_messages(
+    scan: _Scan, topics: frozenset[str] | None
+) -> Iterator[tuple[Channel, Message]]:
+    for record in _iter_records(scan):
+        if isinstance(record, Schema):
+            scan.schemas[record.id] = record
+        elif isinstance(record, Channel):
+            scan.channels[record.id] = record
+        else:
+            channel = scan.channels.get(record.channel_id)
+            if channel is None:
+                raise BagError(
+                    f'{scan.path}: message on channel {record.channel_id} before its channel '
+                    'record'
+                )
+            scan.counts[record.channel_id] = scan.counts.get(record.channel_id, 0) + 1
+            t = record.log_time
+            scan.start_ns = t if scan.start_ns is None else min(scan.start_ns, t)
+            scan.end_ns = t if scan.end_ns is None else max(scan.end_ns, t)
+            if topics is None or channel.topic in topics:
+                yield channel, record
+
+
+def _schema_name(scan: _Scan, channel: Channel) -> str:
+    schema = scan.schemas.get(channel.schema_id)
+    if schema is None:
+        raise BagError(f"{scan.path}: topic '{channel.topic}': schema {channel.schema_id} missing")
+    return schema.name
+
+
+def _load_metadata(folder: Path) -> dict[str, Any] | None:
+    meta_path = folder / 'metadata.yaml'
+    if not meta_path.is_file():
+        return None
+    try:
+        loaded = yaml.safe_load(meta_path.read_text(encoding='utf-8'))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as err:
+        raise BagError(f'{meta_path}: cannot read rosbag2 metadata: {err}') from None
+    if not isinstance(loaded, dict) or not isinstance(
+        info := loaded.get('rosbag2_bagfile_information'), dict
+    ):
+        raise BagError(f'{meta_path}: no rosbag2_bagfile_information mapping')
+    return info
+
+
+def _bag_files(path: str | os.PathLike[str]) -> tuple[Path, list[Path], dict[str, Any] | None]:
+    """Resolve a bag folder (or a bare .mcap file) into its MCAP files and metadata."""
+    target = Path(path)
+    if target.is_file():
+        if target.suffix != '.mcap':
+            raise BagError(f'{target}: not a bag folder or .mcap file')
+        return target.parent, [target], None
+    if not target.is_dir():
+        raise BagError(f'{target}: no such bag folder')
+    info = _load_metadata(target)
+    if info is None:
+        files = sorted(target.glob('*.mcap'))
+        if not files:
+            raise BagError(f'{target}: not a rosbag2 bag (no metadata.yaml, no .mcap file)')
+        return target, files, None
+    storage = info.get('storage_identifier')
+    if storage != 'mcap':
+        raise BagError(f'{target}: storage {storage!r} not supported; expected mcap')
+    if (info.get('compression_mode') or '').lower() not in ('', 'none'):
+        raise BagError(
+            f"{target}: compression_mode {info.get('compression_mode')!r} not supported"
+        )
+    names = info.get('relative_file_paths')
+    if not isinstance(names, list) or not names:
+        raise BagError(f'{target}/metadata.yaml: relative_file_paths missing or empty')
+    files = [target / Path(str(n)).name for n in names]
+    missing = [str(f) for f in files if not f.is_file()]
+    if missing:
+        raise BagError(f'{target}: bag files missing: {missing}')
+    return target, files, info
+
+
+def read_bag(
+    path: str | os.PathLike[str], *, topics: Iterable[str] | None = None
+) -> Iterator[BagMessage]:
+    """Yield the messages of a bag in file (write) order, finished or not.
+
+    The file is read sequentially, record by record; an unfinished file (a killed writer:
+    no summary, no footer, maybe a cut record at the end) yields every complete message and
+    then stops cleanly.
+
+    Args:
+        path: the bag folder (``metadata.yaml`` + ``.mcap``), or a ``.mcap`` file.
+        topics: only these topics; ``None`` for all.
+
+    Yields:
+        :class:`BagMessage` per message.
+
+    Raises:
+        BagError: not a bag, an unsupported bag or a damaged (not merely cut) record; the
+            message names the path and, where known, the topic.
+    """
+    _, files, _ = _bag_files(path)
+    wanted = None if topics is None else frozenset([topics] if isinstance(topics, str) else topics)
+    for mcap_path in files:
+        scan = _Scan(mcap_path)
+        for channel, message in _iter_file_messages(scan, wanted):
+            yield BagMessage(
+                topic=channel.topic,
+                msgtype=_schema_name(scan, channel),
+                log_time_ns=message.log_time,
+                publish_time_ns=message.publish_time,
+                data=bytes(message.data),
+            )
+
+
+def _summary_scan(mcap_path: Path) -> _Scan | None:
+    """A scan filled from the summary of a finished file; None if it has no usable summary."""
+    try:
+        with mcap_path.open('rb') as stream:
+            size = os.fstat(stream.fileno()).st_size
+            if size < 2 * len(_MAGIC):
+                return None
+            stream.seek(size - len(_MAGIC))
+            if stream.read(len(_MAGIC)) != _MAGIC:
+                return None
+            stream.seek(0)
+            reader = make_reader(stream)
+            header = reader.get_header()
+            summary = reader.get_summary()
+    except Exception:  # any failure: fall back to the sequential scan, which names the error
+        return None
+    if summary is None or summary.statistics is None:
+        return None
+    stats = summary.statistics
+    scan = _Scan(mcap_path, size=size, complete_bytes=size, finished=True, header=header)
+    scan.schemas = dict(summary.schemas)
+    scan.channels = dict(summary.channels)
+    scan.counts = {cid: stats.channel_message_counts.get(cid, 0) for cid in summary.channels}
+    if stats.message_count:
+        scan.start_ns, scan.end_ns = stats.message_start_time, stats.message_end_time
+    return scan
+
+
+def _full_scan(mcap_path: Path) -> _Scan:
+    scan = _Scan(mcap_path)
+    for _ in _iter_file_messages(scan, frozenset()):
+        pass
+    return scan
+
+
+def _info_from_scans(
+    folder: Path, scans: list[_Scan], info: dict[str, Any] | None
+) -> dict[str, Any]:
+    topics: dict[str, dict[str, Any]] = {}
+    meta_topics = _metadata_topics(info)
+    for name, meta in meta_topics.items():
+        topics[name] = {
+            'type': meta['type'],
+            'message_count': 0,
+            'type_description_hash': meta['type_description_hash'],
+            'offered_qos_profiles': meta['offered_qos_profiles'],
+        }
+    for scan in scans:
+        for cid, channel in scan.channels.items():
+            entry = topics.setdefault(
+                channel.topic,
+                {
+                    'type': _schema_name(scan, channel),
+                    'message_count': 0,
+                    'type_description_hash': channel.metadata.get('topic_type_hash', ''),
+                    'offered_qos_profiles': _qos_from_channel(channel),
+                },
+            )
+            entry['message_count'] += scan.counts.get(cid, 0)
+    starts = [s.start_ns for s in scans if s.start_ns is not None]
+    ends = [s.end_ns for s in scans if s.end_ns is not None]
+    start = min(starts) if starts else None
+    end = max(ends) if ends else None
+    count = sum(s.message_count for s in scans)
+    finished = all(s.finished for s in scans)
+    meta_count = info.get('message_count') if info is not None else None
+    return {
+        'path': str(folder),
+        'files': [str(s.path.name) for s in scans],
+        'finished': finished,
+        'message_count': count,
+        'start_ns': start,
+        'end_ns': end,
+        'duration_ns': (end - start) if start is not None and end is not None else 0,
+        'topics': topics,
+        'metadata_message_count': meta_count if isinstance(meta_count, int) else None,
+        'messages_recovered': sum(s.message_count for s in scans if not s.finished),
+        'truncated_bytes': sum(s.size - s.complete_bytes for s in scans if not s.finished),
+    }
+
+
+def _metadata_topics(info: dict[str, Any] | None) -> dict[str, dict[str, Any]]:
+    out: dict[str, dict[str, Any]] = {}
+    if info is None:
+        return out
+    for item in info.get('topics_with_message_count') or []:
+        meta = item.get('topic_metadata', {}) if isinstance(item, dict) else {}
+        name, msgtype = meta.get('name'), meta.get('type')
+        if not isinstance(name, str) or not isinstance(msgtype, str):
+            continue
+        qos = meta.get('offered_qos_profiles', [])
+        if isinstance(qos, str):
+            try:
+                qos = yaml.safe_load(qos) if qos.strip() else []
+            except yaml.YAMLError:
+                qos = []
+        out[name] = {
+            'type': msgtype,
+            'type_description_hash': str(meta.get('type_description_hash', '')),
+            'offered_qos_profiles': qos if isinstance(qos, list) else [],
+        }
+    return out
+
+
+def _qos_from_channel(channel: Channel) -> list[Any]:
+    text = channel.metadata.get('offered_qos_profiles', '')
+    try:
+        loaded = yaml.safe_load(text) if text.strip() else []
+    except yaml.YAMLError:
+        return []
+    return loaded if isinstance(loaded, list) else []
+
+
+def bag_info(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """Describe a bag, finished or not.
+
+    A finished file is described from its summary; an unfinished one by a sequential scan.
+
+    Args:
+        path: the bag folder, or a ``.mcap`` file.
+
+    Returns:
+        A dict with ``path``, ``files``, ``finished`` (every file has its summary and footer),
+        ``message_count`` (complete messages in the files), ``start_ns``, ``end_ns``,
+        ``duration_ns`` (log times [ns]; start/end ``None`` without messages), ``topics``
+        (name → ``type``, ``message_count``, ``type_description_hash``,
+        ``offered_qos_profiles``), ``metadata_message_count`` (what ``metadata.yaml`` says;
+        ``None`` without it), ``messages_recovered`` (messages found by scanning unfinished
+        files: what :func:`recover` keeps) and ``truncated_bytes`` (cut bytes after the last
+        complete record, which recover drops).
+
+    Raises:
+        BagError: not a bag, or a damaged record.
+    """
+    folder, files, info = _bag_files(path)
+    scans = [_summary_scan(f) or _full_scan(f) for f in files]
+    return _info_from_scans(folder, scans, info)
+
+
+def recover(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """Turn an unfinished bag (killed writer) into a finished one, in place.
+
+    Each unfinished MCAP file is rewritten — every complete message, in order, into a new
+    file with chunks, message indexes, the ``rosbag2`` metadata record, summary and footer —
+    next to the old one, synced, then moved over it with :func:`os.replace`; a crash during
+    recovery leaves the original. ``metadata.yaml`` is then rewritten (atomically) with the
+    counts and times of the recovered messages; topic QoS and hashes are kept from the old
+    ``metadata.yaml`` or the channel records. Topics listed in ``metadata.yaml`` but absent
+    from the file get a channel (no messages) when their definition is known. A finished bag
+    is left untouched.
+
+    Args:
+        path: the bag folder.
+
+    Returns:
+        :func:`bag_info` of the result plus ``recovered`` (whether anything was rewritten) and
+        ``dropped_bytes`` (cut bytes discarded).
+
+    Raises:
+        BagError: not a bag folder, a damaged record, or an OS error.
+    """
+    folder, files, info = _bag_files(path)
+    if Path(path).is_file():
+        raise BagError(f'{path}: recover() needs the bag folder, not the .mcap file')
+    before = [_summary_scan(f) for f in files]
+    if all(s is not None for s in before) and info is not None:
+        result = _info_from_scans(folder, [s for s in before if s is not None], info)
+        return {**result, 'recovered': False, 'dropped_bytes': 0}
+    meta_topics = _metadata_topics(info)
+    dropped = 0
+    scans: list[_Scan] = []
+    for mcap_path, summary in zip(files, before, strict=True):
+        if summary is not None:
+            scans.append(summary)
+            continue
+        scan, cut = _rewrite_file(mcap_path, meta_topics if len(files) == 1 else {})
+        scans.append(scan)
+        dropped += cut
+    result = _info_from_scans(folder, scans, info)
+    states = [
+        _TopicState(
+            name=name,
+            msgtype=entry['type'],
+            type_hash=entry['type_description_hash'],
+            qos=entry['offered_qos_profiles'],
+            channel_id=0,
+            count=entry['message_count'],
+        )
+        for name, entry in result['topics'].items()
+    ]
+    custom = (info or {}).get('custom_data') or {}
+    new_info = _bag_metadata(
+        files[0].name, states, result['start_ns'], result['end_ns'], custom
+    )
+    if len(files) > 1:
+        new_info['relative_file_paths'] = [f.name for f in files]
+        new_info['files'] = [
+            {
+                'path': s.path.name,
+                'starting_time': {'nanoseconds_since_epoch': s.start_ns or _NO_START},
+                'duration': {'nanoseconds': (s.end_ns or 0) - (s.start_ns or 0)},
+                'message_count': s.message_count,
+            }
+            for s in scans
+        ]
+    try:
+        _write_metadata_yaml(folder, new_info, fsync=True)
+    except OSError as err:
+        raise BagError(f'{folder}: cannot write metadata.yaml: {err}') from None
+    result['metadata_message_count'] = new_info['message_count']
+    result['messages_recovered'] = sum(
+        s.message_count for s, b in zip(scans, before, strict=True) if b is None
+    )
+    return {**result, 'recovered': True, 'dropped_bytes': dropped}
+
+
+def _rewrite_file(mcap_path: Path, meta_topics: dict[str, dict[str, Any]]) -> tuple[_Scan, int]:
+    """Copy the complete records of an unfinished file into a finished one, then replace it."""
+    tmp = mcap_path.with_name(mcap_path.name + '.recover')
+    scan = _Scan(mcap_path)
+    schema_ids: dict[int, int] = {}
+    channel_ids: dict[int, int] = {}
+    type_schemas: dict[str, int] = {}
+    topics_done: set[str] = set()
+    pending = 0
+    try:
+        with tmp.open('wb') as stream:
+            writer = _open_mcap_writer(stream, 'zstd', str(mcap_path))
+            for channel, message in _iter_file_messages(scan, None):
+                if channel.id not in channel_ids:
+                    schema = scan.schemas.get(channel.schema_id)
+                    if schema is None:
+                        raise BagError(
+                            f"{mcap_path}: topic '{channel.topic}': schema "
+                            f'{channel.schema_id} missing'
+                        )
+                    if schema.id not in schema_ids:
+                        schema_ids[schema.id] = writer.register_schema(
+                            schema.name, schema.encoding, schema.data
+                        )
+                        type_schemas.setdefault(schema.name, schema_ids[schema.id])
+                    channel_ids[channel.id] = writer.register_channel(
+                        channel.topic,
+                        channel.message_encoding,
+                        schema_ids[schema.id],
+                        dict(channel.metadata),
+                    )
+                    topics_done.add(channel.topic)
+                writer.add_message(
+                    channel_id=channel_ids[channel.id],
+                    log_time=message.log_time,
+                    data=message.data,
+                    publish_time=message.publish_time,
+                    sequence=message.sequence,
+                )
+                pending += _MESSAGE_OVERHEAD + len(message.data)
+                if pending >= DEFAULT_CHUNK_SIZE:
+                    writer.flush()  # type: ignore[no-untyped-call]
+                    pending = 0
+            # Channels seen without messages, then topics only metadata.yaml knows.
+            for channel in scan.channels.values():
+                if channel.topic in topics_done or channel.schema_id not in scan.schemas:
+                    continue
+                schema = scan.schemas[channel.schema_id]
+                if schema.id not in schema_ids:
+                    schema_ids[schema.id] = writer.register_schema(
+                        schema.name, schema.encoding, schema.data
+                    )
+                    type_schemas.setdefault(schema.name, schema_ids[schema.id])
+                writer.register_channel(
+                    channel.topic,
+                    channel.message_encoding,
+                    schema_ids[schema.id],
+                    dict(channel.metadata),
+                )
+                topics_done.add(channel.topic)
+            for name, meta in meta_topics.items():
+                if name in topics_done:
+                    continue
+                try:
+                    text = message_definition(meta['type'])
+                    qos = _normalize_qos(meta['offered_qos_profiles'], name, str(mcap_path))
+                except BagError:
+                    continue
+                schema_id = type_schemas.get(meta['type'])
+                if schema_id is None:
+                    schema_id = writer.register_schema(meta['type'], 'ros2msg', text.encode())
+                    type_schemas[meta['type']] = schema_id
+                writer.register_channel(
+                    name, 'cdr', schema_id, _channel_metadata(qos, meta['type_description_hash'])
+                )
+                # Make it visible to the caller's topic listing via a synthetic channel.
+                fake_id = -len(topics_done) - 1
+                scan.channels[fake_id] = Channel(fake_id, name, 'cdr', -1, {})
+                scan.schemas[-1] = Schema(-1, meta['type'], 'ros2msg', b'')
+                topics_done.add(name)
+            writer.flush()  # type: ignore[no-untyped-call]
+            writer.finish()  # type: ignore[no-untyped-call]
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.replace(tmp, mcap_path)
+        _fsync_dir(mcap_path.parent)
+    except OSError as err:
+        tmp.unlink(missing_ok=True)
+        raise BagError(f'{mcap_path}: recovery failed: {err}') from None
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    cut = scan.size - scan.complete_bytes
+    scan.finished = True
+    scan.size = scan.complete_bytes = mcap_path.stat().st_size
+    return scan, cut
+
+
+def _is_finite(value: float) -> bool:
+    return math.isfinite(value)

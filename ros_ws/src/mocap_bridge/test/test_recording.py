@@ -1,0 +1,125 @@
+"""Per-trial bag splitting, trial events and node options, without ROS."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from mocap_bridge.errors import MocapBridgeError
+from mocap_bridge.recording import RecordOptions, TrialRecorder
+from mocap_bridge.replay import ReplayOptions, frame_stamp_ns, send_offset_s
+from mocap_bridge.trial import TrialEvent, TrialEventError
+
+
+class FakeWriter:
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.topics: list[str] = []
+        self.messages: list[tuple[str, int, bytes]] = []
+        self.closed = False
+
+    def add_topic(self, name: str, msgtype: str, *, qos_profiles: str | None = None) -> None:
+        assert name not in self.topics
+        self.topics.append(name)
+
+    def write(self, topic: str, log_time_ns: int, cdr: bytes) -> None:
+        assert not self.closed and topic in self.topics
+        self.messages.append((topic, log_time_ns, cdr))
+
+    def flush(self) -> None:
+        pass
+
+    def close(self) -> None:
+        self.closed = True
+
+
+def make_recorder(tmp_path: Path) -> tuple[TrialRecorder, list[FakeWriter]]:
+    writers: list[FakeWriter] = []
+
+    def open_writer(path: Path) -> FakeWriter:
+        writers.append(FakeWriter(path))
+        return writers[-1]
+
+    options = RecordOptions(output_dir=str(tmp_path), end_grace_s=0.5, idle_timeout_s=2.0)
+    recorder = TrialRecorder(options, open_writer, frozenset({'desc'}), lambda _: None)
+    return recorder, writers
+
+
+def event(kind: str, iteration: int = 0) -> TrialEvent:
+    return TrialEvent(kind, 'take 1', iteration, 0, 10, 120.0)
+
+
+def test_one_bag_per_trial_with_latched_topics_repeated(tmp_path: Path) -> None:
+    recorder, writers = make_recorder(tmp_path)
+    recorder.on_message('desc', 'std_msgs/msg/String', b'urdf', 1)
+    assert writers == []  # a description alone opens no bag
+    for iteration in range(2):
+        t = 10 + iteration * 100
+        recorder.on_event(event('start', iteration), 'ev', 'std_msgs/msg/String', b's', t)
+        recorder.on_message('js', 'sensor_msgs/msg/JointState', b'f', t + 1)
+        recorder.on_event(event('end', iteration), 'ev', 'std_msgs/msg/String', b'e', t + 2)
+        recorder.on_message('js', 'sensor_msgs/msg/JointState', b'late', t + 3)  # in flight
+    recorder.tick(10**12)
+    assert [w.path.name for w in writers] == ['take_1_iter0', 'take_1_iter1']
+    for w in writers:
+        assert w.closed
+        assert [m[2] for m in w.messages] == [b'urdf', b's', b'f', b'e', b'late']
+
+
+def test_end_grace_and_live_idle_timeout(tmp_path: Path) -> None:
+    recorder, writers = make_recorder(tmp_path)
+    recorder.on_event(event('start'), 'ev', 'std_msgs/msg/String', b's', 0)
+    recorder.on_event(event('end'), 'ev', 'std_msgs/msg/String', b'e', 1_000)
+    recorder.tick(1_000 + 400_000_000)
+    assert not writers[0].closed
+    recorder.tick(1_000 + 500_000_000)
+    assert writers[0].closed
+    recorder.on_message('js', 'sensor_msgs/msg/JointState', b'x', 3_000_000_000)  # no trial
+    assert writers[1].path.name.startswith('live_')
+    recorder.tick(4_000_000_000)
+    assert not writers[1].closed
+    recorder.tick(5_000_000_001)
+    assert writers[1].closed
+
+
+def test_existing_bag_folder_is_never_overwritten(tmp_path: Path) -> None:
+    (tmp_path / 'take_1_iter0').mkdir()
+    recorder, writers = make_recorder(tmp_path)
+    recorder.on_event(event('start'), 'ev', 'std_msgs/msg/String', b's', 0)
+    assert writers[0].path.name == 'take_1_iter0_1'
+
+
+def test_trial_event_round_trip_and_refusals() -> None:
+    original = TrialEvent('end', 'a', 2, 123, 92, 120.0, 'x.amc')
+    assert TrialEvent.from_json(original.to_json()) == original
+    for text in ['nope', '[]', '{"kind": "start"}',
+                 original.to_json().replace('"end"', '"middle"'),
+                 original.to_json().replace('92', '"92"')]:
+        with pytest.raises(TrialEventError):
+            TrialEvent.from_json(text)
+
+
+@pytest.mark.parametrize(
+    ('field', 'value'),
+    [('rate_scale', 0.0), ('rate_scale', -1.0), ('iterations', 0), ('start_delay', -1.0),
+     ('start_delay', math.inf), ('file', ''), ('wait_for_subscribers', -1)],
+)
+def test_replay_options_name_the_bad_parameter(field: str, value: object) -> None:
+    kwargs: dict[str, object] = {'file': 'x.amc', field: value}
+    with pytest.raises(MocapBridgeError, match=field):
+        ReplayOptions(**kwargs)  # type: ignore[arg-type]
+
+
+def test_record_options_name_the_bad_parameter() -> None:
+    with pytest.raises(MocapBridgeError, match='flush_period_s'):
+        RecordOptions(flush_period_s=0.0)
+    with pytest.raises(MocapBridgeError, match='topics'):
+        RecordOptions(topics=('a:notatype',))
+
+
+def test_replay_schedule() -> None:
+    assert frame_stamp_ns(1_000, 120, 120.0) == 1_000 + 1_000_000_000
+    assert send_offset_s(120, 120.0, 4.0) == pytest.approx(0.25)
+    assert send_offset_s(120, 120.0, math.inf) == 0.0
