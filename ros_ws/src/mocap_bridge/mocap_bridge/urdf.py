@@ -15,6 +15,7 @@ wide enough never to bind (``±HUMAN_ANGLE_LIMIT`` rad, ``±HUMAN_TRAVEL_LIMIT``
 
 from __future__ import annotations
 
+import warnings
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -32,7 +33,9 @@ def _fmt(values: FloatArray) -> str:
 
 
 def _origin(parent: ET.Element, xyz: FloatArray, quat: FloatArray) -> None:
-    rpy = Rotation.from_quat(quat).as_euler('xyz')  # URDF rpy: fixed-axis roll, pitch, yaw
+    with warnings.catch_warnings():  # at ±90° pitch scipy picks yaw = 0: still exact
+        warnings.simplefilter('ignore', UserWarning)
+        rpy = Rotation.from_quat(quat).as_euler('xyz')  # URDF rpy: fixed-axis roll, pitch, yaw
     ET.SubElement(parent, 'origin', xyz=_fmt(xyz), rpy=_fmt(rpy))
 
 

@@ -128,3 +128,40 @@ def test_sigkilled_recorder_leaves_a_readable_bag(tmp_path: Path, ros_domain: in
     lost_s = (killed_at - frames[-1][0]) * 1e-9
     assert lost_s <= flush_period + 0.1, f'lost {lost_s:.3f} s > bound {flush_period} s'
     print(f'SIGKILL: {len(frames)} frames kept, tail lost {lost_s * 1000:.0f} ms')
+
+
+def test_bag_replay_reproduces_a_recorded_trial(tmp_path: Path, ros_domain: int) -> None:
+    record, replay = start_graph(tmp_path / 'first', ros_domain, AMC, 4.0)
+    bag_dir = tmp_path / 'first' / 'bags' / f'{AMC.stem}_iter0'
+    try:
+        assert replay.wait(60) == 0, replay.log_tail()
+        wait_until(lambda: (bag_dir / 'metadata.yaml').exists(), 10, 'the trial bag')
+        time.sleep(1.5)
+    finally:
+        assert record.stop() == 0, record.log_tail()
+
+    env = child_env(ros_domain, {'ROS_LOG_DIR': str(tmp_path / 'ros_log')})
+    second = tmp_path / 'second'
+    record = NodeProcess('mocap_bridge', 'record', log_dir=second / 'logs', env=env,
+                         params={'output_dir': str(second / 'bags')}).start()
+    player = NodeProcess('mocap_bridge', 'bag_replay', log_dir=second / 'logs', env=env,
+                         params={'bag': str(bag_dir), 'rate_scale': 2.0,
+                                 'wait_for_subscribers': 1}).start()
+    try:
+        assert player.wait(60) == 0, player.log_tail()
+        replayed = second / 'bags' / bag_dir.name
+        wait_until(lambda: (replayed / 'metadata.yaml').exists(), 10, 'the replayed bag')
+        time.sleep(1.5)
+    finally:
+        assert record.stop() == 0, record.log_tail()
+
+    def frames(bag: Path) -> list[bytes]:
+        return [m.data for m in read_bag(bag) if m.topic == 'human/joint_states']
+
+    original = frames(bag_dir)
+    assert len(original) == 92
+    assert frames(replayed) == original  # byte for byte, header stamps included
+    gaps = np.diff([t for t, _ in joint_messages(replayed)]) * 1e-9
+    recorded = np.diff([t for t, _ in joint_messages(bag_dir)]) * 1e-9
+    # recorded timing scaled by 2: the replayed trial lasts half as long (within 50 ms)
+    assert abs(gaps.sum() - recorded.sum() / 2.0) < 0.05

@@ -24,7 +24,11 @@ def random_skeleton(rng: np.random.Generator, count: int = 12) -> Skeleton:
         names=tuple(f'seg{j}' for j in range(count)),
         parents=tuple(parents),
         offsets=rng.normal(0.0, 0.2, (count, 3)),
-        rest_rotations=Rotation.random(count, random_state=1).as_quat(),
+        # random rest rotations, one exactly at URDF's rpy singularity (pitch 90°)
+        rest_rotations=np.vstack([
+            Rotation.from_euler('xyz', [0.3, np.pi / 2, -0.7]).as_quat(),
+            Rotation.random(count - 1, random_state=1).as_quat(),
+        ])[rng.permutation(count)],
         channels=tuple(channels),
         ends=rng.normal(0.0, 0.2, (count, 3)),
         world_rotation=Y_UP_TO_Z_UP.as_quat(),

@@ -1,0 +1,11 @@
+# Parameters of `ros2 run mocap_bridge bag_replay --ros-args --params-file bag_replay.yaml`.
+bag_replay:
+  ros__parameters:
+    bag: bags/HDM_bd_rotateArmsBothBackward1Reps_001_120_iter0
+    topics: []                # [] = every topic in the bag
+    rate_scale: 1.0           # 1.0 = recorded timing; .inf = as fast as possible
+    start_delay: 0.0          # [s]
+    wait_for_subscribers: 0   # wait for this many subscribers on wait_topic before playing
+    wait_topic: human/joint_states
+    wait_timeout: 10.0        # [s]
+    exit_when_done: true
