@@ -80,7 +80,10 @@ def replay_timing(files: list[Path], repeats: int = 3) -> tuple[float, float]:
             for path in files:
                 arrivals.clear()
                 replay = NodeProcess(
-                    'mocap_bridge', 'replay', log_dir=log_dir, env=child_env(),
+                    'mocap_bridge',
+                    'replay',
+                    log_dir=log_dir,
+                    env=child_env(),
                     params={'file': str(path), 'wait_for_subscribers': 1},
                 ).start()
                 while replay.running():

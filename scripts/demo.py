@@ -31,19 +31,32 @@ def main() -> int:
     bags = out / 'bags'
     with domain_id() as domain:
         env = child_env(int(domain), {'ROS_LOG_DIR': str(out / 'ros_log')})
-        record = NodeProcess('mocap_bridge', 'record', log_dir=out / 'logs', env=env,
-                             params={'output_dir': str(bags)}).start()
+        record = NodeProcess(
+            'mocap_bridge',
+            'record',
+            log_dir=out / 'logs',
+            env=env,
+            params={'output_dir': str(bags)},
+        ).start()
         try:
             for n, trial in enumerate(TRIALS, 1):
                 replay = NodeProcess(
-                    'mocap_bridge', 'replay', log_dir=out / 'logs', env=env,
-                    node_name='replay', params={'file': str(trial), 'rate_scale': args.rate_scale,
-                                                'wait_for_subscribers': 1},
+                    'mocap_bridge',
+                    'replay',
+                    log_dir=out / 'logs',
+                    env=env,
+                    node_name='replay',
+                    params={
+                        'file': str(trial),
+                        'rate_scale': args.rate_scale,
+                        'wait_for_subscribers': 1,
+                    },
                 ).start()
                 code = replay.wait(120)
                 if code != 0:
-                    raise NodeProcessError(f'replay of {trial.name} exited {code}\n'
-                                           f'{replay.log_tail()}')
+                    raise NodeProcessError(
+                        f'replay of {trial.name} exited {code}\n{replay.log_tail()}'
+                    )
                 print(f'[{n}/{len(TRIALS)}] {trial.stem}: replayed', flush=True)
             time.sleep(1.0)  # the recorder closes a trial's bag 0.5 s after its end event
         finally:

@@ -19,13 +19,22 @@ PACKAGES = ['mocap_bridge', 'retarget_core', 'limit_filters', 'db_sim_robot', 't
 
 #: Python module → the package.xml key that provides it.
 DEPENDENCY_KEYS = {
-    'rclpy': 'rclpy', 'sensor_msgs': 'sensor_msgs', 'std_msgs': 'std_msgs',
-    'builtin_interfaces': 'builtin_interfaces', 'rcl_interfaces': 'rcl_interfaces',
-    'ament_index_python': 'ament_index_python', 'numpy': 'python3-numpy',
-    'scipy': 'python3-scipy', 'yaml': 'python3-yaml', 'ezc3d': 'python3-ezc3d-pip',
-    'mcap': 'python3-mcap-pip', 'mcap_ros2': 'python3-mcap-pip',
-    'rosbags': 'python3-rosbags-pip', 'pinocchio': 'python3-pinocchio',
-    'mujoco': 'python3-mujoco-pip', 'matplotlib': 'python3-matplotlib',
+    'rclpy': 'rclpy',
+    'sensor_msgs': 'sensor_msgs',
+    'std_msgs': 'std_msgs',
+    'builtin_interfaces': 'builtin_interfaces',
+    'rcl_interfaces': 'rcl_interfaces',
+    'ament_index_python': 'ament_index_python',
+    'numpy': 'python3-numpy',
+    'scipy': 'python3-scipy',
+    'yaml': 'python3-yaml',
+    'ezc3d': 'python3-ezc3d-pip',
+    'mcap': 'python3-mcap-pip',
+    'mcap_ros2': 'python3-mcap-pip',
+    'rosbags': 'python3-rosbags-pip',
+    'pinocchio': 'python3-pinocchio',
+    'mujoco': 'python3-mujoco-pip',
+    'matplotlib': 'python3-matplotlib',
 }
 
 

@@ -15,7 +15,7 @@ setup(
     zip_safe=True,
     maintainer='Puppeteer maintainers',
     maintainer_email='maintainers@puppeteer.invalid',
-    description='Maps the human skeleton onto the robot\'s joints (orientation matching, torso triangle, two solution tracks through the shoulder\'s gimbal lock).',
+    description="Maps the human skeleton onto the robot's joints (orientation matching, torso triangle, two solution tracks through the shoulder's gimbal lock).",
     license='Apache-2.0',
     entry_points={'console_scripts': []},
 )

@@ -15,7 +15,7 @@ setup(
     zip_safe=True,
     maintainer='Puppeteer maintainers',
     maintainer_email='maintainers@puppeteer.invalid',
-    description='Feedforward torque learning across trials, trial orchestration and the paper\'s assessment.',
+    description="Feedforward torque learning across trials, trial orchestration and the paper's assessment.",
     license='Apache-2.0',
     entry_points={'console_scripts': []},
 )

@@ -1,1 +1,1 @@
-"""limit_filters: Joint-limit scaling and the forward/backward velocity limiter, offline and streaming with a lookahead buffer."""
+"""limit_filters: joint-limit scaling and velocity limiting, offline and streaming."""

@@ -5,7 +5,7 @@ bag_replay:
     topics: []                # [] = every topic in the bag
     rate_scale: 1.0           # 1.0 = recorded timing; .inf = as fast as possible
     start_delay: 0.0          # [s]
-    wait_for_subscribers: 0   # wait for this many subscribers on wait_topic before playing
-    wait_topic: human/joint_states
+    wait_for_subscribers: 0   # wait for this many subscribers on each wait_topics entry
+    wait_topics: [human/joint_states, trial/events]
     wait_timeout: 10.0        # [s]
     exit_when_done: true

@@ -5,14 +5,15 @@ from CDR bytes and message type names such as ``sensor_msgs/msg/JointState``. It
 ``rclpy``, so the same code runs in a recorder node (which subscribes with ``raw=True`` and
 hands the bytes to :meth:`BagWriter.write`), in scripts and in tests.
 
-The file is what ``ros2 bag record -s mcap`` (Jazzy) writes: MCAP profile ``ros2``; one schema
+The file follows what ``ros2 bag record -s mcap`` (Jazzy) writes: MCAP profile ``ros2``; one schema
 per type with encoding ``ros2msg`` and the full definition text that rosbag2 embeds (the
 ``.msg`` file as installed, then every dependency once behind a
 ``================================================================================`` /
 ``MSG: pkg/Type`` line, dependencies in sorted order, depth first); channels with message
 encoding ``cdr`` and the metadata keys ``offered_qos_profiles`` and ``topic_type_hash``;
-zstd-compressed chunks with message indexes; on close, a ``rosbag2`` metadata record, the
-summary (schemas, channels, statistics, chunk indexes) and the footer. ``metadata.yaml`` is
+a ``rosbag2`` metadata record (``serialized_metadata``) at open and again at close;
+zstd-compressed chunks with message indexes; on close the summary (schemas, channels,
+statistics, chunk and metadata indexes) and the footer. ``metadata.yaml`` is
 rosbag2's version 9 layout with ``ros_distro: jazzy``.
 
 Crash safety
@@ -39,15 +40,14 @@ sync per flush.
 
 The unfinished file has no summary and no footer. :func:`read_bag` and :func:`bag_info` read
 it sequentially and stop cleanly at the truncation; :func:`recover` rewrites it into a
-finished file, so tools that need the summary (``rosbags``, ``mcap`` seeking readers,
-``ros2 bag``) read it.
+finished file for the tools that need the summary (``rosbags``, ``mcap``'s seeking reader;
+``ros2 bag info`` reads ``metadata.yaml``, which recover rewrites too).
 """
 
 from __future__ import annotations
 
 import io
 import json
-import math
 import os
 import re
 import struct
@@ -121,6 +121,12 @@ _QOS_POLICIES: dict[str, tuple[str, ...]] = {
         'unknown',
         'best_available',
     ),
+}
+_QOS_DEFAULTS = {
+    'history': 'unknown',
+    'reliability': 'reliable',
+    'durability': 'volatile',
+    'liveliness': 'automatic',
 }
 _QOS_DURATIONS = ('deadline', 'lifespan', 'liveliness_lease_duration')
 _QOS_KEYS = (
@@ -232,11 +238,13 @@ def _msg_full_text(root: str) -> str:
 
     def expand(msgtype: str, depth: int) -> str:
         if depth <= 0:
-            raise BagError(f"message type '{root}': definition nests deeper than {depth}")
+            raise BagError(
+                f"message type '{root}': definition nests deeper than {_MAX_DEFINITION_DEPTH}"
+            )
         path = _interface_file(msgtype, '.msg')
         if path is None:
             raise _DefinitionNotFound(msgtype)
-        text = path.read_text(encoding='utf-8')
+        text = path.read_bytes().decode('utf-8')  # bytes as installed, no newline translation
         parts = [text]
         for dep in _msg_dependencies(text, _split_type(msgtype)[0]):
             if dep not in seen:
@@ -318,9 +326,7 @@ def type_description_hash(msgtype: str) -> str:
     try:
         return str(_typestore().hash_rihs01(canonical))
     except Exception as err:
-        raise BagError(
-            f"message type '{canonical}': no type description hash ({err})"
-        ) from None
+        raise BagError(f"message type '{canonical}': no type description hash ({err})") from None
 
 
 # ---------------------------------------------------------------------------------------------
@@ -367,17 +373,15 @@ def _normalize_profile(raw: object, where: str) -> dict[str, Any]:
         value = raw.get(key)
         if key in _QOS_POLICIES:
             choices = _QOS_POLICIES[key]
-            default = {'history': 'unknown', 'liveliness': 'automatic'}.get(key)
-            default = default or {'reliability': 'reliable', 'durability': 'volatile'}[key]
             if value is None:
-                value = default
+                value = _QOS_DEFAULTS[key]
             elif isinstance(value, int) and not isinstance(value, bool):
                 if not 0 <= value < len(choices):
                     raise BagError(f'{where}: QoS {key} {value} out of range')
                 value = choices[value]
             elif not isinstance(value, str) or value.lower() not in choices:
                 raise BagError(f'{where}: QoS {key} {value!r}; expected one of {choices}')
-            out[key] = str(value).lower()
+            out[key] = value.lower()
         elif key == 'depth':
             if value is None:
                 value = 0
@@ -418,10 +422,24 @@ def _normalize_qos(
 
 
 class _MetadataDumper(yaml.SafeDumper):
-    """Indents block sequences under their key, as rosbag2's yaml-cpp output does."""
+    """Writes YAML as rosbag2's yaml-cpp does: indented sequences, ``~``, ``""``."""
 
     def increase_indent(self, flow: bool = False, indentless: bool = False) -> None:
         super().increase_indent(flow, False)
+
+
+def _represent_none(dumper: yaml.SafeDumper, _: None) -> yaml.ScalarNode:
+    return dumper.represent_scalar('tag:yaml.org,2002:null', '~')
+
+
+def _represent_str(dumper: yaml.SafeDumper, value: str) -> yaml.ScalarNode:
+    return dumper.represent_scalar(
+        'tag:yaml.org,2002:str', value, style='"' if not value else None
+    )
+
+
+_MetadataDumper.add_representer(type(None), _represent_none)
+_MetadataDumper.add_representer(str, _represent_str)
 
 
 def _dump_yaml(data: object) -> str:
@@ -487,9 +505,36 @@ def _bag_metadata(
     }
 
 
+@lru_cache(maxsize=1024)
+def _topic_block(topic_metadata_json: str) -> str:
+    """YAML lines of one ``topic_metadata`` entry at its place in metadata.yaml (cached)."""
+    entry = {'topic_metadata': json.loads(topic_metadata_json)}
+    return ''.join(f'    {line}\n' for line in _dump_yaml([entry]).splitlines())
+
+
+def _metadata_text(info: Mapping[str, Any]) -> str:
+    """``metadata.yaml`` text; the static per-topic blocks come from a cache.
+
+    A recorder rewrites the file several times a second, and emitting every topic's QoS
+    profiles each time costs ~1 ms per topic in pure-Python YAML, so only the counts are new.
+    """
+    topics = info['topics_with_message_count']
+    if not topics:
+        return _dump_yaml({'rosbag2_bagfile_information': dict(info)})
+    head = _dump_yaml({'rosbag2_bagfile_information': {**info, 'topics_with_message_count': []}})
+    blocks = ''.join(
+        _topic_block(json.dumps(t['topic_metadata'], sort_keys=False))
+        + f'      message_count: {int(t["message_count"])}\n'
+        for t in topics
+    )
+    placeholder = '  topics_with_message_count: []\n'
+    assert head.count(placeholder) == 1
+    return head.replace(placeholder, f'  topics_with_message_count:\n{blocks}')
+
+
 def _write_metadata_yaml(folder: Path, info: Mapping[str, Any], *, fsync: bool) -> None:
     """Atomically replace ``folder/metadata.yaml`` (temporary file, then os.replace)."""
-    text = _dump_yaml({'rosbag2_bagfile_information': dict(info)})
+    text = _metadata_text(info)
     target = folder / 'metadata.yaml'
     tmp = folder / 'metadata.yaml.tmp'
     with tmp.open('w', encoding='utf-8') as out:
@@ -645,6 +690,8 @@ class BagWriter:
         try:
             self._stream: IO[bytes] = self._mcap_path.open('xb')
             self._mcap = _open_mcap_writer(self._stream, compression, str(self._folder))
+            # rosbag2 stores its metadata in the file at open (no messages yet) and at close.
+            self._add_rosbag2_record()
             self._mcap.flush()  # type: ignore[no-untyped-call]
             self._write_metadata()
         except OSError as err:
@@ -706,13 +753,13 @@ class BagWriter:
                 raise BagError(f'{self._folder}: topic name {name!r}; expected a non-empty str')
             if name in self._topics:
                 raise BagError(f"{self._folder}: topic '{name}': added twice")
-            canonical = _canonical_type(msgtype)
             qos = _normalize_qos(qos_profiles, name, str(self._folder))
-            type_hash = type_description_hash(canonical)
             try:
+                canonical = _canonical_type(msgtype)
+                text = message_definition(canonical)
+                type_hash = type_description_hash(canonical)
                 schema_id = self._schemas.get(canonical)
                 if schema_id is None:
-                    text = message_definition(canonical)
                     schema_id = self._mcap.register_schema(
                         name=canonical, encoding='ros2msg', data=text.encode('utf-8')
                     )
@@ -771,7 +818,9 @@ class BagWriter:
             except (OSError, struct.error, TypeError) as err:
                 raise BagError(f"{self._folder}: topic '{topic}': write failed: {err}") from None
             state.count += 1
-            self._start_ns = log_time_ns if self._start_ns is None else min(self._start_ns, log_time_ns)
+            self._start_ns = (
+                log_time_ns if self._start_ns is None else min(self._start_ns, log_time_ns)
+            )
             self._end_ns = log_time_ns if self._end_ns is None else max(self._end_ns, log_time_ns)
             self._pending_bytes += _MESSAGE_OVERHEAD + len(cdr)
             self._pending_messages += 1
@@ -827,8 +876,7 @@ class BagWriter:
             self._closed = True
             try:
                 self._mcap.flush()  # type: ignore[no-untyped-call]
-                info = self._metadata()
-                self._mcap.add_metadata('rosbag2', {'serialized_metadata': _dump_yaml(info)})
+                info = self._add_rosbag2_record()
                 self._mcap.finish()  # type: ignore[no-untyped-call]
                 self._stream.flush()
                 if self._fsync:
@@ -866,6 +914,11 @@ class BagWriter:
         return _bag_metadata(
             self._file_name, self._topics.values(), self._start_ns, self._end_ns, self._custom_data
         )
+
+    def _add_rosbag2_record(self) -> dict[str, Any]:
+        info = self._metadata()
+        self._mcap.add_metadata('rosbag2', {'serialized_metadata': _dump_yaml(info)})
+        return info
 
     def _write_metadata(self) -> None:
         _write_metadata_yaml(self._folder, self._metadata(), fsync=self._fsync)
@@ -941,14 +994,13 @@ def _parse_record(opcode: int, body: bytes, path: Path, offset: int) -> object:
         if opcode == Opcode.MESSAGE:
             return Message.read(stream, len(body))
         if opcode == Opcode.CHUNK:
-            chunk = Chunk.read(stream)
-            if stream.count != len(body) and len(chunk.data) != len(body) - (stream.count - 0):
-                pass
-            return chunk
+            return Chunk.read(stream)
         if opcode == Opcode.FOOTER:
             return Footer.read(stream)
     except (McapError, struct.error, UnicodeDecodeError, ValueError) as err:
-        raise BagError(f'{path}: corrupt MCAP record (opcode {opcode}) at byte {offset}: {err}')
+        raise BagError(
+            f'{path}: corrupt MCAP record (opcode {opcode}) at byte {offset}: {err}'
+        ) from None
     return None
 
 
@@ -962,48 +1014,55 @@ def _iter_records(scan: _Scan) -> Iterator[Schema | Channel | Message]:
     """
     path = scan.path
     try:
-        stream = path.open('rb')
+        with path.open('rb') as stream:
+            yield from _read_records(stream, scan)
     except OSError as err:
-        raise BagError(f'{path}: cannot open MCAP file: {err}') from None
-    with stream:
-        scan.size = os.fstat(stream.fileno()).st_size
-        magic = stream.read(len(_MAGIC))
-        if magic != _MAGIC:
-            if _MAGIC.startswith(magic):
-                return  # cut inside the opening magic: an empty, unfinished file
-            raise BagError(f'{path}: not an MCAP file (starts with {magic!r})')
-        scan.complete_bytes = offset = len(_MAGIC)
-        in_data = True
-        while True:
-            head = stream.read(9)
-            if len(head) < 9:
-                return
-            opcode, length = struct.unpack('<BQ', head)
-            if length > scan.size - offset - 9:
-                return  # record cut by the end of the file
-            body = stream.read(length)
-            if len(body) < length:
-                return
-            record = _parse_record(opcode, body, path, offset) if in_data or opcode == 2 else None
-            offset += 9 + length
-            scan.complete_bytes = offset
-            if opcode == Opcode.DATA_END:
-                in_data = False
-            elif isinstance(record, Footer):
-                scan.finished = stream.read(len(_MAGIC)) == _MAGIC
-                return
-            elif isinstance(record, Header):
-                scan.header = record
-            elif isinstance(record, Chunk):
-                try:
-                    inner = breakup_chunk(record, validate_crc=True)
-                except Exception as err:  # zstd/lz4/crc/struct errors of a damaged chunk
-                    raise BagError(f'{path}: corrupt chunk at byte {offset}: {err}') from None
-                for item in inner:
-                    if isinstance(item, (Schema, Channel, Message)):
-                        yield item
-            elif isinstance(record, (Schema, Channel, Message)):
-                yield record
+        raise BagError(f'{path}: cannot read MCAP file: {err}') from None
+
+
+def _read_records(stream: IO[bytes], scan: _Scan) -> Iterator[Schema | Channel | Message]:
+    path = scan.path
+    scan.size = os.fstat(stream.fileno()).st_size
+    magic = stream.read(len(_MAGIC))
+    if magic != _MAGIC:
+        if _MAGIC.startswith(magic):
+            return  # cut inside the opening magic: an empty, unfinished file
+        raise BagError(f'{path}: not an MCAP file (starts with {magic!r})')
+    scan.complete_bytes = offset = len(_MAGIC)
+    in_data = True
+    while True:
+        head = stream.read(9)
+        if len(head) < 9:
+            return
+        opcode, length = struct.unpack('<BQ', head)
+        if length > scan.size - offset - 9:
+            return  # record cut by the end of the file
+        body = stream.read(length)
+        if len(body) < length:
+            return
+        wanted = in_data or opcode == Opcode.FOOTER
+        record = _parse_record(opcode, body, path, offset) if wanted else None
+        inner: Sequence[object] = ()
+        if isinstance(record, Chunk):
+            try:
+                inner = breakup_chunk(record, validate_crc=True)
+            except Exception as err:  # zstd/lz4/crc/struct errors of a damaged chunk
+                raise BagError(f'{path}: corrupt chunk at byte {offset}: {err}') from None
+        offset += 9 + length
+        scan.complete_bytes = offset
+        if opcode == Opcode.DATA_END:
+            in_data = False
+        elif isinstance(record, Footer):
+            scan.finished = stream.read(len(_MAGIC)) == _MAGIC
+            return
+        elif isinstance(record, Header):
+            scan.header = record
+        elif isinstance(record, Chunk):
+            for item in inner:
+                if isinstance(item, (Schema, Channel, Message)):
+                    yield item
+        elif isinstance(record, (Schema, Channel, Message)):
+            yield record
 
 
 def _iter_file_messages(
@@ -1071,7 +1130,7 @@ def _bag_files(path: str | os.PathLike[str]) -> tuple[Path, list[Path], dict[str
         raise BagError(f'{target}: storage {storage!r} not supported; expected mcap')
     if (info.get('compression_mode') or '').lower() not in ('', 'none'):
         raise BagError(
-            f"{target}: compression_mode {info.get('compression_mode')!r} not supported"
+            f'{target}: compression_mode {info.get("compression_mode")!r} not supported'
         )
     names = info.get('relative_file_paths')
     if not isinstance(names, list) or not names:
@@ -1192,6 +1251,8 @@ def _info_from_scans(
         'end_ns': end,
         'duration_ns': (end - start) if start is not None and end is not None else 0,
         'topics': topics,
+        'message_counts': {name: entry['message_count'] for name, entry in topics.items()},
+        'types': {name: entry['type'] for name, entry in topics.items()},
         'metadata_message_count': meta_count if isinstance(meta_count, int) else None,
         'messages_recovered': sum(s.message_count for s in scans if not s.finished),
         'truncated_bytes': sum(s.size - s.complete_bytes for s in scans if not s.finished),
@@ -1207,27 +1268,32 @@ def _metadata_topics(info: dict[str, Any] | None) -> dict[str, dict[str, Any]]:
         name, msgtype = meta.get('name'), meta.get('type')
         if not isinstance(name, str) or not isinstance(msgtype, str):
             continue
-        qos = meta.get('offered_qos_profiles', [])
-        if isinstance(qos, str):
-            try:
-                qos = yaml.safe_load(qos) if qos.strip() else []
-            except yaml.YAMLError:
-                qos = []
         out[name] = {
             'type': msgtype,
             'type_description_hash': str(meta.get('type_description_hash', '')),
-            'offered_qos_profiles': qos if isinstance(qos, list) else [],
+            'offered_qos_profiles': _lenient_qos(meta.get('offered_qos_profiles', []), name),
         }
     return out
 
 
-def _qos_from_channel(channel: Channel) -> list[Any]:
-    text = channel.metadata.get('offered_qos_profiles', '')
-    try:
-        loaded = yaml.safe_load(text) if text.strip() else []
-    except yaml.YAMLError:
+def _lenient_qos(qos: object, topic: str) -> list[Any]:
+    """QoS profiles read from a bag, normalized when valid, else kept as they are."""
+    if not isinstance(qos, (str, list)):
         return []
-    return loaded if isinstance(loaded, list) else []
+    try:
+        return _normalize_qos(qos, topic, '')
+    except BagError:
+        if isinstance(qos, list):
+            return qos
+        try:
+            loaded = yaml.safe_load(qos)
+        except yaml.YAMLError:
+            return []
+        return loaded if isinstance(loaded, list) else []
+
+
+def _qos_from_channel(channel: Channel) -> list[Any]:
+    return _lenient_qos(channel.metadata.get('offered_qos_profiles', ''), channel.topic)
 
 
 def bag_info(path: str | os.PathLike[str]) -> dict[str, Any]:
@@ -1243,7 +1309,8 @@ def bag_info(path: str | os.PathLike[str]) -> dict[str, Any]:
         ``message_count`` (complete messages in the files), ``start_ns``, ``end_ns``,
         ``duration_ns`` (log times [ns]; start/end ``None`` without messages), ``topics``
         (name → ``type``, ``message_count``, ``type_description_hash``,
-        ``offered_qos_profiles``), ``metadata_message_count`` (what ``metadata.yaml`` says;
+        ``offered_qos_profiles``), ``message_counts`` (name → count), ``types`` (name → type),
+        ``metadata_message_count`` (what ``metadata.yaml`` says;
         ``None`` without it), ``messages_recovered`` (messages found by scanning unfinished
         files: what :func:`recover` keeps) and ``truncated_bytes`` (cut bytes after the last
         complete record, which recover drops).
@@ -1259,14 +1326,16 @@ def bag_info(path: str | os.PathLike[str]) -> dict[str, Any]:
 def recover(path: str | os.PathLike[str]) -> dict[str, Any]:
     """Turn an unfinished bag (killed writer) into a finished one, in place.
 
-    Each unfinished MCAP file is rewritten — every complete message, in order, into a new
-    file with chunks, message indexes, the ``rosbag2`` metadata record, summary and footer —
-    next to the old one, synced, then moved over it with :func:`os.replace`; a crash during
-    recovery leaves the original. ``metadata.yaml`` is then rewritten (atomically) with the
-    counts and times of the recovered messages; topic QoS and hashes are kept from the old
-    ``metadata.yaml`` or the channel records. Topics listed in ``metadata.yaml`` but absent
-    from the file get a channel (no messages) when their definition is known. A finished bag
-    is left untouched.
+    An unfinished MCAP file is rewritten — every complete message, in order, into a new file
+    with chunks, message indexes, summary and footer — next to the old one, synced, then moved
+    over it with :func:`os.replace`, so a crash during recovery leaves the original.
+    ``metadata.yaml`` is then rewritten (atomically) with the counts and times of the recovered
+    messages; topic QoS and hashes are kept from the old ``metadata.yaml`` or the channel
+    records. Topics listed in ``metadata.yaml`` but absent from the file get a channel (without
+    messages) when their definition is known. A finished bag whose ``metadata.yaml`` agrees
+    with its summary is left untouched; one whose ``metadata.yaml`` is stale (a kill between
+    the footer and the last metadata rewrite) gets a new ``metadata.yaml``. Handles one-file
+    bags, which is what :class:`BagWriter` writes.
 
     Args:
         path: the bag folder.
@@ -1278,24 +1347,36 @@ def recover(path: str | os.PathLike[str]) -> dict[str, Any]:
     Raises:
         BagError: not a bag folder, a damaged record, or an OS error.
     """
-    folder, files, info = _bag_files(path)
     if Path(path).is_file():
         raise BagError(f'{path}: recover() needs the bag folder, not the .mcap file')
-    before = [_summary_scan(f) for f in files]
-    if all(s is not None for s in before) and info is not None:
-        result = _info_from_scans(folder, [s for s in before if s is not None], info)
-        return {**result, 'recovered': False, 'dropped_bytes': 0}
-    meta_topics = _metadata_topics(info)
-    dropped = 0
-    scans: list[_Scan] = []
-    for mcap_path, summary in zip(files, before, strict=True):
-        if summary is not None:
-            scans.append(summary)
-            continue
-        scan, cut = _rewrite_file(mcap_path, meta_topics if len(files) == 1 else {})
-        scans.append(scan)
-        dropped += cut
-    result = _info_from_scans(folder, scans, info)
+    folder, files, info = _bag_files(path)
+    if len(files) != 1:
+        raise BagError(f'{folder}: recover() handles one-file bags; this has {len(files)} files')
+    (mcap_path,) = files
+    scan = _summary_scan(mcap_path)
+    if scan is None:
+        scan, dropped, new_info = _rewrite_file(folder, mcap_path, info)
+        result = _info_from_scans(folder, [scan], info)
+        result['messages_recovered'] = scan.message_count
+    else:
+        dropped = 0
+        result = _info_from_scans(folder, [scan], info)
+        if _metadata_counts(info) == result['message_counts']:
+            return {**result, 'recovered': False, 'dropped_bytes': 0}
+        # A finished file whose metadata.yaml is stale (a kill inside close()).
+        new_info = _metadata_from_info(mcap_path.name, result, info)
+    try:
+        _write_metadata_yaml(folder, new_info, fsync=True)
+    except OSError as err:
+        raise BagError(f'{folder}: cannot write metadata.yaml: {err}') from None
+    result['metadata_message_count'] = new_info['message_count']
+    return {**result, 'recovered': True, 'dropped_bytes': dropped}
+
+
+def _metadata_from_info(
+    file_name: str, result: dict[str, Any], info: dict[str, Any] | None
+) -> dict[str, Any]:
+    """New ``rosbag2_bagfile_information`` from :func:`_info_from_scans` output."""
     states = [
         _TopicState(
             name=name,
@@ -1308,63 +1389,61 @@ def recover(path: str | os.PathLike[str]) -> dict[str, Any]:
         for name, entry in result['topics'].items()
     ]
     custom = (info or {}).get('custom_data') or {}
-    new_info = _bag_metadata(
-        files[0].name, states, result['start_ns'], result['end_ns'], custom
-    )
-    if len(files) > 1:
-        new_info['relative_file_paths'] = [f.name for f in files]
-        new_info['files'] = [
-            {
-                'path': s.path.name,
-                'starting_time': {'nanoseconds_since_epoch': s.start_ns or _NO_START},
-                'duration': {'nanoseconds': (s.end_ns or 0) - (s.start_ns or 0)},
-                'message_count': s.message_count,
-            }
-            for s in scans
-        ]
-    try:
-        _write_metadata_yaml(folder, new_info, fsync=True)
-    except OSError as err:
-        raise BagError(f'{folder}: cannot write metadata.yaml: {err}') from None
-    result['metadata_message_count'] = new_info['message_count']
-    result['messages_recovered'] = sum(
-        s.message_count for s, b in zip(scans, before, strict=True) if b is None
-    )
-    return {**result, 'recovered': True, 'dropped_bytes': dropped}
+    return _bag_metadata(file_name, states, result['start_ns'], result['end_ns'], custom)
 
 
-def _rewrite_file(mcap_path: Path, meta_topics: dict[str, dict[str, Any]]) -> tuple[_Scan, int]:
-    """Copy the complete records of an unfinished file into a finished one, then replace it."""
+def _metadata_counts(info: dict[str, Any] | None) -> dict[str, int] | None:
+    """Per-topic message counts that ``metadata.yaml`` states (None if absent or malformed)."""
+    if info is None:
+        return None
+    counts: dict[str, int] = {}
+    for item in info.get('topics_with_message_count') or []:
+        try:
+            counts[str(item['topic_metadata']['name'])] = int(item['message_count'])
+        except (KeyError, TypeError, ValueError):
+            return None
+    return counts
+
+
+def _rewrite_file(
+    folder: Path, mcap_path: Path, info: dict[str, Any] | None
+) -> tuple[_Scan, int, dict[str, Any]]:
+    """Copy the complete records of an unfinished file into a finished one, then replace it.
+
+    Returns:
+        The scan of the old file (marked finished), the cut bytes dropped, and the new
+        ``rosbag2_bagfile_information`` (also stored in the file's ``rosbag2`` metadata record).
+    """
     tmp = mcap_path.with_name(mcap_path.name + '.recover')
     scan = _Scan(mcap_path)
-    schema_ids: dict[int, int] = {}
+    schema_ids: dict[int, int] = {}  # old id -> new id
     channel_ids: dict[int, int] = {}
-    type_schemas: dict[str, int] = {}
+    type_schemas: dict[str, int] = {}  # type name -> new schema id
     topics_done: set[str] = set()
-    pending = 0
+
+    def new_channel(writer: McapWriter, channel: Channel) -> int:
+        schema = scan.schemas.get(channel.schema_id)
+        if schema is None:
+            raise BagError(
+                f"{mcap_path}: topic '{channel.topic}': schema {channel.schema_id} missing"
+            )
+        if schema.id not in schema_ids:
+            schema_ids[schema.id] = writer.register_schema(
+                schema.name, schema.encoding, schema.data
+            )
+            type_schemas.setdefault(schema.name, schema_ids[schema.id])
+        topics_done.add(channel.topic)
+        return writer.register_channel(
+            channel.topic, channel.message_encoding, schema_ids[schema.id], dict(channel.metadata)
+        )
+
     try:
         with tmp.open('wb') as stream:
             writer = _open_mcap_writer(stream, 'zstd', str(mcap_path))
+            pending = 0
             for channel, message in _iter_file_messages(scan, None):
                 if channel.id not in channel_ids:
-                    schema = scan.schemas.get(channel.schema_id)
-                    if schema is None:
-                        raise BagError(
-                            f"{mcap_path}: topic '{channel.topic}': schema "
-                            f'{channel.schema_id} missing'
-                        )
-                    if schema.id not in schema_ids:
-                        schema_ids[schema.id] = writer.register_schema(
-                            schema.name, schema.encoding, schema.data
-                        )
-                        type_schemas.setdefault(schema.name, schema_ids[schema.id])
-                    channel_ids[channel.id] = writer.register_channel(
-                        channel.topic,
-                        channel.message_encoding,
-                        schema_ids[schema.id],
-                        dict(channel.metadata),
-                    )
-                    topics_done.add(channel.topic)
+                    channel_ids[channel.id] = new_channel(writer, channel)
                 writer.add_message(
                     channel_id=channel_ids[channel.id],
                     log_time=message.log_time,
@@ -1376,31 +1455,18 @@ def _rewrite_file(mcap_path: Path, meta_topics: dict[str, dict[str, Any]]) -> tu
                 if pending >= DEFAULT_CHUNK_SIZE:
                     writer.flush()  # type: ignore[no-untyped-call]
                     pending = 0
-            # Channels seen without messages, then topics only metadata.yaml knows.
+            # Channels found without messages, then topics that only metadata.yaml knows.
             for channel in scan.channels.values():
-                if channel.topic in topics_done or channel.schema_id not in scan.schemas:
-                    continue
-                schema = scan.schemas[channel.schema_id]
-                if schema.id not in schema_ids:
-                    schema_ids[schema.id] = writer.register_schema(
-                        schema.name, schema.encoding, schema.data
-                    )
-                    type_schemas.setdefault(schema.name, schema_ids[schema.id])
-                writer.register_channel(
-                    channel.topic,
-                    channel.message_encoding,
-                    schema_ids[schema.id],
-                    dict(channel.metadata),
-                )
-                topics_done.add(channel.topic)
-            for name, meta in meta_topics.items():
+                if channel.topic not in topics_done:
+                    new_channel(writer, channel)
+            for name, meta in _metadata_topics(info).items():
                 if name in topics_done:
                     continue
                 try:
                     text = message_definition(meta['type'])
                     qos = _normalize_qos(meta['offered_qos_profiles'], name, str(mcap_path))
                 except BagError:
-                    continue
+                    continue  # listed in metadata.yaml only, as before
                 schema_id = type_schemas.get(meta['type'])
                 if schema_id is None:
                     schema_id = writer.register_schema(meta['type'], 'ros2msg', text.encode())
@@ -1408,12 +1474,12 @@ def _rewrite_file(mcap_path: Path, meta_topics: dict[str, dict[str, Any]]) -> tu
                 writer.register_channel(
                     name, 'cdr', schema_id, _channel_metadata(qos, meta['type_description_hash'])
                 )
-                # Make it visible to the caller's topic listing via a synthetic channel.
-                fake_id = -len(topics_done) - 1
-                scan.channels[fake_id] = Channel(fake_id, name, 'cdr', -1, {})
-                scan.schemas[-1] = Schema(-1, meta['type'], 'ros2msg', b'')
                 topics_done.add(name)
             writer.flush()  # type: ignore[no-untyped-call]
+            new_info = _metadata_from_info(
+                mcap_path.name, _info_from_scans(folder, [scan], info), info
+            )
+            writer.add_metadata('rosbag2', {'serialized_metadata': _dump_yaml(new_info)})
             writer.finish()  # type: ignore[no-untyped-call]
             stream.flush()
             os.fsync(stream.fileno())
@@ -1428,8 +1494,4 @@ def _rewrite_file(mcap_path: Path, meta_topics: dict[str, dict[str, Any]]) -> tu
     cut = scan.size - scan.complete_bytes
     scan.finished = True
     scan.size = scan.complete_bytes = mcap_path.stat().st_size
-    return scan, cut
-
-
-def _is_finite(value: float) -> bool:
-    return math.isfinite(value)
+    return scan, cut, new_info

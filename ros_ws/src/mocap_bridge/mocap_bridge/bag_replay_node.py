@@ -33,8 +33,8 @@ class BagReplayOptions:
         topics: topics to publish (empty = all in the bag).
         rate_scale: replay speed, 1.0 = as recorded; ``.inf`` = as fast as possible.
         start_delay: wait before the first message [s].
-        wait_for_subscribers: wait until this many subscriptions match ``wait_topic``.
-        wait_topic: the topic whose subscribers are awaited.
+        wait_for_subscribers: wait until this many subscriptions match each ``wait_topics``.
+        wait_topics: the topics whose subscribers are awaited (graph topics).
         wait_timeout: give up waiting after this long [s] (then start, with a warning).
         exit_when_done: end the process after the last message.
     """
@@ -44,7 +44,7 @@ class BagReplayOptions:
     rate_scale: float = 1.0
     start_delay: float = 0.0
     wait_for_subscribers: int = 0
-    wait_topic: str = ros_io.HUMAN_JOINT_STATES
+    wait_topics: tuple[str, ...] = (ros_io.HUMAN_JOINT_STATES, ros_io.TRIAL_EVENTS)
     wait_timeout: float = 10.0
     exit_when_done: bool = True
 
@@ -52,13 +52,21 @@ class BagReplayOptions:
         if not self.bag:
             raise BagReplayOptionsError("parameter 'bag' is required: the bag folder to play")
         if not self.rate_scale > 0:
-            raise BagReplayOptionsError(f"parameter 'rate_scale' must be > 0, got {self.rate_scale}")
+            raise BagReplayOptionsError(
+                f"parameter 'rate_scale' must be > 0, got {self.rate_scale}"
+            )
         for name in ('start_delay', 'wait_timeout'):
             value = getattr(self, name)
             if not (value >= 0 and math.isfinite(value)):
                 raise BagReplayOptionsError(f'parameter {name!r} must be finite and >= 0')
         if self.wait_for_subscribers < 0:
             raise BagReplayOptionsError("parameter 'wait_for_subscribers' must be >= 0")
+        unknown = [t for t in self.wait_topics if t not in ros_io.GRAPH_TOPICS]
+        if unknown:
+            raise BagReplayOptionsError(
+                f"parameter 'wait_topics': {unknown} are not graph topics "
+                f'{list(ros_io.GRAPH_TOPICS)}'
+            )
 
 
 class BagReplayNode(Node):
@@ -77,7 +85,8 @@ class BagReplayNode(Node):
         for message in self.messages:
             if message.topic not in self.publishers_by_topic:
                 self.publishers_by_topic[message.topic] = self.create_publisher(
-                    ros_io.message_class(message.msgtype), message.topic,
+                    ros_io.message_class(message.msgtype),
+                    message.topic,
                     ros_io.qos_for(message.topic),
                 )
         self.sent = 0
@@ -93,17 +102,16 @@ class BagReplayNode(Node):
     def _play(self) -> None:
         opts = self.options
         if opts.wait_for_subscribers:
-            pub = self.publishers_by_topic.get(opts.wait_topic) or self.create_publisher(
-                ros_io.message_class(ros_io.GRAPH_TOPICS[ros_io.HUMAN_JOINT_STATES]),
-                opts.wait_topic, ros_io.STREAM_QOS,
+            publishers = [
+                self.publishers_by_topic.get(self.resolve_topic_name(topic))
+                or self.create_publisher(
+                    ros_io.message_class(ros_io.GRAPH_TOPICS[topic]), topic, ros_io.qos_for(topic)
+                )
+                for topic in opts.wait_topics
+            ]
+            ros_io.wait_for_subscribers(
+                self, publishers, opts.wait_for_subscribers, opts.wait_timeout, self._stop
             )
-            deadline = time.monotonic() + opts.wait_timeout
-            while pub.get_subscription_count() < opts.wait_for_subscribers:
-                if time.monotonic() > deadline:
-                    self.get_logger().warning(f'{opts.wait_topic}: too few subscribers; starting')
-                    break
-                if self._stop.wait(0.01):
-                    return
         if self._stop.wait(opts.start_delay):
             return
         t0_log = self.messages[0].log_time_ns

@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import re
 import warnings
+from collections import Counter
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -48,17 +49,9 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ._kinematics import forward_kinematics, motion_from_values
 from .errors import MocapParseError
-from .motion import (
-    ROTATIONS,
-    TRANSLATIONS,
-    Y_UP_TO_Z_UP,
-    FloatArray,
-    Motion,
-    Skeleton,
-    forward_kinematics,
-    motion_from_values,
-)
+from .motion import ROTATIONS, TRANSLATIONS, Y_UP_TO_Z_UP, FloatArray, Motion, Skeleton
 
 __all__ = ['infer_length_unit', 'read_bvh', 'write_bvh']
 
@@ -84,8 +77,13 @@ LENGTH_UNITS: tuple[tuple[str, float], ...] = (
 #: The human size [m] the inferred unit aims for.
 TYPICAL_SIZE_M = 1.7
 
-_NUMBER = re.compile(r'[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity)', re.I)
-_SIDE_MARKER = re.compile(r'(Left|Right|LEFT|RIGHT|left|right)|^[LRlr](?=[A-Z_.:\-])|[_.:\-][LRlr]$')
+#: A decimal number as C parsers (and ``np.loadtxt``) read it, or nan/inf (rejected later).
+_NUMBER = re.compile(
+    r'[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity)', re.I | re.ASCII
+)
+_SIDE_MARKER = re.compile(
+    r'(Left|Right|LEFT|RIGHT|left|right)|^[LRlr](?=[A-Z_.:\-])|[_.:\-][LRlr]$'
+)
 
 
 @dataclass
@@ -114,9 +112,7 @@ def _decode(path: Path) -> list[str]:
     return [line.rstrip('\r') for line in text.split('\n')]
 
 
-def _numbers(
-    path: Path, lineno: int, tokens: list[str], count: int, what: str
-) -> FloatArray:
+def _numbers(path: Path, lineno: int, tokens: list[str], count: int, what: str) -> FloatArray:
     """``count`` finite numbers from ``tokens`` or a parse error naming ``what``."""
     got = ' '.join(tokens)
     if len(tokens) != count:
@@ -147,6 +143,11 @@ def _parse_hierarchy(path: Path, lines: list[str]) -> tuple[list[_Joint], int]:
     def fail(lineno: int, message: str) -> MocapParseError:
         return MocapParseError(path, f'line {lineno}', message)
 
+    def opener(block: tuple[str, int, int]) -> str:
+        kind, j, opened = block
+        what = f'JOINT {joints[j].name}' if kind == 'joint' else 'End Site'
+        return f'{what} (line {opened})'
+
     for index, line in enumerate(lines):
         lineno = index + 1
         tokens = line.split()
@@ -160,7 +161,7 @@ def _parse_hierarchy(path: Path, lines: list[str]) -> tuple[list[_Joint], int]:
             continue
         if keyword == 'MOTION':
             if pending is not None:
-                raise fail(lineno, f"expected '{{' after line {pending[2]}, got 'MOTION'")
+                raise fail(lineno, f"expected '{{' after {opener(pending)}, got 'MOTION'")
             if stack:
                 kind, j, opened = stack[-1]
                 what = f'JOINT {joints[j].name}' if kind == 'joint' else 'End Site'
@@ -172,11 +173,13 @@ def _parse_hierarchy(path: Path, lines: list[str]) -> tuple[list[_Joint], int]:
             if len(tokens) != 1:
                 raise fail(lineno, f"expected 'MOTION', got {line.strip()!r}")
             return joints, index
-        opens_inline = len(tokens) > 1 and tokens[-1] == '{' and keyword in ('ROOT', 'JOINT', 'END')
+        opens_inline = (
+            len(tokens) > 1 and tokens[-1] == '{' and keyword in ('ROOT', 'JOINT', 'END')
+        )
         if opens_inline:
             tokens = tokens[:-1]
         if pending is not None and keyword != '{':
-            raise fail(lineno, f"expected '{{' after line {pending[2]}, got {line.strip()!r}")
+            raise fail(lineno, f"expected '{{' after {opener(pending)}, got {line.strip()!r}")
         if keyword in ('ROOT', 'JOINT'):
             if len(tokens) < 2:
                 raise fail(lineno, f"expected '{tokens[0]} <name>', got {line.strip()!r}")
@@ -191,8 +194,9 @@ def _parse_hierarchy(path: Path, lines: list[str]) -> tuple[list[_Joint], int]:
                 parent = stack[-1][1]
             if name in names:
                 raise fail(
-                    lineno, f'expected unique joint names, {name!r} is also at line '
-                    f'{joints[names[name]].line}'
+                    lineno,
+                    f'expected unique joint names, {name!r} is also at line '
+                    f'{joints[names[name]].line}',
                 )
             names[name] = len(joints)
             joints.append(_Joint(name=name, parent=parent, line=lineno))
@@ -209,14 +213,16 @@ def _parse_hierarchy(path: Path, lines: list[str]) -> tuple[list[_Joint], int]:
             if len(tokens) != 1:
                 raise fail(lineno, f"expected '{{' alone on its line, got {line.strip()!r}")
             if pending is None:
-                raise fail(lineno, "unexpected '{' (expected ROOT, JOINT or End Site before it)")
+                raise fail(lineno, "expected ROOT, JOINT or End Site before '{', got '{'")
             stack.append(pending)
             pending = None
         elif keyword == '}':
             if len(tokens) != 1:
                 raise fail(lineno, f"expected '}}' alone on its line, got {line.strip()!r}")
             if not stack:
-                raise fail(lineno, "unexpected '}' (no open block)")
+                raise fail(
+                    lineno, "expected 'MOTION' after the hierarchy, got '}' (no open block)"
+                )
             kind, j, opened = stack.pop()
             joint = joints[j]
             if kind == 'joint':
@@ -246,14 +252,15 @@ def _parse_hierarchy(path: Path, lines: list[str]) -> tuple[list[_Joint], int]:
             joint = joints[stack[-1][1]]
             if joint.channels is not None:
                 raise fail(lineno, f'expected one CHANNELS line in JOINT {joint.name}')
-            if len(tokens) < 2 or not tokens[1].isdigit():
+            if len(tokens) < 2 or not (tokens[1].isascii() and tokens[1].isdigit()):
                 raise fail(lineno, f"expected 'CHANNELS <count> <names>', got {line.strip()!r}")
             count = int(tokens[1])
             given = tokens[2:]
             if len(given) != count:
                 raise fail(
-                    lineno, f'expected {count} channel names after CHANNELS {count}, '
-                    f'got {len(given)}: {" ".join(given)!r}'
+                    lineno,
+                    f'expected {count} channel names after CHANNELS {count}, '
+                    f'got {len(given)}: {" ".join(given)!r}',
                 )
             kinds = []
             for name in given:
@@ -268,8 +275,9 @@ def _parse_hierarchy(path: Path, lines: list[str]) -> tuple[list[_Joint], int]:
             joint.channels = tuple(kinds)
         else:
             raise fail(
-                lineno, 'expected ROOT, JOINT, End Site, OFFSET, CHANNELS, braces or MOTION, '
-                f'got {line.strip()!r}'
+                lineno,
+                'expected ROOT, JOINT, End Site, OFFSET, CHANNELS, braces or MOTION, '
+                f'got {line.strip()!r}',
             )
         if opens_inline:
             assert pending is not None
@@ -294,7 +302,9 @@ def _header_value(path: Path, lines: list[str], start: int, key: str) -> tuple[s
     line = lines[index]
     name, colon, value = line.partition(':')
     if not colon or ' '.join(name.split()).lower() != key.lower():
-        raise MocapParseError(path, f'line {index + 1}', f"expected '{key}:', got {line.strip()!r}")
+        raise MocapParseError(
+            path, f'line {index + 1}', f"expected '{key}:', got {line.strip()!r}"
+        )
     return value.strip(), index
 
 
@@ -365,13 +375,16 @@ def _bad_value(path: Path, lines: list[str], data_rows: list[int], width: int) -
         for column, token in enumerate(tokens):
             if not _NUMBER.fullmatch(token):
                 raise MocapParseError(
-                    path, where, f'expected a number as value {column + 1} of frame {frame + 1}, '
-                    f'got {token!r}'
+                    path,
+                    where,
+                    f'expected a number as value {column + 1} of frame {frame + 1}, got {token!r}',
                 )
             if not np.isfinite(float(token)):
                 raise MocapParseError(
-                    path, where, f'expected a finite number as value {column + 1} of frame '
-                    f'{frame + 1}, got {token!r}'
+                    path,
+                    where,
+                    f'expected a finite number as value {column + 1} of frame '
+                    f'{frame + 1}, got {token!r}',
                 )
 
 
@@ -385,8 +398,10 @@ def _read_frames(
     if len(data_rows) > frames:
         extra = data_rows[frames]
         raise MocapParseError(
-            path, f'line {extra + 1}', f'expected {frames} frame lines (Frames: at line '
-            f'{frames_line}), got more: {lines[extra].strip()[:40]!r}'
+            path,
+            f'line {extra + 1}',
+            f'expected {frames} frame lines (Frames: at line '
+            f'{frames_line}), got more: {lines[extra].strip()[:40]!r}',
         )
     block = [lines[i] for i in data_rows]
     values: FloatArray | None = None
@@ -411,8 +426,10 @@ def _read_frames(
     if len(values) < frames:
         last = data_rows[-1] + 1 if data_rows else start
         raise MocapParseError(
-            path, f'line {last + 1}', f'expected {frames} frames (Frames: at line {frames_line}), '
-            f'got {len(values)}: the file is truncated'
+            path,
+            f'line {last + 1}',
+            f'expected {frames} frames (Frames: at line {frames_line}), '
+            f'got {len(values)}: the file is truncated',
         )
     return values
 
@@ -428,8 +445,9 @@ def read_bvh(path: str | Path, *, length_unit: float | None = None) -> Motion:
     Returns:
         The motion (format ``'bvh'``): segments named as the BVH joints, values ``(N, D)``
         [m, rad], poses in the z-up world [m]. ``info`` holds ``length_unit_m``, ``units``,
-        ``frame_time_s``, ``rate_rounded`` and ``file_channels`` (per joint, the BVH channel
-        order as model kinds).
+        ``frame_time_s``, ``rate_rounded``, ``frames_declared`` and ``channel_orders`` (how
+        many joints have each ``CHANNELS`` order of the file, as model kinds in file order,
+        e.g. ``{'rz ry rx': 30}``).
 
     Raises:
         MocapParseError: the file is not a well-formed BVH file (the error names the line).
@@ -438,13 +456,15 @@ def read_bvh(path: str | Path, *, length_unit: float | None = None) -> Motion:
     lines = _decode(path)
     joints, motion_index = _parse_hierarchy(path, lines)
     frames_text, frames_index = _header_value(path, lines, motion_index + 1, 'Frames')
-    if not frames_text.isdigit():
+    if not (frames_text.isascii() and frames_text.isdigit()):
         raise MocapParseError(
             path, f'line {frames_index + 1}', f'expected a frame count, got {frames_text!r}'
         )
     frames = int(frames_text)
     if frames == 0:
-        raise MocapParseError(path, f'line {frames_index + 1}', 'expected frames, got Frames: 0')
+        raise MocapParseError(
+            path, f'line {frames_index + 1}', 'expected at least one frame, got Frames: 0'
+        )
     time_text, time_index = _header_value(path, lines, frames_index + 1, 'Frame Time')
     time_values = time_text.split()
     frame_time = 0.0
@@ -452,7 +472,9 @@ def read_bvh(path: str | Path, *, length_unit: float | None = None) -> Motion:
         frame_time = float(time_values[0])
     if not (np.isfinite(frame_time) and frame_time > 0):
         raise MocapParseError(
-            path, f'line {time_index + 1}', f'expected a positive frame time [s], got {time_text!r}'
+            path,
+            f'line {time_index + 1}',
+            f'expected a positive frame time [s], got {time_text!r}',
         )
     file_channels = [joint.channels or () for joint in joints]
     width = sum(len(c) for c in file_channels)
@@ -471,7 +493,7 @@ def read_bvh(path: str | Path, *, length_unit: float | None = None) -> Motion:
     shifts: list[float] = []
     channels: list[tuple[str, ...]] = []
     col = 0
-    for joint, kinds in zip(joints, file_channels):
+    for joint, kinds in zip(joints, file_channels, strict=True):
         assert joint.offset is not None
         order = [k for k, c in enumerate(kinds) if c in TRANSLATIONS]
         order += [k for k, c in enumerate(kinds) if c in ROTATIONS]
@@ -513,7 +535,7 @@ def read_bvh(path: str | Path, *, length_unit: float | None = None) -> Motion:
         'frame_time_s': frame_time,
         'rate_rounded': rounded,
         'frames_declared': frames,
-        'file_channels': {joint.name: kinds for joint, kinds in zip(joints, file_channels)},
+        'channel_orders': dict(Counter(' '.join(kinds) for kinds in file_channels)),
         'up_axis': 'y',
     }
     return motion_from_values(str(path), 'bvh', rate, skeleton, values, info)
@@ -544,8 +566,9 @@ def write_bvh(
     rest pose. The root gets 6 channels (positions, then rotations); other joints get 3
     rotation channels, unless their position in the parent frame changes over the motion
     (translation channels), in which case they get 6 too; a constant displacement is folded
-    into the OFFSET. Leaf segments get an ``End Site`` at their tip; the tips of other segments
-    are implied by their children (see :func:`read_bvh`).
+    into the OFFSET. Rotations are decomposed with scipy ``Rotation.as_euler`` and unwrapped
+    over time, so channels do not jump by 360°. Leaf segments get an ``End Site`` at their tip;
+    the tips of other segments are implied by their children (see :func:`read_bvh`).
 
     Args:
         motion: any motion; its world poses (``positions``, ``rotations``) are written.
@@ -610,7 +633,9 @@ def write_bvh(
                     offsets[j] = rest_bvh[j] - rest_bvh[parent]
                     columns.append(rel)
                     joint_channels.append(['Xposition', 'Yposition', 'Zposition', *rot_names])
-            columns.append(local.as_euler(order, degrees=True).reshape(n, 3))
+            # Unwrapped over time: continuous channels (±360° leaves the rotation unchanged).
+            angles = local.as_euler(order, degrees=True).reshape(n, 3)
+            columns.append(np.unwrap(angles, period=360.0, axis=0))
     data = np.concatenate(columns, axis=1)
 
     children: list[list[int]] = [[] for _ in range(count)]
@@ -620,8 +645,11 @@ def write_bvh(
     ends = rest_rot.apply(skeleton.ends)
     ends = y_up.inv().apply(ends) / length_unit
 
+    digits = max(decimals, 6)
+
     def vec(v: FloatArray) -> str:
-        return ' '.join(f'{x:.{max(decimals, 6)}f}' for x in v)
+        v = np.where(np.abs(v) < 0.5 * 10.0**-digits, 0.0, v)
+        return ' '.join(f'{x:.{digits}f}' for x in v)
 
     out = ['HIERARCHY']
     # Depth-first in segment order; children listed in segment order.

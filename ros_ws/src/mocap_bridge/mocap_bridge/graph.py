@@ -31,14 +31,18 @@ def executable(package: str, name: str) -> Path:
     try:
         prefix = Path(get_package_prefix(package))
     except PackageNotFoundError:
-        raise NodeProcessError(f'package {package!r} is not installed (source scripts/env.sh)')
+        raise NodeProcessError(
+            f'package {package!r} is not installed (source scripts/env.sh)'
+        ) from None
     path = prefix / 'lib' / package / name
     if not os.access(path, os.X_OK):
         raise NodeProcessError(f'no executable {name!r} in package {package!r} ({path})')
     return path
 
 
-def child_env(domain_id: int | None = None, extra: Mapping[str, str] | None = None) -> dict[str, str]:
+def child_env(
+    domain_id: int | None = None, extra: Mapping[str, str] | None = None
+) -> dict[str, str]:
     """The environment of a node process: ours, localhost-only DDS, an optional domain."""
     env = dict(os.environ)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')

@@ -26,11 +26,19 @@ def summary(motion: Motion) -> dict[str, object]:
         'frames': motion.frames,
         'rate_hz': motion.rate_hz,
         'duration_s': motion.duration_s,
-        'joints': {name: list(chans) for name, chans in zip(skeleton.names, skeleton.channels)},
+        'joints': {
+            name: list(chans)
+            for name, chans in zip(skeleton.names, skeleton.channels, strict=True)
+        },
         'joint_state_names': skeleton.channel_names,
         'gaps': [
-            {'marker': g.marker, 'first': g.first, 'last': g.last, 'frames': g.length,
-             'filled': g.filled}
+            {
+                'marker': g.marker,
+                'first': g.first,
+                'last': g.last,
+                'frames': g.length,
+                'filled': g.filled,
+            }
             for g in motion.gaps
         ],
         'info': motion.info,
@@ -42,10 +50,10 @@ def summary(motion: Motion) -> dict[str, object]:
 
 def _text(report: dict[str, object]) -> str:
     lines = [
-        f"{report['file']}",
-        f"  format    {report['format']}",
-        f"  frames    {report['frames']}  at {report['rate_hz']:g} Hz"
-        f"  ({report['duration_s']:.3f} s)",
+        f'{report["file"]}',
+        f'  format    {report["format"]}',
+        f'  frames    {report["frames"]}  at {report["rate_hz"]:g} Hz'
+        f'  ({report["duration_s"]:.3f} s)',
     ]
     joints = report['joints']
     assert isinstance(joints, dict)
@@ -59,9 +67,7 @@ def _text(report: dict[str, object]) -> str:
     lines.append(f'  gaps      {len(gaps)} ({filled} filled, {len(gaps) - filled} left)')
     for gap in gaps:
         if not gap['filled']:
-            lines.append(
-                f"    {gap['marker']}: frames {gap['first']}-{gap['last']} not filled"
-            )
+            lines.append(f'    {gap["marker"]}: frames {gap["first"]}-{gap["last"]} not filled')
     info = report['info']
     assert isinstance(info, dict)
     for key, value in info.items():

@@ -43,8 +43,11 @@ AXES: dict[str, FloatArray] = {
     'z': np.array([0.0, 0.0, 1.0]),
 }
 
-#: Rotation taking y-up source coordinates (BVH, ASF/AMC) into z-up ROS coordinates.
-Y_UP_TO_Z_UP = Rotation.from_euler('x', 90.0, degrees=True)
+#: Rotation taking y-up source coordinates (BVH, ASF/AMC: y up, the performer facing +z, so
+#: +x is the performer's left) into ROS coordinates (x forward, y left, z up):
+#: (x, y, z)_source → (z, x, y)_ROS. Vicon's C3D lab frame of the HDM05 takes is exactly this
+#: frame of their ASF/AMC (measured on the bd rotateArms and dg parser-sample pairs).
+Y_UP_TO_Z_UP = Rotation.from_matrix([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 
 
 @dataclass(frozen=True)
@@ -88,7 +91,7 @@ class Skeleton:
         ):
             if arr.shape != (n, width):
                 raise ValueError(f'{what} must have shape ({n}, {width}), got {arr.shape}')
-        for name, chans in zip(self.names, self.channels):
+        for name, chans in zip(self.names, self.channels, strict=True):
             bad = [c for c in chans if c not in CHANNEL_KINDS]
             if bad or len(set(chans)) != len(chans):
                 raise ValueError(f'segment {name}: bad channels {chans}')
@@ -96,7 +99,8 @@ class Skeleton:
     @property
     def channel_names(self) -> list[str]:
         """The joint names of all channels, ``<segment>_<channel>``, in value order."""
-        return [f'{s}_{c}' for s, chans in zip(self.names, self.channels) for c in chans]
+        pairs = zip(self.names, self.channels, strict=True)
+        return [f'{segment}_{c}' for segment, chans in pairs for c in chans]
 
     def index(self, name: str) -> int:
         """Index of the segment called ``name`` (``KeyError`` if absent)."""
@@ -235,8 +239,8 @@ def forward_kinematics(skeleton: Skeleton, values: FloatArray) -> tuple[FloatArr
         chain_rot, chain_trans = channel_transforms(chans, values[:, col : col + len(chans)])
         col += len(chans)
         base_rot = parent_rot * rest
-        positions[:, j] = parent_pos + parent_rot.apply(skeleton.offsets[j]) + base_rot.apply(
-            chain_trans
+        positions[:, j] = (
+            parent_pos + parent_rot.apply(skeleton.offsets[j]) + base_rot.apply(chain_trans)
         )
         frame = base_rot * chain_rot
         frames.append(frame)

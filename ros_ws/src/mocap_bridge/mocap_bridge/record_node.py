@@ -37,11 +37,16 @@ class RecordNode(Node):
         self.recorder = TrialRecorder(
             self.options,
             open_writer=self._open_writer,
-            latched=frozenset(t for t in self.wanted if ros_io.qos_for(t) is ros_io.LATCHED_QOS),
-            qos_of=lambda topic: ros_io.offered_qos_yaml(ros_io.qos_for(topic)),
+            latched=frozenset(
+                self.resolve_topic_name(t)
+                for t in self.wanted
+                if ros_io.qos_for(t) is ros_io.LATCHED_QOS
+            ),
+            qos_of=ros_io.offered_qos,
         )
         self.subscriptions_by_topic: dict[str, object] = {}
         self.bad_events = 0
+        self.events_topic = self.resolve_topic_name(ros_io.TRIAL_EVENTS)
         self._subscribe_known()
         self.create_timer(self.options.flush_period_s / 2, self._tick)
         self.create_timer(0.5, self._subscribe_known)
@@ -64,10 +69,11 @@ class RecordNode(Node):
                 if not types:
                     continue
                 msgtype = self.wanted[topic] = types[0]
+            resolved = self.resolve_topic_name(topic)  # bags hold absolute names, as ros2 bag
             self.subscriptions_by_topic[topic] = self.create_subscription(
                 ros_io.message_class(msgtype),
                 topic,
-                lambda data, t=topic, m=msgtype: self._received(t, m, data),
+                lambda data, t=resolved, m=msgtype: self._received(t, m, data),
                 ros_io.qos_for(topic),
                 raw=True,
             )
@@ -77,7 +83,7 @@ class RecordNode(Node):
 
     def _received(self, topic: str, msgtype: str, data: bytes) -> None:
         now = self._now_ns()
-        if topic == ros_io.TRIAL_EVENTS:
+        if topic == self.events_topic:
             try:
                 event = TrialEvent.from_json(deserialize_message(data, String).data)
             except MocapBridgeError as exc:

@@ -4,8 +4,12 @@ A ``start`` event opens ``<output_dir>/<trial>_iter<k>/`` and writes the latest 
 every latched topic (the URDFs) first, so each bag stands alone. Messages go into the open
 bag; an ``end`` event is written and the bag is closed ``end_grace_s`` later (frames still in
 flight downstream of the source arrive after the end event), or at the next ``start``.
-Messages outside any trial (a live source that sends no events) go into a ``live_<time>``
-bag, closed after ``idle_timeout_s`` without messages. Nothing received is dropped.
+
+DDS orders messages per topic, not across topics: a trial's first frames can arrive before
+its ``start`` event. So messages that arrive outside any trial are held for ``preroll_s``;
+a ``start`` within that time takes them into its bag. Held longer, they go into a
+``live_<time>`` bag (a live source that sends no events), which is closed after
+``idle_timeout_s`` without messages. Nothing received is dropped.
 """
 
 from __future__ import annotations
@@ -15,7 +19,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Protocol
+from typing import Any, Protocol
 
 from .errors import MocapBridgeError
 from .trial import TrialEvent
@@ -37,6 +41,7 @@ class RecordOptions:
         idle_timeout_s: a bag outside trials is closed after this long without messages [s].
         flush_period_s: longest time a received message waits before it is on disk [s]; a
             SIGKILLed recorder loses at most this tail (see :mod:`mocap_bridge.bag`).
+        preroll_s: how long a message outside any trial waits for a ``start`` event [s].
     """
 
     output_dir: str = 'bags'
@@ -44,11 +49,12 @@ class RecordOptions:
     end_grace_s: float = 0.5
     idle_timeout_s: float = 2.0
     flush_period_s: float = 0.25
+    preroll_s: float = 1.0
 
     def __post_init__(self) -> None:
         if not self.output_dir:
             raise RecordOptionsError("parameter 'output_dir' must not be empty")
-        for name in ('end_grace_s', 'idle_timeout_s', 'flush_period_s'):
+        for name in ('end_grace_s', 'idle_timeout_s', 'flush_period_s', 'preroll_s'):
             value = getattr(self, name)
             if not (value > 0 and math.isfinite(value)):
                 raise RecordOptionsError(f'parameter {name!r} must be finite and > 0, got {value}')
@@ -61,9 +67,9 @@ class RecordOptions:
 
 
 class Writer(Protocol):
-    def add_topic(self, name: str, msgtype: str, *, qos_profiles: str | None = None) -> None: ...
+    def add_topic(self, name: str, msgtype: str, *, qos_profiles: Any = None) -> None: ...
     def write(self, topic: str, log_time_ns: int, cdr: bytes) -> None: ...
-    def flush(self) -> None: ...
+    def flush_if_due(self) -> bool: ...
     def close(self) -> None: ...
 
 
@@ -74,7 +80,7 @@ class TrialRecorder:
         output_dir: where bag folders are created.
         open_writer: makes a writer for a new bag folder.
         latched: topics whose last message is repeated at the start of each bag.
-        qos_of: the offered-QoS YAML of a topic for the bag's metadata.
+        qos_of: the offered QoS of a topic, for the bag's metadata.
     """
 
     def __init__(
@@ -82,7 +88,7 @@ class TrialRecorder:
         options: RecordOptions,
         open_writer: Callable[[Path], Writer],
         latched: frozenset[str],
-        qos_of: Callable[[str], str | None],
+        qos_of: Callable[[str], Any],
     ) -> None:
         self.options = options
         self.output = Path(options.output_dir)
@@ -97,6 +103,7 @@ class TrialRecorder:
         self.last_message_ns = 0
         self.topics_in_bag: set[str] = set()
         self.latest: dict[str, tuple[str, bytes]] = {}
+        self.held: list[tuple[str, str, bytes, int]] = []
         self.messages = 0
 
     def _open(self, name: str) -> None:
@@ -129,15 +136,20 @@ class TrialRecorder:
         self.writer.write(topic, now_ns, cdr)
         self.messages += 1
 
-    def on_event(self, event: TrialEvent, topic: str, msgtype: str, cdr: bytes, now_ns: int) -> None:
+    def on_event(
+        self, event: TrialEvent, topic: str, msgtype: str, cdr: bytes, now_ns: int
+    ) -> None:
         """A trial event arrived (its raw bytes are recorded too)."""
         if event.kind == 'start':
             self._open(event.bag_name)
             for latched_topic, (latched_type, data) in self.latest.items():
                 self._write(latched_topic, latched_type, data, now_ns)
-        elif self.writer is None:
-            self._open_live()
-        self._write(topic, msgtype, cdr, now_ns)
+            self._write(topic, msgtype, cdr, now_ns)
+            self._release_held()
+        else:
+            if self.writer is None:
+                self._open_live()
+            self._write(topic, msgtype, cdr, now_ns)
         if event.kind == 'end':
             self.close_at_ns = now_ns + round(self.options.end_grace_s * 1e9)
         self.last_message_ns = now_ns
@@ -145,8 +157,15 @@ class TrialRecorder:
     def _open_live(self) -> None:
         self._open('live_' + time.strftime('%Y%m%d-%H%M%S'))
         self.live = True
+        first = self.held[0][3] if self.held else self.last_message_ns
         for latched_topic, (latched_type, data) in self.latest.items():
-            self._write(latched_topic, latched_type, data, self.last_message_ns)
+            self._write(latched_topic, latched_type, data, first)
+        self._release_held()
+
+    def _release_held(self) -> None:
+        held, self.held = self.held, []
+        for topic, msgtype, cdr, received_ns in held:
+            self._write(topic, msgtype, cdr, received_ns)
 
     def on_message(self, topic: str, msgtype: str, cdr: bytes, now_ns: int) -> None:
         """Any other recorded message arrived."""
@@ -155,21 +174,27 @@ class TrialRecorder:
             if self.writer is None:
                 return  # written at the start of the next bag
         elif self.writer is None:
-            self._open_live()
+            self.held.append((topic, msgtype, cdr, now_ns))
+            self.last_message_ns = now_ns
+            return
         self._write(topic, msgtype, cdr, now_ns)
         self.last_message_ns = now_ns
 
     def tick(self, now_ns: int) -> None:
         """Called periodically: closes bags whose grace or idle time is over, flushes."""
         if self.writer is None:
+            if self.held and now_ns - self.held[0][3] > self.options.preroll_s * 1e9:
+                self._open_live()
             return
         if self.close_at_ns is not None and now_ns >= self.close_at_ns:
             self._close()
         elif self.live and now_ns - self.last_message_ns > self.options.idle_timeout_s * 1e9:
             self._close()
         else:
-            self.writer.flush()
+            self.writer.flush_if_due()
 
     def close(self) -> None:
-        """Finalize the open bag (on SIGINT/SIGTERM)."""
+        """Finalize the open bag (on SIGINT/SIGTERM); held messages go to a live bag."""
+        if self.held and self.writer is None:
+            self._open_live()
         self._close()

@@ -68,7 +68,9 @@ class ReplayOptions:
         for name in ('start_delay', 'iteration_pause', 'wait_timeout', 'length_unit'):
             value = getattr(self, name)
             if not (value >= 0 and math.isfinite(value)):
-                raise ReplayOptionsError(f'parameter {name!r} must be finite and >= 0, got {value}')
+                raise ReplayOptionsError(
+                    f'parameter {name!r} must be finite and >= 0, got {value}'
+                )
         if self.wait_for_subscribers < 0:
             raise ReplayOptionsError("parameter 'wait_for_subscribers' must be >= 0")
         if not self.max_gap_s >= 0:

@@ -65,21 +65,6 @@ class ReplayNode(Node):
         self._thread = threading.Thread(target=self._play, daemon=True)
         self._thread.start()
 
-    def _wait_for_subscribers(self) -> None:
-        opts = self.options
-        if opts.wait_for_subscribers <= 0:
-            return
-        deadline = time.monotonic() + opts.wait_timeout
-        while self.joint_pub.get_subscription_count() < opts.wait_for_subscribers:
-            if time.monotonic() > deadline or self._stop.is_set():
-                self.get_logger().warning(
-                    f'{self.joint_pub.get_subscription_count()} of '
-                    f'{opts.wait_for_subscribers} subscribers after {opts.wait_timeout:g} s; '
-                    'starting anyway'
-                )
-                return
-            time.sleep(0.01)
-
     def _event(self, kind: str, iteration: int, stamp_ns: int, frames: int) -> None:
         event = TrialEvent(
             kind=kind,
@@ -95,7 +80,14 @@ class ReplayNode(Node):
     def _play(self) -> None:
         opts = self.options
         motion = self.motion
-        self._wait_for_subscribers()
+        if opts.wait_for_subscribers:
+            ros_io.wait_for_subscribers(
+                self,
+                [self.joint_pub, self.event_pub],
+                opts.wait_for_subscribers,
+                opts.wait_timeout,
+                self._stop,
+            )
         if self._stop.wait(opts.start_delay):
             return
         iteration = 0
@@ -107,7 +99,9 @@ class ReplayNode(Node):
             sent_before = self.sent
             self._event('start', iteration, t0_ns, int(self.finite.sum()))
             for i in range(motion.frames):
-                delay = t0_mono + send_offset_s(i, motion.rate_hz, opts.rate_scale) - time.monotonic()
+                delay = (
+                    t0_mono + send_offset_s(i, motion.rate_hz, opts.rate_scale) - time.monotonic()
+                )
                 if delay > 0 and self._stop.wait(delay):
                     return
                 if not self.finite[i]:

@@ -7,17 +7,19 @@ from __future__ import annotations
 
 import importlib
 import sys
+import threading
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import fields
 from typing import Any, TypeVar
 
 import rclpy
+from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
 
 from .errors import MocapBridgeError
 
@@ -67,6 +69,15 @@ def message_class(msgtype: str) -> Any:
         raise ValueError(f'message type {msgtype!r} is not installed') from None
 
 
+def offered_qos(topic: str) -> list[dict[str, Any]]:
+    """The QoS a topic is offered with, as rosbag2 metadata lists it."""
+    from .bag import qos_profile
+
+    if qos_for(topic) is LATCHED_QOS:
+        return [qos_profile(durability='transient_local', history='keep_last', depth=1)]
+    return [qos_profile(durability='volatile', history='keep_all')]
+
+
 def qos_for(topic: str) -> QoSProfile:
     """The QoS the graph uses on a topic (latched for descriptions, else the stream QoS)."""
     return LATCHED_QOS if topic.rstrip('/').split('/')[-1] == 'robot_description' else STREAM_QOS
@@ -106,6 +117,30 @@ def declare_options(node: Node, cls: type[T]) -> T:
     options = cls(**values)
     node.add_on_set_parameters_callback(refuse)
     return options
+
+
+def wait_for_subscribers(
+    node: Node, publishers: Sequence[Any], count: int, timeout: float, stop: threading.Event
+) -> bool:
+    """Wait until every publisher has ``count`` matched subscriptions.
+
+    DDS matches each topic on its own: a subscriber that sees one of our topics may not see
+    the next one yet, so a source waits for all of its streams. Returns False (after a
+    warning) on timeout, or when ``stop`` is set.
+    """
+    deadline = time.monotonic() + timeout
+    while True:
+        missing = [p.topic_name for p in publishers if p.get_subscription_count() < count]
+        if not missing:
+            return True
+        if time.monotonic() > deadline:
+            node.get_logger().warning(
+                f'fewer than {count} subscribers on {", ".join(missing)} after {timeout:g} s; '
+                'starting anyway'
+            )
+            return False
+        if stop.wait(0.01):
+            return False
 
 
 def run(make_node: Callable[[], Node], args: Sequence[str] | None = None) -> int:

@@ -10,10 +10,6 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-PROJECT_ROOT = Path(__file__).resolve().parents[4]
-DATA = PROJECT_ROOT / 'data' / 'mocap'
-SHARED_MOCAP = PROJECT_ROOT.parent / 'shared' / 'mocap'
-
 
 @pytest.fixture
 def ros_domain() -> Iterator[int]:

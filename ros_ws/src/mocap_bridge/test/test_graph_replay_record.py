@@ -11,8 +11,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import pytest
-from conftest import DATA
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
@@ -21,22 +19,37 @@ from mocap_bridge.graph import NodeProcess, child_env, wait_until
 from mocap_bridge.readers import read_motion
 from mocap_bridge.trial import TrialEvent
 
+PROJECT_ROOT = Path(__file__).resolve().parents[4]
+DATA = PROJECT_ROOT / 'data' / 'mocap'
+SHARED_MOCAP = PROJECT_ROOT.parent / 'shared' / 'mocap'
+
 AMC = DATA / 'hdm05/amc/rotateArmsBothBackward1Reps/HDM_bd_rotateArmsBothBackward1Reps_001_120.amc'
 LONG_AMC = DATA / 'hdm05/amc/throwBasketball/HDM_bk_throwBasketball_004_120.amc'
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
 
-def start_graph(tmp_path: Path, domain: int, motion_file: Path, rate_scale: float,
-                **record_params: object) -> tuple[NodeProcess, NodeProcess]:
+def start_graph(
+    tmp_path: Path, domain: int, motion_file: Path, rate_scale: float, **record_params: object
+) -> tuple[NodeProcess, NodeProcess]:
     env = child_env(domain, {'ROS_LOG_DIR': str(tmp_path / 'ros_log')})
     record = NodeProcess(
-        'mocap_bridge', 'record', log_dir=tmp_path / 'logs', env=env,
+        'mocap_bridge',
+        'record',
+        log_dir=tmp_path / 'logs',
+        env=env,
         params={'output_dir': str(tmp_path / 'bags'), **record_params},
     ).start()
     replay = NodeProcess(
-        'mocap_bridge', 'replay', log_dir=tmp_path / 'logs', env=env,
-        params={'file': str(motion_file), 'rate_scale': rate_scale,
-                'wait_for_subscribers': 1, 'wait_timeout': 20.0},
+        'mocap_bridge',
+        'replay',
+        log_dir=tmp_path / 'logs',
+        env=env,
+        params={
+            'file': str(motion_file),
+            'rate_scale': rate_scale,
+            'wait_for_subscribers': 1,
+            'wait_timeout': 20.0,
+        },
     ).start()
     return record, replay
 
@@ -44,7 +57,7 @@ def start_graph(tmp_path: Path, domain: int, motion_file: Path, rate_scale: floa
 def joint_messages(bag: Path) -> list[tuple[int, object]]:
     out = []
     for message in read_bag(bag):
-        if message.topic == 'human/joint_states':
+        if message.topic == '/human/joint_states':
             msg = TYPESTORE.deserialize_cdr(message.data, message.msgtype)
             out.append((message.log_time_ns, msg))
     return out
@@ -82,26 +95,34 @@ def test_replay_4x_into_record_keeps_every_frame(tmp_path: Path, ros_domain: int
 
     # trial events bracket the frames, the URDF is in the bag
     topics = [m.topic for m in read_bag(bag_dir)]
-    assert 'human/robot_description' in topics
-    events = [TrialEvent.from_json(TYPESTORE.deserialize_cdr(m.data, m.msgtype).data)
-              for m in read_bag(bag_dir) if m.topic == 'trial/events']
+    assert '/human/robot_description' in topics
+    events = [
+        TrialEvent.from_json(TYPESTORE.deserialize_cdr(m.data, m.msgtype).data)
+        for m in read_bag(bag_dir)
+        if m.topic == '/trial/events'
+    ]
     assert [e.kind for e in events] == ['start', 'end']
     assert events[1].frames == 92 and events[1].stamp_ns == stamps[-1]
 
     # the same bag through rosbags' own reader and through mcap's
     with Reader(bag_dir) as reader:
-        connections = [c for c in reader.connections if c.topic == 'human/joint_states']
-        rosbags_stamps = [stamp_ns(TYPESTORE.deserialize_cdr(raw, c.msgtype))
-                          for c, _, raw in reader.messages(connections=connections)]
+        connections = [c for c in reader.connections if c.topic == '/human/joint_states']
+        rosbags_stamps = [
+            stamp_ns(TYPESTORE.deserialize_cdr(raw, c.msgtype))
+            for c, _, raw in reader.messages(connections=connections)
+        ]
     assert rosbags_stamps == stamps.tolist()
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory
 
     mcap_files = sorted(bag_dir.glob('*.mcap'))
     with open(mcap_files[0], 'rb') as stream:
-        decoded = [stamp_ns(msg) for _, channel, _, msg in
-                   make_reader(stream, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
-                       topics=['human/joint_states'])]
+        decoded = [
+            stamp_ns(msg)
+            for _, channel, _, msg in make_reader(
+                stream, decoder_factories=[DecoderFactory()]
+            ).iter_decoded_messages(topics=['/human/joint_states'])
+        ]
     assert decoded == stamps.tolist()
 
 
@@ -142,11 +163,20 @@ def test_bag_replay_reproduces_a_recorded_trial(tmp_path: Path, ros_domain: int)
 
     env = child_env(ros_domain, {'ROS_LOG_DIR': str(tmp_path / 'ros_log')})
     second = tmp_path / 'second'
-    record = NodeProcess('mocap_bridge', 'record', log_dir=second / 'logs', env=env,
-                         params={'output_dir': str(second / 'bags')}).start()
-    player = NodeProcess('mocap_bridge', 'bag_replay', log_dir=second / 'logs', env=env,
-                         params={'bag': str(bag_dir), 'rate_scale': 2.0,
-                                 'wait_for_subscribers': 1}).start()
+    record = NodeProcess(
+        'mocap_bridge',
+        'record',
+        log_dir=second / 'logs',
+        env=env,
+        params={'output_dir': str(second / 'bags')},
+    ).start()
+    player = NodeProcess(
+        'mocap_bridge',
+        'bag_replay',
+        log_dir=second / 'logs',
+        env=env,
+        params={'bag': str(bag_dir), 'rate_scale': 2.0, 'wait_for_subscribers': 1},
+    ).start()
     try:
         assert player.wait(60) == 0, player.log_tail()
         replayed = second / 'bags' / bag_dir.name
@@ -156,7 +186,7 @@ def test_bag_replay_reproduces_a_recorded_trial(tmp_path: Path, ros_domain: int)
         assert record.stop() == 0, record.log_tail()
 
     def frames(bag: Path) -> list[bytes]:
-        return [m.data for m in read_bag(bag) if m.topic == 'human/joint_states']
+        return [m.data for m in read_bag(bag) if m.topic == '/human/joint_states']
 
     original = frames(bag_dir)
     assert len(original) == 92

@@ -8,9 +8,12 @@ import subprocess
 from pathlib import Path
 
 import pytest
-from conftest import DATA, PROJECT_ROOT, SHARED_MOCAP
 
 from mocap_bridge.inspect_cli import main
+
+PROJECT_ROOT = Path(__file__).resolve().parents[4]
+DATA = PROJECT_ROOT / 'data' / 'mocap'
+SHARED_MOCAP = PROJECT_ROOT.parent / 'shared' / 'mocap'
 
 MOTION_SUFFIXES = {'.bvh', '.amc', '.c3d'}
 
@@ -50,7 +53,9 @@ def test_inspect_agrees_with_shared_manifest(capsys: pytest.CaptureFixture[str])
 def run_inspect(*args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [str(PROJECT_ROOT / 'scripts' / 'run'), 'mocap_bridge', 'inspect', *args],
-        capture_output=True, text=True, timeout=120,
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
 
 

@@ -20,7 +20,7 @@ class FakeWriter:
         self.messages: list[tuple[str, int, bytes]] = []
         self.closed = False
 
-    def add_topic(self, name: str, msgtype: str, *, qos_profiles: str | None = None) -> None:
+    def add_topic(self, name: str, msgtype: str, *, qos_profiles: object = None) -> None:
         assert name not in self.topics
         self.topics.append(name)
 
@@ -28,8 +28,8 @@ class FakeWriter:
         assert not self.closed and topic in self.topics
         self.messages.append((topic, log_time_ns, cdr))
 
-    def flush(self) -> None:
-        pass
+    def flush_if_due(self) -> bool:
+        return False
 
     def close(self) -> None:
         self.closed = True
@@ -77,11 +77,27 @@ def test_end_grace_and_live_idle_timeout(tmp_path: Path) -> None:
     recorder.tick(1_000 + 500_000_000)
     assert writers[0].closed
     recorder.on_message('js', 'sensor_msgs/msg/JointState', b'x', 3_000_000_000)  # no trial
+    recorder.tick(3_900_000_000)
+    assert len(writers) == 1  # held: a start event may still claim it
+    recorder.tick(4_000_000_001)
     assert writers[1].path.name.startswith('live_')
-    recorder.tick(4_000_000_000)
+    assert [m[2] for m in writers[1].messages] == [b'x']
+    recorder.tick(5_000_000_000)
     assert not writers[1].closed
-    recorder.tick(5_000_000_001)
+    recorder.tick(6_000_000_001)
     assert writers[1].closed
+
+
+def test_frames_that_overtake_their_start_event_join_its_bag(tmp_path: Path) -> None:
+    recorder, writers = make_recorder(tmp_path)
+    recorder.on_message('js', 'sensor_msgs/msg/JointState', b'f0', 10)
+    recorder.on_message('js', 'sensor_msgs/msg/JointState', b'f1', 20)
+    recorder.tick(30)
+    recorder.on_event(event('start'), 'ev', 'std_msgs/msg/String', b's', 40)
+    recorder.close()
+    assert len(writers) == 1
+    assert [m[2] for m in writers[0].messages] == [b's', b'f0', b'f1']
+    assert [m[1] for m in writers[0].messages] == [40, 10, 20]  # receive times kept
 
 
 def test_existing_bag_folder_is_never_overwritten(tmp_path: Path) -> None:
@@ -94,17 +110,28 @@ def test_existing_bag_folder_is_never_overwritten(tmp_path: Path) -> None:
 def test_trial_event_round_trip_and_refusals() -> None:
     original = TrialEvent('end', 'a', 2, 123, 92, 120.0, 'x.amc')
     assert TrialEvent.from_json(original.to_json()) == original
-    for text in ['nope', '[]', '{"kind": "start"}',
-                 original.to_json().replace('"end"', '"middle"'),
-                 original.to_json().replace('92', '"92"')]:
+    for text in [
+        'nope',
+        '[]',
+        '{"kind": "start"}',
+        original.to_json().replace('"end"', '"middle"'),
+        original.to_json().replace('92', '"92"'),
+    ]:
         with pytest.raises(TrialEventError):
             TrialEvent.from_json(text)
 
 
 @pytest.mark.parametrize(
     ('field', 'value'),
-    [('rate_scale', 0.0), ('rate_scale', -1.0), ('iterations', 0), ('start_delay', -1.0),
-     ('start_delay', math.inf), ('file', ''), ('wait_for_subscribers', -1)],
+    [
+        ('rate_scale', 0.0),
+        ('rate_scale', -1.0),
+        ('iterations', 0),
+        ('start_delay', -1.0),
+        ('start_delay', math.inf),
+        ('file', ''),
+        ('wait_for_subscribers', -1),
+    ],
 )
 def test_replay_options_name_the_bad_parameter(field: str, value: object) -> None:
     kwargs: dict[str, object] = {'file': 'x.amc', field: value}

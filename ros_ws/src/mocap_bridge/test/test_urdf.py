@@ -25,10 +25,12 @@ def random_skeleton(rng: np.random.Generator, count: int = 12) -> Skeleton:
         parents=tuple(parents),
         offsets=rng.normal(0.0, 0.2, (count, 3)),
         # random rest rotations, one exactly at URDF's rpy singularity (pitch 90°)
-        rest_rotations=np.vstack([
-            Rotation.from_euler('xyz', [0.3, np.pi / 2, -0.7]).as_quat(),
-            Rotation.random(count - 1, random_state=1).as_quat(),
-        ])[rng.permutation(count)],
+        rest_rotations=np.vstack(
+            [
+                Rotation.from_euler('xyz', [0.3, np.pi / 2, -0.7]).as_quat(),
+                Rotation.random(count - 1, random_state=1).as_quat(),
+            ]
+        )[rng.permutation(count)],
         channels=tuple(channels),
         ends=rng.normal(0.0, 0.2, (count, 3)),
         world_rotation=Y_UP_TO_Z_UP.as_quat(),
@@ -43,7 +45,7 @@ def pinocchio_poses(urdf: str, skeleton: Skeleton, values: np.ndarray) -> np.nda
     frame_ids = [model.getFrameId(name) for name in skeleton.names]
     for n, row in enumerate(values):
         q = pin.neutral(model)
-        for name, value in zip(skeleton.channel_names, row):
+        for name, value in zip(skeleton.channel_names, row, strict=True):
             q[q_index[name]] = value
         pin.forwardKinematics(model, data, q)
         pin.updateFramePlacements(model, data)

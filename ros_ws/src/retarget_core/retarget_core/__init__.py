@@ -1,1 +1,1 @@
-"""retarget_core: Maps the human skeleton onto the robot's joints (orientation matching, torso triangle, two solution tracks through the shoulder's gimbal lock)."""
+"""retarget_core: the human skeleton mapped onto the robot's joints (SPEC §2.1)."""

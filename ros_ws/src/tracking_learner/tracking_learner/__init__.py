@@ -1,1 +1,1 @@
-"""tracking_learner: Feedforward torque learning across trials, trial orchestration and the paper's assessment."""
+"""tracking_learner: feedforward learning, trial orchestration, assessment (SPEC §2.4-5, §3)."""
