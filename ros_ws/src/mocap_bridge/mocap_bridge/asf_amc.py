@@ -53,9 +53,16 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ._kinematics import motion_from_values
 from .errors import MocapParseError
-from .motion import ROTATIONS, TRANSLATIONS, Y_UP_TO_Z_UP, FloatArray, Motion, Skeleton
+from .motion import (
+    ROTATIONS,
+    TRANSLATIONS,
+    Y_UP_TO_Z_UP,
+    FloatArray,
+    Motion,
+    Skeleton,
+    motion_from_values,
+)
 
 __all__ = ['CMU_BVH_NAMES', 'AsfBone', 'AsfSkeleton', 'find_asf', 'read_amc', 'read_asf']
 

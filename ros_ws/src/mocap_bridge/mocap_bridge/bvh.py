@@ -49,9 +49,17 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ._kinematics import forward_kinematics, motion_from_values
 from .errors import MocapParseError
-from .motion import ROTATIONS, TRANSLATIONS, Y_UP_TO_Z_UP, FloatArray, Motion, Skeleton
+from .motion import (
+    ROTATIONS,
+    TRANSLATIONS,
+    Y_UP_TO_Z_UP,
+    FloatArray,
+    Motion,
+    Skeleton,
+    forward_kinematics,
+    motion_from_values,
+)
 
 __all__ = ['infer_length_unit', 'read_bvh', 'write_bvh']
 

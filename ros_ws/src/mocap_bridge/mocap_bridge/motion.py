@@ -34,6 +34,7 @@ from scipy.spatial.transform import Rotation
 
 FloatArray = npt.NDArray[np.float64]
 
+_AXIS_INDEX = {'x': 0, 'y': 1, 'z': 2}
 TRANSLATIONS = ('tx', 'ty', 'tz')
 ROTATIONS = ('rx', 'ry', 'rz')
 CHANNEL_KINDS = TRANSLATIONS + ROTATIONS
@@ -186,31 +187,6 @@ class Motion:
         return np.arange(self.frames, dtype=np.float64) / self.rate_hz
 
 
-def channel_transforms(
-    channels: tuple[str, ...], values: FloatArray
-) -> tuple[Rotation, FloatArray]:
-    """The motion of one segment's channel chain, for many frames at once.
-
-    Args:
-        channels: channel kinds in application order.
-        values: ``(N, len(channels))`` channel values [m, rad].
-
-    Returns:
-        ``(R, t)``: the chain's rotation per frame, and its translation ``(N, 3)`` [m], both in
-        the segment's rest frame (the chain maps child coordinates ``x`` to ``R x + t``).
-    """
-    n = values.shape[0]
-    rot = Rotation.identity(n)
-    trans = np.zeros((n, 3))
-    for k, kind in enumerate(channels):
-        axis = AXES[kind[1]]
-        if kind in TRANSLATIONS:
-            trans += rot.apply(np.outer(values[:, k], axis))
-        else:
-            rot = rot * Rotation.from_rotvec(np.outer(values[:, k], axis))
-    return rot, trans
-
-
 def forward_kinematics(skeleton: Skeleton, values: FloatArray) -> tuple[FloatArray, FloatArray]:
     """World poses of every segment from channel values.
 
@@ -221,31 +197,46 @@ def forward_kinematics(skeleton: Skeleton, values: FloatArray) -> tuple[FloatArr
     Returns:
         ``(positions, rotations)``: ``(N, J, 3)`` [m] and ``(N, J, 4)`` quaternions (x, y, z, w),
         in the z-up world frame.
+
+    Rotation matrices are composed with numpy (scipy's ``Rotation`` product costs ~0.5 µs per
+    rotation and dominated the readers' time); elementary rotations and the conversion to
+    quaternions come from scipy. Pinocchio on the URDF of the skeleton agrees to 1e-9 (test).
     """
     n = values.shape[0]
     count = len(skeleton.names)
-    positions = np.empty((n, count, 3))
-    quats = np.empty((n, count, 4))
-    world = Rotation.from_quat(np.tile(skeleton.world_rotation, (n, 1)))
-    frames: list[Rotation] = []
+    world = Rotation.from_quat(skeleton.world_rotation).as_matrix()
+    rests = Rotation.from_quat(skeleton.rest_rotations).as_matrix().reshape(count, 3, 3)
+    # Every elementary rotation of every frame in one scipy call, as (D, N, 3, 3) contiguous.
+    kinds = [kind for chans in skeleton.channels for kind in chans]
+    axes = np.array([AXES[kind[1]] for kind in kinds]).reshape(-1, 3)
+    rotvecs = values.T[:, :, None] * axes[:, None, :]
+    steps = Rotation.from_rotvec(rotvecs.reshape(-1, 3)).as_matrix().reshape(-1, n, 3, 3)
+    positions = np.empty((count, n, 3))
+    matrices = np.empty((count, n, 3, 3))
     col = 0
     for j, chans in enumerate(skeleton.channels):
         parent = skeleton.parents[j]
         if parent < 0:
-            parent_rot, parent_pos = world, np.zeros((n, 3))
+            base: FloatArray = np.broadcast_to(world @ rests[j], (n, 3, 3)).copy()
+            pos: FloatArray = np.broadcast_to(world @ skeleton.offsets[j], (n, 3)).copy()
         else:
-            parent_rot, parent_pos = frames[parent], positions[:, parent]
-        rest = Rotation.from_quat(skeleton.rest_rotations[j])
-        chain_rot, chain_trans = channel_transforms(chans, values[:, col : col + len(chans)])
-        col += len(chans)
-        base_rot = parent_rot * rest
-        positions[:, j] = (
-            parent_pos + parent_rot.apply(skeleton.offsets[j]) + base_rot.apply(chain_trans)
-        )
-        frame = base_rot * chain_rot
-        frames.append(frame)
-        quats[:, j] = frame.as_quat()
-    return positions, quats
+            base = matrices[parent] @ rests[j]
+            pos = positions[parent] + matrices[parent] @ skeleton.offsets[j]
+        frame = base
+        for kind in chans:
+            if kind in TRANSLATIONS:
+                pos += frame[:, :, _AXIS_INDEX[kind[1]]] * values[:, col, None]
+            else:
+                frame = frame @ steps[col]
+            col += 1
+        positions[j] = pos
+        matrices[j] = frame
+    quats = Rotation.from_matrix(matrices.reshape(-1, 3, 3), assume_valid=True).as_quat()
+    quats /= np.linalg.norm(quats, axis=1, keepdims=True)
+    return (
+        np.ascontiguousarray(positions.transpose(1, 0, 2)),
+        np.ascontiguousarray(quats.reshape(count, n, 4).transpose(1, 0, 2)),
+    )
 
 
 def motion_from_values(

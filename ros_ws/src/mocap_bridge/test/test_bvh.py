@@ -12,7 +12,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from mocap_bridge import _kinematics, motion
+from mocap_bridge import motion
 from mocap_bridge.asf_amc import CMU_BVH_NAMES, read_amc
 from mocap_bridge.bvh import infer_length_unit, read_bvh, write_bvh
 from mocap_bridge.errors import MocapParseError
@@ -373,14 +373,6 @@ def test_write_rejects_bad_arguments(tmp_path: Path) -> None:
         write_bvh(source, tmp_path / 'x.bvh', names={'seg1': 'seg0'})
     with pytest.raises(ValueError, match='length_unit'):
         write_bvh(source, tmp_path / 'x.bvh', length_unit=0.0)
-
-
-def test_fast_kinematics_equals_motion_forward_kinematics() -> None:
-    for seed in (11, 12):
-        m = random_motion(seed, bvh_like=False, frames=7, count=15)
-        pos, quat = _kinematics.forward_kinematics(m.skeleton, m.values)
-        np.testing.assert_allclose(pos, m.positions, atol=1e-12)
-        assert quat_angle(quat, m.rotations).max() < 1e-10
 
 
 # --------------------------------------------------------------------------- malformed files
