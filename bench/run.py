@@ -8,8 +8,9 @@ Figures:
     reader_fps_bvh, reader_fps_amc, reader_fps_c3d: frames read per second (file → Motion,
         including forward kinematics / segment frames), one core.
     replay_timing_error_ms_p50, replay_timing_error_ms_p99: |arrival − schedule| of the
-        ``replay`` node's frames at 1×, seen by a subscriber in another process (so DDS
-        transport is included), over the HDM05 rotateArms trials.
+        ``replay`` node's frames at 1× (the schedule is the frame's stamp), seen by a
+        subscriber in another process (so DDS transport is included), over the 10 HDM05
+        rotateArms trials; median over 5 repeats of each repeat's percentile.
 """
 
 from __future__ import annotations
@@ -55,15 +56,18 @@ def reader_fps(files: list[Path], repeats: int = 5) -> float:
     return statistics.median(rates)
 
 
-def replay_timing(files: list[Path], repeats: int = 3) -> tuple[float, float]:
+def replay_timing(files: list[Path], repeats: int = 5) -> tuple[float, float]:
+    """Median over repeats of the p50 and p99 of |arrival − stamp| [ms] at 1×."""
     import rclpy
     from rclpy.node import Node
     from sensor_msgs.msg import JointState
+    from std_msgs.msg import String
 
     from mocap_bridge import ros_io
     from mocap_bridge.graph import NodeProcess, child_env, wait_until
 
-    errors: list[float] = []
+    p50s: list[float] = []
+    p99s: list[float] = []
     log_dir = ROOT / 'log' / 'bench'
     rclpy.init()
     node = Node('bench_replay_timing')
@@ -75,8 +79,10 @@ def replay_timing(files: list[Path], repeats: int = 3) -> tuple[float, float]:
         arrivals.append((now - stamp) * 1e-6)
 
     node.create_subscription(JointState, ros_io.HUMAN_JOINT_STATES, received, ros_io.STREAM_QOS)
+    node.create_subscription(String, ros_io.TRIAL_EVENTS, lambda _: None, ros_io.EVENT_QOS)
     try:
         for _ in range(repeats):
+            errors: list[float] = []
             for path in files:
                 arrivals.clear()
                 replay = NodeProcess(
@@ -94,11 +100,12 @@ def replay_timing(files: list[Path], repeats: int = 3) -> tuple[float, float]:
                     raise RuntimeError(replay.log_tail())
                 wait_until(lambda: bool(arrivals), 1.0, 'frames')
                 errors.extend(abs(a) for a in arrivals)
+            p50s.append(float(np.percentile(errors, 50)))
+            p99s.append(float(np.percentile(errors, 99)))
     finally:
         node.destroy_node()
         rclpy.shutdown()
-    values = np.array(errors)
-    return float(np.percentile(values, 50)), float(np.percentile(values, 99))
+    return statistics.median(p50s), statistics.median(p99s)
 
 
 def main() -> int:

@@ -26,7 +26,12 @@ def manifest_rows(root: Path) -> list[dict[str, str]]:
 
 def check_against_manifest(root: Path, capsys: pytest.CaptureFixture[str]) -> int:
     rows = manifest_rows(root)
-    assert rows, f'no motion files listed in {root}/MANIFEST.tsv'
+    on_disk = {
+        p.relative_to(root).as_posix()
+        for p in root.rglob('*')
+        if p.suffix.lower() in MOTION_SUFFIXES
+    }
+    assert on_disk == {r['path'] for r in rows}, 'every motion file is in the manifest'
     for row in rows:
         path = root / row['path']
         assert main([str(path), '--json']) == 0, path
@@ -42,12 +47,12 @@ def check_against_manifest(root: Path, capsys: pytest.CaptureFixture[str]) -> in
 
 
 def test_inspect_agrees_with_project_manifest(capsys: pytest.CaptureFixture[str]) -> None:
-    assert check_against_manifest(DATA, capsys) >= 45
+    assert check_against_manifest(DATA, capsys) == 46  # 41 AMC + 5 C3D
 
 
 @pytest.mark.skipif(not SHARED_MOCAP.is_dir(), reason='../shared/mocap is not on this machine')
 def test_inspect_agrees_with_shared_manifest(capsys: pytest.CaptureFixture[str]) -> None:
-    assert check_against_manifest(SHARED_MOCAP, capsys) >= 100
+    assert check_against_manifest(SHARED_MOCAP, capsys) >= 89  # + 43 Bandai BVH
 
 
 def run_inspect(*args: str) -> subprocess.CompletedProcess[str]:
