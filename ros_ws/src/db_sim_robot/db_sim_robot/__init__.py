@@ -1,1 +1,1 @@
-"""db_sim_robot: MuJoCo simulation of the Sarcos DB humanoid upper body: PD servo plus feedforward torque."""
+"""db_sim_robot: the simulated Sarcos DB upper body (MuJoCo), PD servo + feedforward torque."""

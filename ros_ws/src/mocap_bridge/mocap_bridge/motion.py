@@ -196,12 +196,19 @@ def forward_kinematics(skeleton: Skeleton, values: FloatArray) -> tuple[FloatArr
 
     Returns:
         ``(positions, rotations)``: ``(N, J, 3)`` [m] and ``(N, J, 4)`` quaternions (x, y, z, w),
-        in the z-up world frame.
+        in the z-up world frame. A frame with a non-finite value gives NaN poses.
 
     Rotation matrices are composed with numpy (scipy's ``Rotation`` product costs ~0.5 µs per
     rotation and dominated the readers' time); elementary rotations and the conversion to
     quaternions come from scipy. Pinocchio on the URDF of the skeleton agrees to 1e-9 (test).
     """
+    finite = np.isfinite(values).all(axis=1)
+    if not finite.all():
+        positions = np.full((values.shape[0], len(skeleton.names), 3), np.nan)
+        quats = np.full((values.shape[0], len(skeleton.names), 4), np.nan)
+        if finite.any():
+            positions[finite], quats[finite] = forward_kinematics(skeleton, values[finite])
+        return positions, quats
     n = values.shape[0]
     count = len(skeleton.names)
     world = Rotation.from_quat(skeleton.world_rotation).as_matrix()

@@ -72,3 +72,13 @@ def test_urdf_names_joints_by_segment_and_channel() -> None:
     skeleton = random_skeleton(np.random.default_rng(3))
     model = pin.buildModelFromXML(skeleton_to_urdf(skeleton))
     assert sorted(model.names[1:]) == sorted(skeleton.channel_names)
+
+
+def test_forward_kinematics_of_a_non_finite_frame_is_nan() -> None:
+    skeleton = random_skeleton(np.random.default_rng(4))
+    values = np.zeros((3, len(skeleton.channel_names)))
+    values[1, 2] = np.nan
+    positions, quats = forward_kinematics(skeleton, values)
+    assert np.isnan(positions[1]).all() and np.isnan(quats[1]).all()
+    good_positions, _ = forward_kinematics(skeleton, values[[0, 2]])
+    np.testing.assert_array_equal(positions[[0, 2]], good_positions)
