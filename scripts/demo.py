@@ -9,6 +9,7 @@ limits, the simulated robot, learning, the report) join here as they are built.
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -29,6 +30,7 @@ def main() -> int:
     args = parser.parse_args()
     out = args.out.resolve()
     bags = out / 'bags'
+    shutil.rmtree(bags, ignore_errors=True)  # this run's bags only (the recorder never overwrites)
     with domain_id() as domain:
         env = child_env(int(domain), {'ROS_LOG_DIR': str(out / 'ros_log')})
         record = NodeProcess(

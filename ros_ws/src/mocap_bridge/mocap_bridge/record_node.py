@@ -18,7 +18,7 @@ from . import ros_io
 from .bag import BagWriter
 from .errors import MocapBridgeError
 from .recording import RecordOptions, TrialRecorder
-from .trial import TrialEvent
+from .trial import TrialEvent, description_digest
 
 
 class RecordNode(Node):
@@ -95,7 +95,10 @@ class RecordNode(Node):
             else:
                 self.recorder.on_event(event, topic, msgtype, data, now)
                 return
-        self.recorder.on_message(topic, msgtype, data, now)
+        digest = ''
+        if topic in self.recorder.latched and msgtype == 'std_msgs/msg/String':
+            digest = description_digest(deserialize_message(data, String).data)
+        self.recorder.on_message(topic, msgtype, data, now, digest)
 
     def _tick(self) -> None:
         self.recorder.tick(self._now_ns())

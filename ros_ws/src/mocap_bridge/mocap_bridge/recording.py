@@ -1,7 +1,9 @@
 """Which bag each recorded message goes to: one rosbag2 folder per trial (no ROS here).
 
 A ``start`` event opens ``<output_dir>/<trial>_iter<k>/`` and writes the latest message of
-every latched topic (the URDFs) first, so each bag stands alone. Messages go into the open
+every latched topic (the URDFs) first, so each bag stands alone — except a description whose
+digest differs from the one the event names: that is another performer's, and the right one,
+still in flight, is written when it arrives. Messages go into the open
 bag; an ``end`` event is written and the bag is closed ``end_grace_s`` later (frames still in
 flight downstream of the source arrive after the end event), or at the next ``start``.
 
@@ -102,7 +104,7 @@ class TrialRecorder:
         self.close_at_ns: int | None = None
         self.last_message_ns = 0
         self.topics_in_bag: set[str] = set()
-        self.latest: dict[str, tuple[str, bytes]] = {}
+        self.latest: dict[str, tuple[str, bytes, str]] = {}
         self.held: list[tuple[str, str, bytes, int]] = []
         self.messages = 0
 
@@ -142,8 +144,9 @@ class TrialRecorder:
         """A trial event arrived (its raw bytes are recorded too)."""
         if event.kind == 'start':
             self._open(event.bag_name)
-            for latched_topic, (latched_type, data) in self.latest.items():
-                self._write(latched_topic, latched_type, data, now_ns)
+            for latched_topic, (latched_type, data, digest) in self.latest.items():
+                if not (digest and event.description and digest != event.description):
+                    self._write(latched_topic, latched_type, data, now_ns)
             self._write(topic, msgtype, cdr, now_ns)
             self._release_held()
         else:
@@ -158,7 +161,7 @@ class TrialRecorder:
         self._open('live_' + time.strftime('%Y%m%d-%H%M%S'))
         self.live = True
         first = self.held[0][3] if self.held else self.last_message_ns
-        for latched_topic, (latched_type, data) in self.latest.items():
+        for latched_topic, (latched_type, data, _) in self.latest.items():
             self._write(latched_topic, latched_type, data, first)
         self._release_held()
 
@@ -167,10 +170,12 @@ class TrialRecorder:
         for topic, msgtype, cdr, received_ns in held:
             self._write(topic, msgtype, cdr, received_ns)
 
-    def on_message(self, topic: str, msgtype: str, cdr: bytes, now_ns: int) -> None:
-        """Any other recorded message arrived."""
+    def on_message(
+        self, topic: str, msgtype: str, cdr: bytes, now_ns: int, digest: str = ''
+    ) -> None:
+        """Any other recorded message arrived (``digest``: of a description's text)."""
         if topic in self.latched:
-            self.latest[topic] = (msgtype, cdr)
+            self.latest[topic] = (msgtype, cdr, digest)
             if self.writer is None:
                 return  # written at the start of the next bag
         elif self.writer is None:

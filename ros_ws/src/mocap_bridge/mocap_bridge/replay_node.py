@@ -22,7 +22,7 @@ from std_msgs.msg import String
 from . import ros_io
 from .readers import read_motion
 from .replay import ReplayOptions, frame_stamp_ns, send_offset_s
-from .trial import TrialEvent
+from .trial import TrialEvent, description_digest
 from .urdf import skeleton_to_urdf
 
 
@@ -53,7 +53,9 @@ class ReplayNode(Node):
         self.description_pub = self.create_publisher(
             String, ros_io.HUMAN_DESCRIPTION, ros_io.LATCHED_QOS
         )
-        self.description_pub.publish(String(data=skeleton_to_urdf(self.motion.skeleton)))
+        urdf = skeleton_to_urdf(self.motion.skeleton)
+        self.description = description_digest(urdf)
+        self.description_pub.publish(String(data=urdf))
         self.sent = 0
         self.dropped = 0
         self.finished = False
@@ -74,6 +76,7 @@ class ReplayNode(Node):
             frames=frames,
             rate_hz=self.motion.rate_hz,
             source=self.options.file,
+            description=self.description,
         )
         self.event_pub.publish(String(data=event.to_json()))
 
@@ -81,13 +84,13 @@ class ReplayNode(Node):
         opts = self.options
         motion = self.motion
         if opts.wait_for_subscribers:
+            streams = [self.joint_pub, self.event_pub, self.description_pub]
             ros_io.wait_for_subscribers(
-                self,
-                [self.joint_pub, self.event_pub],
-                opts.wait_for_subscribers,
-                opts.wait_timeout,
-                self._stop,
+                self, streams, opts.wait_for_subscribers, opts.wait_timeout, self._stop
             )
+        # the performer's URDF is delivered before the trial starts, so that no subscriber
+        # (a recorder's cache, the IK mapper) still holds another performer's at the start
+        self.description_pub.wait_for_all_acked(timeout=Duration(seconds=opts.wait_timeout))
         if self._stop.wait(opts.start_delay):
             return
         iteration = 0

@@ -4,10 +4,16 @@ An event travels as JSON in a ``std_msgs/String`` on ``trial/events``; any ROS t
 (``ros2 topic echo trial/events``) and a user's own software can send one. A trial starts with
 a ``start`` event stamped with the trial's first frame and ends with an ``end`` event stamped
 with its last, carrying how many frames were sent so that buffering nodes know when to flush.
+
+DDS orders messages per topic only, so a trial's events and frames can overtake the
+performer's URDF on ``human/robot_description``. An event therefore names the description its
+trial needs by digest (:func:`description_digest`); a node holding another performer's
+description knows it must wait for the right one.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import re
 from dataclasses import asdict, dataclass
@@ -33,6 +39,7 @@ class TrialEvent:
         frames: frames in the trial (start: frames to come; end: frames actually sent).
         rate_hz: the trial's frame rate [Hz].
         source: file or bag the trial comes from ('' for a live source).
+        description: :func:`description_digest` of the performer's URDF ('' = not known).
     """
 
     kind: str
@@ -42,6 +49,7 @@ class TrialEvent:
     frames: int
     rate_hz: float
     source: str = ''
+    description: str = ''
 
     def __post_init__(self) -> None:
         if self.kind not in EVENT_KINDS:
@@ -84,4 +92,10 @@ class TrialEvent:
             frames=data['frames'],
             rate_hz=float(rate),
             source=str(data.get('source', '')),
+            description=str(data.get('description', '')),
         )
+
+
+def description_digest(urdf: str) -> str:
+    """A short digest (16 hex digits of SHA-256) naming a description text."""
+    return hashlib.sha256(urdf.encode()).hexdigest()[:16]

@@ -17,7 +17,8 @@ from rosbags.typesys import Stores, get_typestore
 from mocap_bridge.bag import read_bag
 from mocap_bridge.graph import NodeProcess, child_env, wait_until
 from mocap_bridge.readers import read_motion
-from mocap_bridge.trial import TrialEvent
+from mocap_bridge.trial import TrialEvent, description_digest
+from mocap_bridge.urdf import skeleton_to_urdf
 
 PROJECT_ROOT = Path(__file__).resolve().parents[4]
 DATA = PROJECT_ROOT / 'data' / 'mocap'
@@ -102,6 +103,13 @@ def test_replay_4x_into_record_keeps_every_frame(tmp_path: Path, ros_domain: int
         if m.topic == '/trial/events'
     ]
     assert [e.kind for e in events] == ['start', 'end']
+    urdfs = [
+        TYPESTORE.deserialize_cdr(m.data, m.msgtype).data
+        for m in read_bag(bag_dir)
+        if m.topic == '/human/robot_description'
+    ]
+    assert [description_digest(u) for u in urdfs] == [events[0].description]
+    assert urdfs[0] == skeleton_to_urdf(motion.skeleton)
     assert events[1].frames == 92 and events[1].stamp_ns == stamps[-1]
 
     # the same bag through rosbags' own reader and through mcap's

@@ -100,6 +100,16 @@ def test_frames_that_overtake_their_start_event_join_its_bag(tmp_path: Path) -> 
     assert [m[1] for m in writers[0].messages] == [40, 10, 20]  # receive times kept
 
 
+def test_another_performers_description_is_not_carried_into_a_trial(tmp_path: Path) -> None:
+    recorder, writers = make_recorder(tmp_path)
+    recorder.on_message('desc', 'std_msgs/msg/String', b'old urdf', 1, digest='aaaa')
+    start = TrialEvent('start', 'take 2', 0, 0, 10, 120.0, description='bbbb')
+    recorder.on_event(start, 'ev', 'std_msgs/msg/String', b's', 2)
+    recorder.on_message('desc', 'std_msgs/msg/String', b'new urdf', 3, digest='bbbb')
+    recorder.close()
+    assert [m[2] for m in writers[0].messages] == [b's', b'new urdf']
+
+
 def test_existing_bag_folder_is_never_overwritten(tmp_path: Path) -> None:
     (tmp_path / 'take_1_iter0').mkdir()
     recorder, writers = make_recorder(tmp_path)
@@ -108,7 +118,7 @@ def test_existing_bag_folder_is_never_overwritten(tmp_path: Path) -> None:
 
 
 def test_trial_event_round_trip_and_refusals() -> None:
-    original = TrialEvent('end', 'a', 2, 123, 92, 120.0, 'x.amc')
+    original = TrialEvent('end', 'a', 2, 123, 92, 120.0, 'x.amc', 'c0ffee')
     assert TrialEvent.from_json(original.to_json()) == original
     for text in [
         'nope',
