@@ -80,6 +80,7 @@ def replay_timing(files: list[Path], repeats: int = 5) -> tuple[float, float]:
 
     node.create_subscription(JointState, ros_io.HUMAN_JOINT_STATES, received, ros_io.STREAM_QOS)
     node.create_subscription(String, ros_io.TRIAL_EVENTS, lambda _: None, ros_io.EVENT_QOS)
+    node.create_subscription(String, ros_io.HUMAN_DESCRIPTION, lambda _: None, ros_io.LATCHED_QOS)
     try:
         for _ in range(repeats):
             errors: list[float] = []
