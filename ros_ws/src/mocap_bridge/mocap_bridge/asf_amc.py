@@ -63,6 +63,7 @@ from .motion import (
     Skeleton,
     motion_from_values,
 )
+from .text import NUMBER, numbers, read_lines
 
 __all__ = ['CMU_BVH_NAMES', 'AsfBone', 'AsfSkeleton', 'find_asf', 'read_amc', 'read_asf']
 
@@ -102,10 +103,6 @@ CMU_BVH_NAMES: dict[str, str] = {
     'rthumb': 'RThumb',
 }
 _DOFS = ('rx', 'ry', 'rz', 'tx', 'ty', 'tz', 'l')
-#: A decimal number as C parsers (and ``np.loadtxt``) read it, or nan/inf (rejected later).
-_NUMBER = re.compile(
-    r'[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity)', re.I | re.ASCII
-)
 _LIMIT = re.compile(r'\(\s*(\S+)\s+(\S+)\s*\)')
 
 
@@ -164,30 +161,6 @@ class AsfSkeleton:
         return self.bones[self.skeleton.index(name)]
 
 
-def _read_lines(path: Path) -> list[str]:
-    """The file's lines without terminators (LF, CRLF, mixed); latin-1 if not UTF-8."""
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise MocapParseError(path, 'file', f'cannot read the file: {exc.strerror}') from None
-    try:
-        text = raw.decode('utf-8-sig')
-    except UnicodeDecodeError:
-        text = raw.decode('latin-1')
-    return [line.rstrip('\r') for line in text.split('\n')]
-
-
-def _floats(path: Path, lineno: int, tokens: list[str], count: int, what: str) -> FloatArray:
-    """Exactly ``count`` finite numbers, or a parse error naming ``what``."""
-    got = ' '.join(tokens)
-    if len(tokens) != count or not all(_NUMBER.fullmatch(t) for t in tokens):
-        raise MocapParseError(path, f'line {lineno}', f'expected {what}, got {got!r}')
-    values = np.array([float(t) for t in tokens], dtype=np.float64)
-    if not np.all(np.isfinite(values)):
-        raise MocapParseError(path, f'line {lineno}', f'expected finite {what}, got {got!r}')
-    return values
-
-
 def _euler(path: Path, lineno: int, order: str, angles: FloatArray, degrees: bool) -> Rotation:
     """``R_last·…·R_first``: angles about fixed axes, applied in the letters' order."""
     if len(order) != 3 or sorted(order.upper()) != ['X', 'Y', 'Z']:
@@ -231,7 +204,7 @@ def read_asf(path: str | Path) -> AsfSkeleton:
         MocapParseError: the file is not a well-formed ASF file (the error names the line).
     """
     path = Path(path)
-    lines = _read_lines(path)
+    lines = read_lines(path)
 
     def fail(lineno: int, message: str) -> MocapParseError:
         return MocapParseError(path, f'line {lineno}', message)
@@ -290,9 +263,9 @@ def read_asf(path: str | Path) -> AsfSkeleton:
                     raise fail(lineno, f"expected 'axis XYZ', got {' '.join(tokens)!r}")
                 root_axis = (tokens[1], lineno)
             elif key == 'position':
-                root_position = (_floats(path, lineno, tokens[1:], 3, "'position x y z'"), lineno)
+                root_position = (numbers(path, lineno, tokens[1:], 3, "'position x y z'"), lineno)
             elif key == 'orientation':
-                angles = _floats(path, lineno, tokens[1:], 3, "'orientation a b c'")
+                angles = numbers(path, lineno, tokens[1:], 3, "'orientation a b c'")
                 root_orientation = (angles, lineno)
             else:
                 raise fail(lineno, f'expected order, axis, position or orientation, got {head!r}')
@@ -330,15 +303,15 @@ def read_asf(path: str | Path) -> AsfSkeleton:
                     raise fail(lineno, f'expected a unique bone name, got {tokens[1]!r} again')
                 bone.name = tokens[1]
             elif key == 'direction':
-                bone.direction = _floats(path, lineno, tokens[1:], 3, "'direction x y z'")
+                bone.direction = numbers(path, lineno, tokens[1:], 3, "'direction x y z'")
             elif key == 'length':
-                bone.length = float(_floats(path, lineno, tokens[1:], 1, "'length <value>'")[0])
+                bone.length = float(numbers(path, lineno, tokens[1:], 1, "'length <value>'")[0])
                 if bone.length < 0:
                     raise fail(lineno, f'expected a non-negative length, got {tokens[1]!r}')
             elif key == 'axis':
                 if len(tokens) != 5:
                     raise fail(lineno, f"expected 'axis a b c XYZ', got {' '.join(tokens)!r}")
-                angles = _floats(path, lineno, tokens[1:4], 3, "'axis a b c XYZ'")
+                angles = numbers(path, lineno, tokens[1:4], 3, "'axis a b c XYZ'")
                 _euler(path, lineno, tokens[4], angles, True)
                 bone.axis = (angles, tokens[4], lineno)
             elif key == 'dof':
@@ -355,7 +328,7 @@ def read_asf(path: str | Path) -> AsfSkeleton:
                 if not pairs or _LIMIT.sub('', text).strip():
                     raise fail(lineno, f"expected limits as '(min max)', got {text!r}")
                 for low, high in pairs:
-                    if not (_NUMBER.fullmatch(low) and _NUMBER.fullmatch(high)):
+                    if not (NUMBER.fullmatch(low) and NUMBER.fullmatch(high)):
                         raise fail(lineno, f"expected limits as numbers '(min max)', got {text!r}")
                     if np.isnan(float(low)) or np.isnan(float(high)):
                         raise fail(lineno, f'expected limits without NaN, got {text!r}')
@@ -392,7 +365,7 @@ def read_asf(path: str | Path) -> AsfSkeleton:
     length_factor, angle_unit, mass = 1.0, 'deg', 1.0
     if 'length' in units:
         text, lineno = units['length']
-        length_factor = float(_floats(path, lineno, [text], 1, "'length <factor>'")[0])
+        length_factor = float(numbers(path, lineno, [text], 1, "'length <factor>'")[0])
         if length_factor <= 0:
             raise fail(lineno, f'expected a positive length factor, got {text!r}')
     if 'angle' in units:
@@ -402,7 +375,7 @@ def read_asf(path: str | Path) -> AsfSkeleton:
         angle_unit = text.lower()
     if 'mass' in units:
         text, lineno = units['mass']
-        mass = float(_floats(path, lineno, [text], 1, "'mass <value>'")[0])
+        mass = float(numbers(path, lineno, [text], 1, "'mass <value>'")[0])
     unit_m = INCH_M / length_factor
     degrees = angle_unit == 'deg'
     to_rad = np.pi / 180.0 if degrees else 1.0
@@ -812,7 +785,7 @@ def read_amc(
     """
     path = Path(path)
     skeleton_file = asf if isinstance(asf, AsfSkeleton) else read_asf(asf or find_asf(path))
-    lines = _read_lines(path)
+    lines = read_lines(path)
     layout = _layout(skeleton_file)
     header = _amc_header(path, lines)
     fast = _fast_frames(lines, header.start, skeleton_file, layout)

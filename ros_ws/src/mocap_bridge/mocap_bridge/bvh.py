@@ -60,6 +60,7 @@ from .motion import (
     forward_kinematics,
     motion_from_values,
 )
+from .text import NUMBER, numbers, read_lines
 
 __all__ = ['infer_length_unit', 'read_bvh', 'write_bvh']
 
@@ -85,10 +86,6 @@ LENGTH_UNITS: tuple[tuple[str, float], ...] = (
 #: The human size [m] the inferred unit aims for.
 TYPICAL_SIZE_M = 1.7
 
-#: A decimal number as C parsers (and ``np.loadtxt``) read it, or nan/inf (rejected later).
-_NUMBER = re.compile(
-    r'[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity)', re.I | re.ASCII
-)
 _SIDE_MARKER = re.compile(
     r'(Left|Right|LEFT|RIGHT|left|right)|^[LRlr](?=[A-Z_.:\-])|[_.:\-][LRlr]$'
 )
@@ -105,34 +102,6 @@ class _Joint:
     channels: tuple[str, ...] | None = None
     end: FloatArray | None = None
     children: list[int] = field(default_factory=list)
-
-
-def _decode(path: Path) -> list[str]:
-    """The file's lines without line terminators (LF or CRLF); latin-1 if not UTF-8."""
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise MocapParseError(path, 'file', f'cannot read the file: {exc.strerror}') from None
-    try:
-        text = raw.decode('utf-8-sig')
-    except UnicodeDecodeError:
-        text = raw.decode('latin-1')
-    return [line.rstrip('\r') for line in text.split('\n')]
-
-
-def _numbers(path: Path, lineno: int, tokens: list[str], count: int, what: str) -> FloatArray:
-    """``count`` finite numbers from ``tokens`` or a parse error naming ``what``."""
-    got = ' '.join(tokens)
-    if len(tokens) != count:
-        raise MocapParseError(
-            path, f'line {lineno}', f'expected {what} ({count} numbers), got {got!r}'
-        )
-    if not all(_NUMBER.fullmatch(t) for t in tokens):
-        raise MocapParseError(path, f'line {lineno}', f'expected {what} (numbers), got {got!r}')
-    values = np.array([float(t) for t in tokens], dtype=np.float64)
-    if not np.all(np.isfinite(values)):
-        raise MocapParseError(path, f'line {lineno}', f'expected finite {what}, got {got!r}')
-    return values
 
 
 def _parse_hierarchy(path: Path, lines: list[str]) -> tuple[list[_Joint], int]:
@@ -243,7 +212,7 @@ def _parse_hierarchy(path: Path, lines: list[str]) -> tuple[list[_Joint], int]:
         elif keyword == 'OFFSET':
             if not stack:
                 raise fail(lineno, 'expected OFFSET inside a block')
-            offset = _numbers(path, lineno, tokens[1:], 3, "'OFFSET x y z'")
+            offset = numbers(path, lineno, tokens[1:], 3, "'OFFSET x y z'")
             kind, j, _ = stack[-1]
             joint = joints[j]
             if kind == 'joint':
@@ -381,7 +350,7 @@ def _bad_value(path: Path, lines: list[str], data_rows: list[int], width: int) -
                 path, where, f'expected {width} values on frame {frame + 1}, got {len(tokens)}'
             )
         for column, token in enumerate(tokens):
-            if not _NUMBER.fullmatch(token):
+            if not NUMBER.fullmatch(token):
                 raise MocapParseError(
                     path,
                     where,
@@ -461,7 +430,7 @@ def read_bvh(path: str | Path, *, length_unit: float | None = None) -> Motion:
         MocapParseError: the file is not a well-formed BVH file (the error names the line).
     """
     path = Path(path)
-    lines = _decode(path)
+    lines = read_lines(path)
     joints, motion_index = _parse_hierarchy(path, lines)
     frames_text, frames_index = _header_value(path, lines, motion_index + 1, 'Frames')
     if not (frames_text.isascii() and frames_text.isdigit()):
@@ -476,7 +445,7 @@ def read_bvh(path: str | Path, *, length_unit: float | None = None) -> Motion:
     time_text, time_index = _header_value(path, lines, frames_index + 1, 'Frame Time')
     time_values = time_text.split()
     frame_time = 0.0
-    if len(time_values) == 1 and _NUMBER.fullmatch(time_values[0]):
+    if len(time_values) == 1 and NUMBER.fullmatch(time_values[0]):
         frame_time = float(time_values[0])
     if not (np.isfinite(frame_time) and frame_time > 0):
         raise MocapParseError(

@@ -8,7 +8,8 @@ from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the package
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # test helpers
 
 
 @pytest.fixture

@@ -12,6 +12,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
+from text_fuzzing import MUTATION, mutate_bytes
 
 from mocap_bridge import motion
 from mocap_bridge.asf_amc import AsfSkeleton, find_asf, read_amc, read_asf
@@ -516,37 +517,6 @@ def test_malformed_asf(tmp_path: Path, kind: str) -> None:
 
 # --------------------------------------------------------------------------- fuzz
 
-_mutation = st.tuples(
-    st.sampled_from(['replace', 'insert', 'delete', 'drop_line', 'dup_line', 'swap_lines']),
-    st.floats(0.0, 1.0, exclude_max=True),
-    st.floats(0.0, 1.0, exclude_max=True),
-    st.binary(min_size=1, max_size=4),
-)
-
-
-def mutate_bytes(data: bytes, mutations: list[tuple[str, float, float, bytes]]) -> bytes:
-    """Apply byte- and line-level mutations at relative positions."""
-    for op, where, other, payload in mutations:
-        if op in ('replace', 'insert', 'delete'):
-            i = int(where * len(data)) if data else 0
-            if op == 'replace':
-                data = data[:i] + payload + data[i + len(payload) :]
-            elif op == 'insert':
-                data = data[:i] + payload + data[i:]
-            else:
-                data = data[:i] + data[i + 1 + int(other * 40) :]
-        else:
-            lines = data.split(b'\n')
-            i, k = int(where * len(lines)), int(other * len(lines))
-            if op == 'drop_line':
-                del lines[i]
-            elif op == 'dup_line':
-                lines.insert(i, lines[i])
-            else:
-                lines[i], lines[k] = lines[k], lines[i]
-            data = b'\n'.join(lines)
-    return data
-
 
 SMALL_BD_AMC = b'\n'.join(AMC_BD.read_bytes().split(b'\n')[: 3 + 30 * 4]) + b'\n'
 FUZZ_ASF = read_asf(ASF_BD)
@@ -558,7 +528,7 @@ FUZZ_ASF = read_asf(ASF_BD)
     derandomize=True,
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )
-@given(st.lists(_mutation, min_size=1, max_size=4))
+@given(st.lists(MUTATION, min_size=1, max_size=4))
 def test_fuzz_amc_raises_only_parse_errors(
     tmp_path: Path, mutations: list[tuple[str, float, float, bytes]]
 ) -> None:
@@ -578,7 +548,7 @@ def test_fuzz_amc_raises_only_parse_errors(
     derandomize=True,
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )
-@given(st.lists(_mutation, min_size=1, max_size=3))
+@given(st.lists(MUTATION, min_size=1, max_size=3))
 def test_fuzz_asf_raises_only_parse_errors(
     tmp_path: Path, mutations: list[tuple[str, float, float, bytes]]
 ) -> None:

@@ -11,6 +11,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
+from text_fuzzing import MUTATION, mutate_bytes
 
 from mocap_bridge import motion
 from mocap_bridge.asf_amc import CMU_BVH_NAMES, read_amc
@@ -540,37 +541,6 @@ def _small_fixture() -> bytes:
 
 SMALL_BVH = _small_fixture()
 
-_mutation = st.tuples(
-    st.sampled_from(['replace', 'insert', 'delete', 'drop_line', 'dup_line', 'swap_lines']),
-    st.floats(0.0, 1.0, exclude_max=True),
-    st.floats(0.0, 1.0, exclude_max=True),
-    st.binary(min_size=1, max_size=4),
-)
-
-
-def mutate_bytes(data: bytes, mutations: list[tuple[str, float, float, bytes]]) -> bytes:
-    """Apply byte- and line-level mutations at relative positions."""
-    for op, where, other, payload in mutations:
-        if op in ('replace', 'insert', 'delete'):
-            i = int(where * len(data)) if data else 0
-            if op == 'replace':
-                data = data[:i] + payload + data[i + len(payload) :]
-            elif op == 'insert':
-                data = data[:i] + payload + data[i:]
-            else:
-                data = data[:i] + data[i + 1 + int(other * 40) :]
-        else:
-            lines = data.split(b'\n')
-            i, k = int(where * len(lines)), int(other * len(lines))
-            if op == 'drop_line':
-                del lines[i]
-            elif op == 'dup_line':
-                lines.insert(i, lines[i])
-            else:
-                lines[i], lines[k] = lines[k], lines[i]
-            data = b'\n'.join(lines)
-    return data
-
 
 @settings(
     max_examples=150,
@@ -578,7 +548,7 @@ def mutate_bytes(data: bytes, mutations: list[tuple[str, float, float, bytes]]) 
     derandomize=True,
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )
-@given(st.lists(_mutation, min_size=1, max_size=4))
+@given(st.lists(MUTATION, min_size=1, max_size=4))
 def test_fuzz_bvh_raises_only_parse_errors(
     tmp_path: Path, mutations: list[tuple[str, float, float, bytes]]
 ) -> None:
