@@ -7,7 +7,13 @@
   <maintainer email="maintainers@puppeteer.invalid">Puppeteer maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <!-- Skeleton: dependencies are added with the code that needs them. -->
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-pinocchio</exec_depend>
+  <!-- Not in rosdep's base keys: installed from PyPI (mujoco-core) at the version in
+       requirements.txt. -->
+  <exec_depend>python3-mujoco-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 
