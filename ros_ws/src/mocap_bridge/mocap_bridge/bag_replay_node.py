@@ -121,8 +121,15 @@ class BagReplayNode(Node):
                 delay = t0 + (message.log_time_ns - t0_log) * 1e-9 / opts.rate_scale
                 if self._stop.wait(max(0.0, delay - time.monotonic())):
                     return
-            self.publishers_by_topic[message.topic].publish(message.data)
+            publisher = self.publishers_by_topic[message.topic]
+            publisher.publish(message.data)
             self.sent += 1
+            if self.sent == 1:
+                # acknowledged: the subscribers have matched this process's writers (not just
+                # been seen by them); the recorded timing counts from here
+                waited = time.monotonic()
+                publisher.wait_for_all_acked(timeout=Duration(seconds=2))
+                t0 += time.monotonic() - waited
         for pub in self.publishers_by_topic.values():
             pub.wait_for_all_acked(timeout=Duration(seconds=5))
         self.get_logger().info(f'sent {self.sent} messages')

@@ -25,6 +25,8 @@ from .replay import ReplayOptions, frame_stamp_ns, send_offset_s
 from .trial import TrialEvent, description_digest
 from .urdf import skeleton_to_urdf
 
+START_LEAD_S = 0.1
+
 
 def stamp_msg(ns: int) -> Time:
     return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
@@ -97,10 +99,15 @@ class ReplayNode(Node):
         while not self._stop.is_set() and (opts.loop or iteration < opts.iterations):
             if iteration > 0 and self._stop.wait(opts.iteration_pause):
                 break
-            t0_ns = self.get_clock().now().nanoseconds
-            t0_mono = time.monotonic()
+            # The first frame is due START_LEAD_S after the start event, which is sent first
+            # and acknowledged: a subscriber that has acknowledged it has matched this
+            # process's writers (publisher-side matching alone can precede that, and frames
+            # sent meanwhile would arrive in a late burst).
+            t0_ns = self.get_clock().now().nanoseconds + round(START_LEAD_S * 1e9)
+            t0_mono = time.monotonic() + START_LEAD_S
             sent_before = self.sent
             self._event('start', iteration, t0_ns, int(self.finite.sum()))
+            self.event_pub.wait_for_all_acked(timeout=Duration(seconds=START_LEAD_S))
             for i in range(motion.frames):
                 delay = (
                     t0_mono + send_offset_s(i, motion.rate_hz, opts.rate_scale) - time.monotonic()
