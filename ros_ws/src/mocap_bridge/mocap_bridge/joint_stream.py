@@ -1,0 +1,109 @@
+"""Checking joint-state frames on a stream before a stage uses them (no ROS here).
+
+Every stage of the graph takes ``sensor_msgs/JointState`` frames from software it does not
+control. A frame is used only if it carries every expected joint exactly once with a finite
+position and a stamp later than the last one used; joints are matched by name, so any order
+is fine. Anything else is dropped and counted by reason — never a crash, never a guess.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .motion import FloatArray
+
+DROP_REASONS = (
+    'non_finite',
+    'missing_joints',
+    'unknown_joints',
+    'duplicate_joints',
+    'length_mismatch',
+    'duplicate_stamp',
+    'stamp_out_of_order',
+)
+
+
+@dataclass(frozen=True)
+class Dropped:
+    """Why a frame was not used, in words for the log."""
+
+    reason: str
+    detail: str
+
+
+class JointFrameChecker:
+    """Reorders frames by joint name and drops the ones a stage must not use.
+
+    Args:
+        names: the joints the stage needs, in the order it wants them.
+        allow_extra: accept (and ignore) joints beyond ``names`` instead of dropping the frame.
+    """
+
+    def __init__(self, names: Sequence[str], *, allow_extra: bool = False) -> None:
+        if len(set(names)) != len(names):
+            raise ValueError('joint names must be unique')
+        self.names = list(names)
+        self.allow_extra = allow_extra
+        self.last_stamp_ns: int | None = None
+        self.drops: Counter[str] = Counter()
+        self.accepted = 0
+        self._order_cache: tuple[tuple[str, ...], np.ndarray] | None = None
+
+    def _order(self, names: Sequence[str]) -> np.ndarray | Dropped:
+        key = tuple(names)
+        if self._order_cache is not None and self._order_cache[0] == key:
+            return self._order_cache[1]
+        index = {name: i for i, name in enumerate(key)}
+        if len(index) != len(key):
+            return Dropped('duplicate_joints', 'a joint name appears twice')
+        missing = [n for n in self.names if n not in index]
+        if missing:
+            return Dropped('missing_joints', f'missing {missing[:5]}')
+        if not self.allow_extra and len(key) != len(self.names):
+            extra = [n for n in key if n not in set(self.names)]
+            return Dropped('unknown_joints', f'unknown {extra[:5]}')
+        order = np.array([index[n] for n in self.names])
+        self._order_cache = (key, order)
+        return order
+
+    def check(
+        self, stamp_ns: int, names: Sequence[str], positions: Sequence[float]
+    ) -> FloatArray | Dropped:
+        """The frame's positions in ``self.names`` order [rad or m], or why it is dropped."""
+        result = self._check(stamp_ns, names, positions)
+        if isinstance(result, Dropped):
+            self.drops[result.reason] += 1
+        else:
+            self.accepted += 1
+            self.last_stamp_ns = stamp_ns
+        return result
+
+    def _check(
+        self, stamp_ns: int, names: Sequence[str], positions: Sequence[float]
+    ) -> FloatArray | Dropped:
+        if len(names) != len(positions):
+            return Dropped('length_mismatch', f'{len(names)} names but {len(positions)} positions')
+        order = self._order(names)
+        if isinstance(order, Dropped):
+            return order
+        q: FloatArray = np.asarray(positions, dtype=np.float64)[order]
+        if not np.isfinite(q).all():
+            bad = [self.names[i] for i in np.flatnonzero(~np.isfinite(q))[:5]]
+            return Dropped('non_finite', f'non-finite position of {bad}')
+        if self.last_stamp_ns is not None:
+            if stamp_ns == self.last_stamp_ns:
+                return Dropped('duplicate_stamp', f'stamp {stamp_ns} ns seen already')
+            if stamp_ns < self.last_stamp_ns:
+                return Dropped(
+                    'stamp_out_of_order',
+                    f'stamp {stamp_ns} ns before the last used {self.last_stamp_ns} ns',
+                )
+        return q
+
+    def reset(self) -> None:
+        """Forget the last stamp (a new trial starts; its stamps may restart)."""
+        self.last_stamp_ns = None
