@@ -13,7 +13,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-from builtin_interfaces.msg import Time
 from rclpy.duration import Duration
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -26,10 +25,6 @@ from .trial import TrialEvent, description_digest
 from .urdf import skeleton_to_urdf
 
 START_LEAD_S = 0.1
-
-
-def stamp_msg(ns: int) -> Time:
-    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
 class ReplayNode(Node):
@@ -118,7 +113,7 @@ class ReplayNode(Node):
                     self.dropped += 1
                     continue
                 msg = JointState()
-                msg.header.stamp = stamp_msg(frame_stamp_ns(t0_ns, i, motion.rate_hz))
+                msg.header.stamp = ros_io.stamp_msg(frame_stamp_ns(t0_ns, i, motion.rate_hz))
                 msg.header.frame_id = opts.frame_id
                 msg.name = self.names
                 msg.position = motion.values[i].tolist()

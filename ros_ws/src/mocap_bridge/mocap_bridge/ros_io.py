@@ -9,19 +9,24 @@ import importlib
 import sys
 import threading
 import time
+from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import fields
 from typing import Any, TypeVar
 
 import rclpy
+from builtin_interfaces.msg import Time
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 
 from .errors import MocapBridgeError
+from .trial import TrialEvent
 
 #: Joint streams: reliable and unbounded, so a trial replayed faster than real time loses no
 #: frame (ENVIRONMENT.md: KEEP_LAST 10 lost frames at 1 kHz; KEEP_ALL on both ends did not).
@@ -171,3 +176,105 @@ def run(make_node: Callable[[], Node], args: Sequence[str] | None = None) -> int
             node.destroy_node()
         rclpy.try_shutdown()
     return code
+
+
+def stamp_ns(stamp: Any) -> int:
+    """A ``builtin_interfaces/Time`` as integer nanoseconds."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def stamp_msg(ns: int) -> Time:
+    """Integer nanoseconds as a ``builtin_interfaces/Time``."""
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+class StageNode(Node):
+    """A stage of the graph: JointState frames in, JointState frames out, stamps preserved.
+
+    Subclasses implement :meth:`on_frame` (and optionally :meth:`on_trial_start`,
+    :meth:`on_trial_end`, :meth:`on_idle`) and call :meth:`publish_frame`. Frames that cannot be
+    used are reported with :meth:`drop`: counted by reason and logged (the first of each reason,
+    then every 100th), never raised. ``idle_timeout_s`` after the last input frame
+    :meth:`on_idle` runs once (a live source that stopped: flush buffers).
+    """
+
+    def __init__(self, name: str, input_topic: str, output_topic: str) -> None:
+        super().__init__(name)
+        self.drops: Counter[str] = Counter()
+        self.idle_timeout_s = 0.5
+        self.frames_in = 0
+        self.frames_out = 0
+        self._last_input = 0.0
+        self._idle_reported = True
+        self.output = self.create_publisher(JointState, output_topic, STREAM_QOS)
+        self.create_subscription(JointState, input_topic, self._frame_received, STREAM_QOS)
+        self.create_subscription(String, TRIAL_EVENTS, self._event_received, EVENT_QOS)
+        self.create_timer(0.05, self._check_idle)
+
+    def _frame_received(self, msg: Any) -> None:
+        self.frames_in += 1
+        self._last_input = time.monotonic()
+        self._idle_reported = False
+        self.on_frame(stamp_ns(msg.header.stamp), msg)
+
+    def _event_received(self, msg: Any) -> None:
+        try:
+            event = TrialEvent.from_json(msg.data)
+        except MocapBridgeError as exc:
+            self.drop('bad_trial_event', str(exc))
+            return
+        if event.kind == 'start':
+            self.on_trial_start(event)
+        else:
+            self.on_trial_end(event)
+
+    def _check_idle(self) -> None:
+        if not self._idle_reported and time.monotonic() - self._last_input > self.idle_timeout_s:
+            self._idle_reported = True
+            self.on_idle()
+
+    def drop(self, reason: str, detail: str) -> None:
+        """Count and log a frame (or event) that is not used."""
+        self.drops[reason] += 1
+        count = self.drops[reason]
+        if count == 1 or count % 100 == 0:
+            self.get_logger().warning(f'dropped ({reason}, {count} so far): {detail}')
+
+    def publish_frame(
+        self,
+        stamp: int,
+        names: Sequence[str],
+        position: Sequence[float],
+        velocity: Sequence[float] | None = None,
+        effort: Sequence[float] | None = None,
+    ) -> None:
+        """Publish one frame with the stamp of the input frame it came from [ns]."""
+        msg = JointState()
+        msg.header.stamp = stamp_msg(stamp)
+        msg.name = list(names)
+        msg.position = [float(v) for v in position]
+        if velocity is not None:
+            msg.velocity = [float(v) for v in velocity]
+        if effort is not None:
+            msg.effort = [float(v) for v in effort]
+        self.output.publish(msg)
+        self.frames_out += 1
+
+    def on_frame(self, stamp: int, msg: Any) -> None:
+        raise NotImplementedError
+
+    def on_trial_start(self, event: TrialEvent) -> None:
+        """A trial starts (default: nothing)."""
+
+    def on_trial_end(self, event: TrialEvent) -> None:
+        """A trial ended (default: nothing)."""
+
+    def on_idle(self) -> None:
+        """No input frame for ``idle_timeout_s`` (default: nothing)."""
+
+    def close(self) -> None:
+        total = sum(self.drops.values())
+        self.get_logger().info(
+            f'{self.frames_in} frames in, {self.frames_out} out, {total} dropped'
+            + (f' {dict(self.drops)}' if total else '')
+        )
