@@ -75,6 +75,7 @@ class BagReplayNode(Node):
     def __init__(self) -> None:
         super().__init__('bag_replay')
         self.options = ros_io.declare_options(self, BagReplayOptions)
+        ros_io.freeze_parameters(self)
         wanted = set(t.lstrip('/') for t in self.options.topics)
         self.messages = [
             m for m in read_bag(self.options.bag) if not wanted or m.topic.lstrip('/') in wanted

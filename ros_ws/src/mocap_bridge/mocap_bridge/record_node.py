@@ -27,6 +27,7 @@ class RecordNode(Node):
     def __init__(self) -> None:
         super().__init__('record')
         self.options = ros_io.declare_options(self, RecordOptions)
+        ros_io.freeze_parameters(self)
         entries = self.options.topics or tuple(ros_io.GRAPH_TOPICS)
         self.wanted: dict[str, str] = {}
         for entry in entries:

@@ -33,6 +33,7 @@ class ReplayNode(Node):
     def __init__(self) -> None:
         super().__init__('replay')
         self.options = ros_io.declare_options(self, ReplayOptions)
+        ros_io.freeze_parameters(self)
         opts = self.options
         self.motion = read_motion(
             opts.file,

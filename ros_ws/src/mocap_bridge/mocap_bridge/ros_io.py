@@ -6,6 +6,7 @@ This is the only module of the package, with the ``*_node.py`` files, that impor
 from __future__ import annotations
 
 import importlib
+import signal
 import sys
 import threading
 import time
@@ -16,12 +17,13 @@ from typing import Any, TypeVar
 
 import rclpy
 from builtin_interfaces.msg import Time
-from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
@@ -96,8 +98,26 @@ def declare_options(node: Node, cls: type[T]) -> T:
 
     The field defaults are the parameter defaults; the values go through the dataclass's own
     validation, so a YAML file and the command line are checked the same way and a bad value
-    is refused with a message naming the parameter. A parameter set at run time is refused:
-    these nodes read their parameters at start-up only.
+    is refused with a message naming the parameter.
+    """
+    values: dict[str, Any] = {}
+    for field in fields(cls):  # type: ignore[arg-type]
+        default = field.default
+        if isinstance(default, tuple):  # a string list; [] alone would not give its type
+            initial = list(default) if default else Parameter.Type.STRING_ARRAY
+            values[field.name] = tuple(node.declare_parameter(field.name, initial).value or ())
+            continue
+        value = node.declare_parameter(field.name, default).value
+        if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        values[field.name] = value
+    return cls(**values)
+
+
+def freeze_parameters(node: Node) -> None:
+    """Refuse parameter changes at run time: the graph's nodes read them at start-up only.
+
+    Call it after the node has declared all its parameters.
     """
 
     def refuse(params: list[Parameter]) -> SetParametersResult:
@@ -107,21 +127,7 @@ def declare_options(node: Node, cls: type[T]) -> T:
             f'({", ".join(p.name for p in params)})',
         )
 
-    values: dict[str, Any] = {}
-    for field in fields(cls):  # type: ignore[arg-type]
-        default = field.default
-        if isinstance(default, tuple):
-            descriptor = ParameterDescriptor(type=ParameterType.PARAMETER_STRING_ARRAY)
-            value = node.declare_parameter(field.name, list(default), descriptor).value
-            values[field.name] = tuple(value or ())
-            continue
-        value = node.declare_parameter(field.name, default).value
-        if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
-            value = float(value)
-        values[field.name] = value
-    options = cls(**values)
     node.add_on_set_parameters_callback(refuse)
-    return options
 
 
 def wait_for_subscribers(
@@ -148,6 +154,10 @@ def wait_for_subscribers(
             return False
 
 
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
 def run(make_node: Callable[[], Node], args: Sequence[str] | None = None) -> int:
     """Start rclpy, spin the node until SIGINT/SIGTERM or until it sets ``finished``.
 
@@ -155,7 +165,10 @@ def run(make_node: Callable[[], Node], args: Sequence[str] | None = None) -> int
     printed as one line without a traceback and gives exit code 2. Before exiting, the node's
     ``close()`` (if any) runs, so recorders finalize their bags.
     """
-    rclpy.init(args=args)
+    # Our own SIGINT/SIGTERM handling, so that close() still logs and finalizes with a live
+    # context (rclpy's handler shuts the context down first).
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGTERM, _interrupt)
     node: Node | None = None
     code = 0
     try:
