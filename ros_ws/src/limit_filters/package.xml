@@ -7,9 +7,16 @@
   <maintainer email="maintainers@puppeteer.invalid">Puppeteer maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <!-- Skeleton: dependencies are added with the code that needs them. -->
+  <!-- The core: numpy; robot limits, k_s and chains from the DB description package. -->
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>db_sim_robot</exec_depend>
+  <exec_depend>mocap_bridge</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
+  <!-- Test input until the retargeter lands: HDM05 human joint angles (sample_input.py). -->
 
   <export>
     <build_type>ament_python</build_type>

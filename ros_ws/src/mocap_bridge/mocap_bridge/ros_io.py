@@ -291,3 +291,35 @@ class StageNode(Node):
             f'{self.frames_in} frames in, {self.frames_out} out, {total} dropped'
             + (f' {dict(self.drops)}' if total else '')
         )
+
+
+def wait_for_graph(
+    node: Node, endpoints: dict[str, tuple[int, int]], timeout: float, settle: float = 0.5
+) -> None:
+    """Wait until every topic has at least (publishers, subscriptions) in the ROS graph.
+
+    For an orchestrator or a test that starts a graph: a frame published before its writer
+    has matched a reader is lost to that reader (volatile QoS), so the source must not start
+    before every stage's endpoints are known. The graph is seen from ``node``; ``settle``
+    more seconds let the stages themselves finish matching what ``node`` already sees.
+
+    Raises:
+        TimeoutError: naming the topics still short of endpoints.
+    """
+    deadline = time.monotonic() + timeout
+    while True:
+        short = {
+            topic: (node.count_publishers(topic), node.count_subscribers(topic))
+            for topic, (pubs, subs) in endpoints.items()
+            if node.count_publishers(topic) < pubs or node.count_subscribers(topic) < subs
+        }
+        if not short:
+            break
+        if time.monotonic() > deadline:
+            raise TimeoutError(
+                f'graph not ready after {timeout:g} s: (publishers, subscribers) {short}'
+            )
+        rclpy.spin_once(node, timeout_sec=0.05)
+    end = time.monotonic() + settle
+    while time.monotonic() < end:
+        rclpy.spin_once(node, timeout_sec=0.05)

@@ -1,0 +1,219 @@
+"""Benchmarks of the limit filters (limit_filters), for ``bench/run.py``.
+
+:func:`bench_limits` returns:
+
+* ``limits_batch_fps`` — offline frames per second through both stages (joint-limit scaling,
+  then velocity limiting) for the 20 DB joints, one core: every HDM05 trial mapped onto all 20
+  joints (``limit_filters.sample_input``), one call per trial, median over repeats.
+* ``limits_stream_ms_p99`` — per-frame cost of the two streaming filters together (one push
+  into the scaler, one into the velocity limiter) with a 0.25 s lookahead at 120 Hz, 20
+  joints, p99 [ms] over the HDM05 trials.
+* ``lookahead_deviation_rad`` — lookahead L [frames] → max |streaming − offline| [rad] of the
+  velocity limiter over the 40 HDM05 trials on the 6 arm joints (input: the offline
+  joint-limit scaler's output), L in 0, 2, 5, 10, 20, 40, 80.
+
+With ``details=True`` also the per-stage stream costs, the batch rate on one long trajectory,
+and the deviation of both streams chained (each with lookahead L) from both offline stages.
+
+Run alone: ``python bench/bench_limits.py`` (prints the figures).
+"""
+
+from __future__ import annotations
+
+import gc
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+for _pkg in ('limit_filters', 'db_sim_robot', 'mocap_bridge'):
+    _path = str(ROOT / 'ros_ws' / 'src' / _pkg)
+    if _path not in sys.path:
+        sys.path.insert(0, _path)
+
+from limit_filters.joint_limit_scaling import scale_trajectory  # noqa: E402
+from limit_filters.limits import (  # noqa: E402
+    LimitArrays,
+    ScalerOptions,
+    VelocityOptions,
+    load_robot_limits,
+)
+from limit_filters.sample_input import (  # noqa: E402
+    ARM_JOINTS,
+    hdm05_joint_trajectories,
+    hdm05_trials,
+)
+from limit_filters.streaming import (  # noqa: E402
+    StreamingJointLimitScaler,
+    StreamingVelocityLimiter,
+    run_stream,
+)
+from limit_filters.velocity_limiting import limit_trajectory_velocity  # noqa: E402
+
+LOOKAHEADS = (0, 2, 5, 10, 20, 40, 80)
+RATE = 120.0
+PERIOD_NS = 8_333_333
+
+
+def _offline(q: np.ndarray, limits: LimitArrays, velocity: VelocityOptions) -> np.ndarray:
+    position, _ = scale_trajectory(q, limits)
+    out: np.ndarray = limit_trajectory_velocity(position, limits, velocity)[0]
+    return out
+
+
+def batch_fps(
+    trials: list[np.ndarray], limits: LimitArrays, velocity: VelocityOptions, repeats: int = 5
+) -> float:
+    """Median over repeats of frames / s through both offline stages, one call per trial."""
+    frames = sum(int(q.shape[0]) for q in trials)
+    rates: list[float] = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for q in trials:
+            _offline(q, limits, velocity)
+        rates.append(frames / (time.perf_counter() - start))
+    return float(statistics.median(rates))
+
+
+def stream_cost_ms(
+    trials: list[np.ndarray],
+    limits: LimitArrays,
+    velocity: VelocityOptions,
+    lookahead_s: float = 0.25,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per-frame cost [ms] of the scaler's and the velocity limiter's push, over ``trials``."""
+    scaler = StreamingJointLimitScaler(limits, ScalerOptions(lookahead_s=lookahead_s))
+    limiter = StreamingVelocityLimiter(
+        limits, VelocityOptions(k_s=velocity.k_s, lookahead_s=lookahead_s, rate_hz=RATE)
+    )
+    first: list[float] = []
+    second: list[float] = []
+    clock = time.perf_counter_ns
+    stamp = 0
+    gc_was = gc.isenabled()
+    gc.disable()
+    try:
+        for q in trials:
+            for row in q:
+                stamp += PERIOD_NS
+                t0 = clock()
+                emitted = scaler.push(stamp, row)
+                t1 = clock()
+                for frame in emitted:
+                    limiter.push(frame.stamp, frame.q)
+                t2 = clock()
+                first.append((t1 - t0) * 1e-6)
+                second.append((t2 - t1) * 1e-6)
+            for frame in scaler.flush():
+                limiter.push(frame.stamp, frame.q)
+            limiter.flush()
+    finally:
+        if gc_was:
+            gc.enable()
+    return np.array(first), np.array(second)
+
+
+def deviation(
+    trials: list[np.ndarray],
+    limits: LimitArrays,
+    velocity: VelocityOptions,
+    lookahead: int,
+    chain: bool,
+    percentile: float = 100.0,
+) -> float:
+    """|stream − offline| [rad] over ``trials`` (max, or a percentile over every frame and
+    joint) with a lookahead of ``lookahead`` frames."""
+    errors = []
+    for q in trials:
+        stamps = PERIOD_NS * np.arange(q.shape[0], dtype=np.int64)
+        position, _ = scale_trajectory(q, limits)
+        offline, _ = limit_trajectory_velocity(position, limits, velocity)
+        options = VelocityOptions(k_s=velocity.k_s, lookahead_s=lookahead / RATE, rate_hz=RATE)
+        if chain:
+            scaler = StreamingJointLimitScaler(limits, ScalerOptions(lookahead_s=lookahead / RATE))
+            _, position, _ = run_stream(scaler, stamps, q)
+        _, streamed, _ = run_stream(StreamingVelocityLimiter(limits, options), stamps, position)
+        errors.append(np.abs(streamed - offline).ravel())
+    return float(np.percentile(np.concatenate(errors), percentile))
+
+
+def decay_per_frame(table: dict[str, float], start: int = 10) -> float:
+    """Fitted d ln(deviation) / dL over the lookaheads >= ``start`` [1/frame]."""
+    points = [(int(k), v) for k, v in table.items() if int(k) >= start and v > 0]
+    lookahead, value = np.array(points, dtype=float).T
+    return float(np.polyfit(lookahead, np.log(value), 1)[0])
+
+
+def bench_limits(details: bool = False, repeats: int = 5) -> dict[str, object]:
+    """The limit filters' figures (module docstring)."""
+    robot = load_robot_limits()
+    limits = robot.limits
+    velocity = VelocityOptions(k_s=dict(robot.k_s), rate_hz=RATE)
+    paths = hdm05_trials()
+    full = [hdm05_joint_trajectories(p, limits, limits.names)[2] for p in paths]
+    arms = limits.select(ARM_JOINTS)
+    arm_velocity = VelocityOptions(k_s={n: robot.k_s[n] for n in ARM_JOINTS}, rate_hz=RATE)
+    arm = [hdm05_joint_trajectories(p, limits, ARM_JOINTS)[2] for p in paths]
+    scaler_ms, velocity_ms = stream_cost_ms(full, limits, velocity)
+    both_ms = scaler_ms + velocity_ms
+    results: dict[str, object] = {
+        'limits_batch_fps': round(batch_fps(full, limits, velocity, repeats), 1),
+        'limits_stream_ms_p99': round(float(np.percentile(both_ms, 99)), 4),
+        'lookahead_deviation_rad': {
+            str(lookahead): float(f'{deviation(arm, arms, arm_velocity, lookahead, False):.3g}')
+            for lookahead in LOOKAHEADS
+        },
+    }
+    if details:
+        long = np.concatenate(full)
+        start = time.perf_counter()
+        _offline(long, limits, velocity)
+        results['limits_batch_fps_one_long_trial'] = round(
+            long.shape[0] / (time.perf_counter() - start), 1
+        )
+        results['limits_stream_ms_p50'] = round(float(np.percentile(both_ms, 50)), 4)
+        results['limits_stream_scaler_ms_p99'] = round(float(np.percentile(scaler_ms, 99)), 4)
+        results['limits_stream_velocity_ms_p99'] = round(float(np.percentile(velocity_ms, 99)), 4)
+        results['lookahead_deviation_chain_rad'] = {
+            str(lookahead): float(f'{deviation(arm, arms, arm_velocity, lookahead, True):.3g}')
+            for lookahead in LOOKAHEADS
+        }
+        results['lookahead_deviation_p95_rad'] = {
+            str(lookahead): float(
+                f'{deviation(arm, arms, arm_velocity, lookahead, False, 95.0):.3g}'
+            )
+            for lookahead in LOOKAHEADS
+        }
+        # The same input with the speed limits lifted: the filter's linear regime.
+        free = LimitArrays(
+            arms.names, arms.min_position, arms.max_position, arms.max_velocity * 1e6
+        )
+        unsaturated = {
+            str(lookahead): float(f'{deviation(arm, free, arm_velocity, lookahead, False):.3g}')
+            for lookahead in LOOKAHEADS
+        }
+        results['lookahead_deviation_unsaturated_rad'] = unsaturated
+        k_s = float(np.median(list(arm_velocity.k_s.values())))
+        slope = decay_per_frame(unsaturated)
+        results['lookahead_decay_unsaturated_per_frame'] = round(slope, 4)
+        results['lookahead_decay_unsaturated_per_L_sqrt_k_s'] = round(slope / np.sqrt(k_s), 3)
+        damping = 2 * np.sqrt(k_s)
+        slow_pole = 0.5 * (
+            (2 - k_s - damping) + np.sqrt((2 - k_s - damping) ** 2 - 4 * (1 - damping))
+        )
+        results['lookahead_decay_slow_pole_per_frame'] = round(float(np.log(slow_pole)), 4)
+    return results
+
+
+def main() -> int:
+    results = bench_limits(details=True)
+    for key, value in results.items():
+        print(f'{key:36} {value}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,13 @@
+# `ros2 run limit_filters velocity_limiter --ros-args --params-file velocity_limiter.yaml`
+# limits/position/joint_states -> limits/velocity/joint_states (SPEC §2.3)
+velocity_limiter:
+  ros__parameters:
+    robot_description_file: ''   # '' = the DB's URDF
+    robot_config_file: ''        # '' = db_sim_robot/config/db_robot.yaml (its k_s proposal)
+    joints: []                   # [] = every joint of the description
+    default_k_s: 0.0             # [1/frame^2] 0 = the robot YAML's k_s per joint group
+    k_s: []                      # per joint, e.g. ['L_SFE:0.3']
+    lookahead_s: 0.25            # [s] the latency this node adds
+    rate_hz: 120.0               # [Hz] until a trial start event gives the rate
+    idle_timeout_s: 0.5          # [s] flush the buffer after this long without input
+    # joint_limits.<joint>.max_velocity: tighten a velocity limit [rad/s]

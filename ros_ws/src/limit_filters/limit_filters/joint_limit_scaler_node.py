@@ -1,0 +1,93 @@
+"""``joint_limit_scaler``: ``retarget/joint_states`` → ``limits/position/joint_states``.
+
+SPEC §2.2 local scaling (or global / clamp / coupled per joint), streaming with a lookahead of
+``lookahead_s`` (:class:`limit_filters.streaming.StreamingJointLimitScaler`): it adds exactly
+that latency. Limits from the robot description, tightened by ``joint_limits.*``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from mocap_bridge import ros_io
+
+from .errors import LimitFiltersError
+from .filter_node import LimitFilterNode
+from .limits import ScalerOptions
+from .ros_limits import declare_limits, declare_robot
+from .streaming import StreamingJointLimitScaler
+
+
+@dataclass(frozen=True)
+class ScalerParams:
+    """Parameters of the node beyond the limits (see :class:`ScalerOptions`).
+
+    Attributes:
+        margin: expansion margin of an excursion, fraction of its length.
+        default_mode: ``local``, ``global``, ``clamp`` or ``coupled``.
+        modes: per-joint modes, entries ``JOINT:mode``.
+        coupled_groups: joints scaled together, entries ``A,B,C``.
+        lookahead_s: lookahead [s] = the latency this node adds.
+        rate_hz: frame rate until a trial start event gives it [Hz].
+        recovery_s: streaming fallback recovery time [s].
+        idle_timeout_s: flush the buffer after this long without input [s].
+    """
+
+    margin: float = 0.2
+    default_mode: str = 'local'
+    modes: tuple[str, ...] = ()
+    coupled_groups: tuple[str, ...] = ()
+    lookahead_s: float = 0.25
+    rate_hz: float = 120.0
+    recovery_s: float = 0.25
+    idle_timeout_s: float = 0.5
+
+    def __post_init__(self) -> None:
+        for entry in self.modes:
+            if entry.count(':') != 1:
+                raise LimitFiltersError(f"modes: expected 'JOINT:mode', got {entry!r}")
+        if not (self.idle_timeout_s > 0 and math.isfinite(self.idle_timeout_s)):
+            raise LimitFiltersError(f'idle_timeout_s: expected > 0, got {self.idle_timeout_s}')
+
+    def options(self, rate_hz: float) -> ScalerOptions:
+        return ScalerOptions(
+            margin=self.margin,
+            default_mode=self.default_mode,  # type: ignore[arg-type]
+            modes=dict(entry.split(':') for entry in self.modes),  # type: ignore[misc]
+            coupled_groups=tuple(tuple(g.split(',')) for g in self.coupled_groups),
+            lookahead_s=self.lookahead_s,
+            rate_hz=rate_hz,
+            recovery_s=self.recovery_s,
+        )
+
+
+class JointLimitScalerNode(LimitFilterNode):
+    def __init__(self) -> None:
+        super().__init__(
+            'joint_limit_scaler', 'retarget/joint_states', 'limits/position/joint_states'
+        )
+        params = ros_io.declare_options(self, ScalerParams)
+        robot, names = declare_robot(self)
+        limits = declare_limits(self, robot, names)
+        params.options(params.rate_hz).resolve(names)  # refuse unknown joints at start-up
+        ros_io.freeze_parameters(self)
+        self.start_filter(
+            limits,
+            lambda rate: StreamingJointLimitScaler(limits, params.options(rate)),
+            params.rate_hz,
+            params.idle_timeout_s,
+            with_velocity=False,
+        )
+        self.get_logger().info(
+            f'{len(names)} joints, mode {params.default_mode}, margin {params.margin:g}, '
+            f'lookahead {params.lookahead_s:g} s'
+        )
+
+
+def main(args: list[str] | None = None) -> int:
+    return ros_io.run(JointLimitScalerNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,470 @@
+"""Limit arrays with their joint names, the filters' options, and loading a robot's limits.
+
+Arrays travel with their ``names``: :class:`LimitArrays` holds the per-joint limits in one
+joint order, and :func:`reorder` is the one function that moves columns from one joint order
+to another. Options are frozen dataclasses that validate themselves on construction and raise
+:class:`~limit_filters.errors.LimitFiltersError` naming the parameter.
+
+Units: positions [rad], velocities [rad/s], rates [Hz], times [s]; the velocity filter's
+stiffness ``k_s`` is per frame [1/frame²] as in SPEC §2.3. A disabled limit is ±inf, as in
+ros2_control.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Literal, Protocol, cast, get_args
+
+import numpy as np
+import numpy.typing as npt
+
+from .errors import LimitFiltersError
+
+FloatArray = npt.NDArray[np.float64]
+
+#: How a joint is brought inside its position limits (SPEC §2.2).
+Mode = Literal['local', 'global', 'clamp', 'coupled']
+MODES: tuple[Mode, ...] = get_args(Mode)
+
+#: The SPEC §2.3 filter is stable only for 0 < k_s < (2√2 − 2)² ≈ 0.686 [1/frame²]
+#: (Jury test of its linear part: poles of z² − (2 − k − 2√k) z + (1 − 2√k)).
+MAX_K_S = (2.0 * math.sqrt(2.0) - 2.0) ** 2
+
+#: Default stiffness of the velocity filter [1/frame²] (the DB configuration's proposal).
+DEFAULT_K_S = 0.2
+
+
+class JointLimitsLike(Protocol):
+    """What :func:`limit_arrays` reads from a joint's limits (ros2_control's names).
+
+    ``db_sim_robot.description.JointLimits`` is one; the core does not import it.
+    """
+
+    @property
+    def has_position_limits(self) -> bool: ...
+
+    @property
+    def min_position(self) -> float: ...
+
+    @property
+    def max_position(self) -> float: ...
+
+    @property
+    def has_velocity_limits(self) -> bool: ...
+
+    @property
+    def max_velocity(self) -> float: ...
+
+
+def _frozen(values: Sequence[float] | FloatArray, size: int, key: str) -> FloatArray:
+    array = np.array(values, dtype=np.float64)
+    if array.shape != (size,):
+        raise LimitFiltersError(f'{key}: expected shape ({size},), got {array.shape}')
+    if np.isnan(array).any():
+        raise LimitFiltersError(
+            f'{key}: NaN at joint index {int(np.flatnonzero(np.isnan(array))[0])}'
+        )
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True)
+class LimitArrays:
+    """Per-joint limits in one joint order, validated on construction.
+
+    Attributes:
+        names: Joint names, unique; column ``j`` of every array of this joint order is
+            ``names[j]``.
+        min_position: ``(J,)`` lower position limits [rad] (−inf: none).
+        max_position: ``(J,)`` upper position limits [rad] (+inf: none).
+        max_velocity: ``(J,)`` speed limits, > 0 [rad/s] (+inf: none).
+
+    Raises:
+        LimitFiltersError: Duplicate names, a wrong shape, NaN, an inverted range or a speed
+            limit that is not > 0 (names the joint).
+    """
+
+    names: tuple[str, ...]
+    min_position: FloatArray
+    max_position: FloatArray
+    max_velocity: FloatArray
+
+    def __post_init__(self) -> None:
+        names = tuple(self.names)
+        object.__setattr__(self, 'names', names)
+        for name in names:
+            if not isinstance(name, str) or not name:
+                raise LimitFiltersError(f'names: expected non-empty strings, got {name!r}')
+        if len(set(names)) != len(names):
+            twice = sorted({n for n in names if names.count(n) > 1})
+            raise LimitFiltersError(f'names: joint {twice[0]!r} is listed twice')
+        size = len(names)
+        for key in ('min_position', 'max_position', 'max_velocity'):
+            object.__setattr__(self, key, _frozen(getattr(self, key), size, key))
+        for j, name in enumerate(names):
+            lo, hi, vmax = self.min_position[j], self.max_position[j], self.max_velocity[j]
+            if lo > hi:
+                raise LimitFiltersError(
+                    f'joint {name!r}: min_position ({lo}) > max_position ({hi})'
+                )
+            if lo == math.inf or hi == -math.inf:
+                raise LimitFiltersError(f'joint {name!r}: position limits [{lo}, {hi}] are empty')
+            if not vmax > 0:
+                raise LimitFiltersError(f'joint {name!r}: max_velocity: expected > 0, got {vmax}')
+
+    @property
+    def size(self) -> int:
+        """Number of joints J."""
+        return len(self.names)
+
+    def select(self, names: Sequence[str]) -> LimitArrays:
+        """The limits of ``names``, in that order.
+
+        Raises:
+            LimitFiltersError: A name this set has no limits for, or a name listed twice.
+        """
+        index = name_index(self.names, names, 'names')
+        return LimitArrays(
+            tuple(names),
+            self.min_position[index],
+            self.max_position[index],
+            self.max_velocity[index],
+        )
+
+
+def name_index(
+    available: Sequence[str], wanted: Sequence[str], key: str = 'names'
+) -> npt.NDArray[np.intp]:
+    """Column indices into ``available`` of each of ``wanted``.
+
+    Args:
+        available: Joint names of the source order.
+        wanted: Joint names of the target order (unique, each in ``available``).
+        key: The parameter named in errors.
+
+    Returns:
+        ``(len(wanted),)`` indices: ``available[index[k]] == wanted[k]``.
+
+    Raises:
+        LimitFiltersError: ``available`` or ``wanted`` lists a name twice, or a wanted name is
+            missing.
+    """
+    position = {name: k for k, name in enumerate(available)}
+    if len(position) != len(available):
+        twice = sorted({n for n in available if list(available).count(n) > 1})
+        raise LimitFiltersError(f'{key}: joint {twice[0]!r} is listed twice in the source')
+    if len(set(wanted)) != len(wanted):
+        twice = sorted({n for n in wanted if list(wanted).count(n) > 1})
+        raise LimitFiltersError(f'{key}: joint {twice[0]!r} is listed twice')
+    missing = [name for name in wanted if name not in position]
+    if missing:
+        raise LimitFiltersError(f'{key}: no joint named {", ".join(map(repr, missing))}')
+    return np.array([position[name] for name in wanted], dtype=np.intp)
+
+
+def reorder(values: npt.ArrayLike, names: Sequence[str], to_names: Sequence[str]) -> FloatArray:
+    """Reorder the last axis of ``values`` from joint order ``names`` to ``to_names``.
+
+    The one place where columns change joint order: by name, never by position.
+
+    Args:
+        values: ``(..., len(names))`` per-joint values (e.g. ``(N, J)`` [rad]).
+        names: Joint names of the last axis of ``values``.
+        to_names: The joint order wanted (a subset of ``names``, any order).
+
+    Returns:
+        ``(..., len(to_names))`` float64 copy.
+
+    Raises:
+        LimitFiltersError: The last axis does not match ``names``, a name is listed twice, or
+            a name of ``to_names`` is not in ``names``.
+    """
+    array = np.asarray(values, dtype=np.float64)
+    if array.ndim == 0 or array.shape[-1] != len(names):
+        raise LimitFiltersError(
+            f'values: expected a last axis of {len(names)} joints, got shape {array.shape}'
+        )
+    return np.ascontiguousarray(array[..., name_index(names, to_names, 'to_names')])
+
+
+def limit_arrays(
+    limits: Mapping[str, JointLimitsLike], names: Sequence[str] | None = None
+) -> LimitArrays:
+    """:class:`LimitArrays` from per-joint limits in ros2_control's words.
+
+    Args:
+        limits: Joint name → limits (``has_position_limits``, ``min_position``,
+            ``max_position`` [rad], ``has_velocity_limits``, ``max_velocity`` [rad/s]); a
+            disabled limit becomes ±inf whatever its value.
+        names: The joint order wanted (default: the mapping's order).
+
+    Returns:
+        The limits of ``names``, in that order.
+
+    Raises:
+        LimitFiltersError: A name without limits, or invalid limits.
+    """
+    order = tuple(limits) if names is None else tuple(names)
+    missing = [name for name in order if name not in limits]
+    if missing:
+        raise LimitFiltersError(f'names: no limits for joint {", ".join(map(repr, missing))}')
+    lo, hi, vmax = [], [], []
+    for name in order:
+        limit = limits[name]
+        lo.append(float(limit.min_position) if limit.has_position_limits else -math.inf)
+        hi.append(float(limit.max_position) if limit.has_position_limits else math.inf)
+        vmax.append(float(limit.max_velocity) if limit.has_velocity_limits else math.inf)
+    return LimitArrays(order, np.array(lo), np.array(hi), np.array(vmax))
+
+
+# --- options ----------------------------------------------------------------------------------
+def _number(value: object, key: str, minimum: float, strict: bool) -> float:
+    ok = isinstance(value, int | float) and not isinstance(value, bool)
+    if ok:
+        number = float(cast(float, value))
+        ok = math.isfinite(number) and (number > minimum if strict else number >= minimum)
+    if not ok:
+        bound = f'{">" if strict else ">="} {minimum:g}'
+        raise LimitFiltersError(f'{key}: expected a finite number {bound}, got {value!r}')
+    return float(cast(float, value))
+
+
+def _mode(value: object, key: str) -> Mode:
+    if value not in MODES:
+        raise LimitFiltersError(f'{key}: expected one of {", ".join(MODES)}, got {value!r}')
+    return value
+
+
+def lookahead_frames(lookahead_s: float, rate_hz: float) -> int:
+    """Frames of lookahead: the fewest whole frames that cover ``lookahead_s`` [s] at
+    ``rate_hz`` [Hz] (``ceil``, with 1e-9 of slack so 0.25 s at 120 Hz is 30 frames)."""
+    return max(0, math.ceil(lookahead_s * rate_hz - 1e-9))
+
+
+@dataclass(frozen=True)
+class ScalerOptions:
+    """Tunables of the joint-limit scaler (SPEC §2.2), validated on construction.
+
+    Attributes:
+        margin: Expansion margin m >= 0 of each excursion, as a fraction of its length
+            (SPEC: 0.2). At least one frame is always added on each side.
+        default_mode: Mode of a joint not named in ``modes`` (``local``).
+        modes: Joint name → mode (``local``, ``global``, ``clamp``, ``coupled``).
+        coupled_groups: Groups of joints scaled together with one common factor per frame
+            (e.g. a shoulder's SFE, SAA, HR); their members are in mode ``coupled``. A
+            ``coupled`` joint in no group is a group of one, which is the same as ``local``.
+        lookahead_s: Streaming lookahead [s] (0.25).
+        rate_hz: Frame rate f [Hz] (120).
+        recovery_s: Streaming fallback: the time its scale factor needs to recover from 0 to
+            1 [s], > 0 (0.25).
+
+    Raises:
+        LimitFiltersError: Naming the parameter (e.g. ``modes.L_EB``, ``coupled_groups[1]``).
+    """
+
+    margin: float = 0.2
+    default_mode: Mode = 'local'
+    modes: Mapping[str, Mode] = field(default_factory=dict)
+    coupled_groups: tuple[tuple[str, ...], ...] = ()
+    lookahead_s: float = 0.25
+    rate_hz: float = 120.0
+    recovery_s: float = 0.25
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, 'margin', _number(self.margin, 'margin', 0.0, strict=False))
+        _mode(self.default_mode, 'default_mode')
+        if not isinstance(self.modes, Mapping):
+            raise LimitFiltersError(f'modes: expected a mapping joint → mode, got {self.modes!r}')
+        modes = {}
+        for joint, mode in self.modes.items():
+            if not isinstance(joint, str):
+                raise LimitFiltersError(f'modes: expected joint names as keys, got {joint!r}')
+            modes[joint] = _mode(mode, f'modes.{joint}')
+        object.__setattr__(self, 'modes', MappingProxyType(modes))
+        if isinstance(self.coupled_groups, str | bytes) or not isinstance(
+            self.coupled_groups, Sequence
+        ):
+            raise LimitFiltersError(
+                f'coupled_groups: expected a list of joint-name lists, got {self.coupled_groups!r}'
+            )
+        groups: list[tuple[str, ...]] = []
+        owner: dict[str, int] = {}
+        for g, group in enumerate(self.coupled_groups):
+            key = f'coupled_groups[{g}]'
+            if isinstance(group, str | bytes) or not isinstance(group, Sequence) or not group:
+                raise LimitFiltersError(
+                    f'{key}: expected a non-empty list of joints, got {group!r}'
+                )
+            for joint in group:
+                if not isinstance(joint, str):
+                    raise LimitFiltersError(f'{key}: expected joint names, got {joint!r}')
+                if joint in owner:
+                    raise LimitFiltersError(
+                        f'{key}: joint {joint!r} is already in coupled_groups[{owner[joint]}]'
+                    )
+                owner[joint] = g
+                if modes.get(joint, 'coupled') != 'coupled':
+                    raise LimitFiltersError(
+                        f'modes.{joint}: {modes[joint]!r}, but the joint is in {key} (coupled)'
+                    )
+            groups.append(tuple(group))
+        object.__setattr__(self, 'coupled_groups', tuple(groups))
+        object.__setattr__(
+            self, 'lookahead_s', _number(self.lookahead_s, 'lookahead_s', 0.0, strict=False)
+        )
+        object.__setattr__(self, 'rate_hz', _number(self.rate_hz, 'rate_hz', 0.0, strict=True))
+        object.__setattr__(
+            self, 'recovery_s', _number(self.recovery_s, 'recovery_s', 0.0, strict=True)
+        )
+
+    @property
+    def lookahead_frames(self) -> int:
+        """The lookahead L [frames] (see :func:`lookahead_frames`)."""
+        return lookahead_frames(self.lookahead_s, self.rate_hz)
+
+    def resolve(
+        self, names: Sequence[str]
+    ) -> tuple[tuple[Mode, ...], tuple[tuple[int, ...], ...]]:
+        """Per-joint modes and the coupled groups as column indices, for joint order ``names``.
+
+        Args:
+            names: The joint order of the trajectory.
+
+        Returns:
+            ``(modes, groups)``: ``modes[j]`` of column ``j``; each group a tuple of column
+            indices (only groups with at least one joint in ``names``; missing members are
+            left out).
+
+        Raises:
+            LimitFiltersError: ``modes`` names a joint that is not in ``names``.
+        """
+        position = {name: j for j, name in enumerate(names)}
+        unknown = [joint for joint in self.modes if joint not in position]
+        if unknown:
+            raise LimitFiltersError(f'modes.{unknown[0]}: no such joint in {list(names)}')
+        in_group = {joint for group in self.coupled_groups for joint in group}
+        modes = tuple(
+            'coupled' if name in in_group else self.modes.get(name, self.default_mode)
+            for name in names
+        )
+        groups = tuple(
+            tuple(position[joint] for joint in group if joint in position)
+            for group in self.coupled_groups
+        )
+        return modes, tuple(group for group in groups if group)
+
+
+@dataclass(frozen=True)
+class VelocityOptions:
+    """Tunables of the velocity limiter (SPEC §2.3), validated on construction.
+
+    Attributes:
+        default_k_s: Stiffness of a joint not in ``k_s`` [1/frame²], 0 < k_s < :data:`MAX_K_S`.
+        k_s: Joint name → stiffness k_s [1/frame²] (damping 2√k_s: critically damped).
+        lookahead_s: Streaming lookahead [s] (0.25).
+        rate_hz: Frame rate f [Hz] (120): the speed limit per frame is max_velocity / f.
+
+    Raises:
+        LimitFiltersError: Naming the parameter (e.g. ``k_s.L_SFE``).
+    """
+
+    default_k_s: float = DEFAULT_K_S
+    k_s: Mapping[str, float] = field(default_factory=dict)
+    lookahead_s: float = 0.25
+    rate_hz: float = 120.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, 'default_k_s', _stiffness(self.default_k_s, 'default_k_s'))
+        if not isinstance(self.k_s, Mapping):
+            raise LimitFiltersError(f'k_s: expected a mapping joint → k_s, got {self.k_s!r}')
+        values = {}
+        for joint, value in self.k_s.items():
+            if not isinstance(joint, str):
+                raise LimitFiltersError(f'k_s: expected joint names as keys, got {joint!r}')
+            values[joint] = _stiffness(value, f'k_s.{joint}')
+        object.__setattr__(self, 'k_s', MappingProxyType(values))
+        object.__setattr__(
+            self, 'lookahead_s', _number(self.lookahead_s, 'lookahead_s', 0.0, strict=False)
+        )
+        object.__setattr__(self, 'rate_hz', _number(self.rate_hz, 'rate_hz', 0.0, strict=True))
+
+    @property
+    def lookahead_frames(self) -> int:
+        """The lookahead L [frames] (see :func:`lookahead_frames`)."""
+        return lookahead_frames(self.lookahead_s, self.rate_hz)
+
+    def k_s_vector(self, names: Sequence[str]) -> FloatArray:
+        """``(len(names),)`` stiffness per joint [1/frame²], in the order ``names``.
+
+        Raises:
+            LimitFiltersError: ``k_s`` names a joint that is not in ``names``.
+        """
+        unknown = [joint for joint in self.k_s if joint not in names]
+        if unknown:
+            raise LimitFiltersError(f'k_s.{unknown[0]}: no such joint in {list(names)}')
+        return np.array([self.k_s.get(name, self.default_k_s) for name in names], dtype=np.float64)
+
+
+def _stiffness(value: object, key: str) -> float:
+    number = _number(value, key, 0.0, strict=True)
+    if not number < MAX_K_S:
+        raise LimitFiltersError(
+            f'{key}: {number} makes the filter unstable, expected 0 < k_s < {MAX_K_S:.4f}'
+        )
+    return number
+
+
+# --- a robot ----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class RobotLimits:
+    """What the filters take from a robot description.
+
+    Attributes:
+        limits: Position and velocity limits of the joints, in the URDF's order.
+        k_s: Joint name → proposed stiffness of the velocity filter [1/frame²].
+        chains: The robot's 3-DOF joints (e.g. each shoulder's SFE, SAA, HR): candidate
+            ``coupled_groups``.
+    """
+
+    limits: LimitArrays
+    k_s: Mapping[str, float]
+    chains: tuple[tuple[str, ...], ...]
+
+
+def load_robot_limits(
+    urdf_path: str | Path | None = None, config_path: str | Path | None = None
+) -> RobotLimits:
+    """Limits, velocity-filter stiffness and 3-DOF chains of a robot (default: the DB).
+
+    Reads the URDF with ``db_sim_robot.description.load_limits`` and the robot YAML with
+    ``load_robot_config`` (its ``velocity_filter_k_s`` per joint group and its
+    ``singularities`` chains).
+
+    Args:
+        urdf_path: The URDF (default: the DB's).
+        config_path: The robot YAML (default: the DB's ``db_robot.yaml``).
+
+    Returns:
+        The robot's limits.
+
+    Raises:
+        LimitFiltersError: ``<file>: <what>`` if a file is missing or malformed.
+    """
+    from db_sim_robot.description import load_limits, load_robot_config
+    from db_sim_robot.errors import DescriptionError
+
+    try:
+        joint_limits = load_limits(urdf_path)
+        config = load_robot_config(config_path, urdf_path)
+    except DescriptionError as err:
+        raise LimitFiltersError(str(err)) from None
+    limits = limit_arrays(joint_limits)
+    k_s = {name: float(config.k_s(name)) for name in limits.names}
+    chains = tuple(
+        tuple(chain) for group in config.singularities.values() for chain in group.chains.values()
+    )
+    return RobotLimits(limits, MappingProxyType(k_s), chains)

@@ -1,0 +1,81 @@
+"""ROS parameters of the limit filters: robot limits in ros2_control's words, and options.
+
+Shared by the ``joint_limit_scaler`` and ``velocity_limiter`` nodes. The limits come from the
+robot description (``robot_description_file``, default the DB's URDF); a parameter file may
+set ``joint_limits.<joint>.{has_position_limits, min_position, max_position,
+has_velocity_limits, max_velocity}`` (ros2_control's names, rad, rad/s) to *tighten* them —
+never to widen them: limits are safety, and a wider one is refused at start-up.
+"""
+
+from __future__ import annotations
+
+import math
+
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from db_sim_robot.description import JointLimits
+from db_sim_robot.errors import DescriptionError
+
+from .errors import LimitFiltersError
+from .limits import LimitArrays, RobotLimits, limit_arrays, load_robot_limits
+
+LIMIT_FIELDS = (
+    'has_position_limits',
+    'min_position',
+    'max_position',
+    'has_velocity_limits',
+    'max_velocity',
+)
+
+
+def declare_robot(node: Node) -> tuple[RobotLimits, list[str]]:
+    """Declare ``robot_description_file``, ``robot_config_file`` and ``joints``; load the robot."""
+    urdf = node.declare_parameter('robot_description_file', '').value or None
+    config = node.declare_parameter('robot_config_file', '').value or None
+    robot = load_robot_limits(urdf, config)
+    joints = node.declare_parameter('joints', Parameter.Type.STRING_ARRAY).value
+    names = list(joints) if joints else list(robot.limits.names)
+    robot.limits.select(names)  # refuses a joint the robot does not have
+    return robot, names
+
+
+def declare_limits(node: Node, robot: RobotLimits, names: list[str]) -> LimitArrays:
+    """Declare ``joint_limits.<joint>.<field>`` per joint; the limits in force, checked."""
+    described = robot.limits.select(names)
+    limits: dict[str, JointLimits] = {}
+    for j, name in enumerate(names):
+        lo, hi = float(described.min_position[j]), float(described.max_position[j])
+        vmax = float(described.max_velocity[j])
+        defaults: dict[str, bool | float] = {
+            'has_position_limits': math.isfinite(lo) and math.isfinite(hi),
+            'min_position': lo,
+            'max_position': hi,
+            'has_velocity_limits': math.isfinite(vmax),
+            'max_velocity': vmax,
+        }
+        values = {
+            key: node.declare_parameter(f'joint_limits.{name}.{key}', default).value
+            for key, default in defaults.items()
+        }
+        try:
+            limit = JointLimits(name=name, has_effort_limits=False, max_effort=math.inf, **values)
+        except (DescriptionError, TypeError, ValueError) as exc:
+            raise LimitFiltersError(f'joint_limits.{name}: {exc}') from None
+        keeps = {
+            'has_position_limits': limit.has_position_limits
+            or not defaults['has_position_limits'],
+            'min_position': limit.min_position >= lo,
+            'max_position': limit.max_position <= hi,
+            'has_velocity_limits': limit.has_velocity_limits
+            or not defaults['has_velocity_limits'],
+            'max_velocity': limit.max_velocity <= vmax,
+        }
+        wider = [key for key, ok in keeps.items() if not ok]
+        if wider:
+            raise LimitFiltersError(
+                f"joint_limits.{name}.{wider[0]}: may only tighten the robot description's "
+                f'limits ([{lo:.6g}, {hi:.6g}] rad, {vmax:.6g} rad/s), got {values[wider[0]]}'
+            )
+        limits[name] = limit
+    return limit_arrays(limits, names)

@@ -1,0 +1,606 @@
+"""Streaming forms of both filters: push a frame, get the frames that are final.
+
+Both classes keep a lookahead of ``L`` frames (``options.lookahead_frames``): frame ``i`` is
+emitted when frame ``i + L`` is pushed, so each adds exactly ``L / f`` seconds of latency
+(``L = 0``: a frame is emitted when it is pushed). :meth:`flush` at the end of a trial (or
+after an idle timeout) emits every buffered frame and ends the trial; the next push starts a
+new one. With ``L >= N`` nothing is emitted before the flush, and the flush computes the
+offline result of the buffered trial (same arithmetic), so the streaming output *is* the
+offline output (tested to 1e-12).
+
+**Velocity limiter** (:class:`StreamingVelocityLimiter`, SPEC §2.3). The forward pass is
+causal: its state is advanced by one step per pushed frame, with the same arithmetic as the
+offline pass. When frame ``i + L`` arrives, the backward pass runs over the buffer from its
+newest frame — at rest there, as at a trial end — down to frame ``i``, and frame ``i`` is
+``½ (θ_F,i + θ_B,i)``. The flush runs one backward pass from the true last frame over all
+buffered frames. Because the backward part is recomputed from a different newest frame for
+every emitted frame, consecutive emitted frames come from different backward passes and their
+step can exceed the speed limit. **Safety rule:** every emitted frame is rate-limited against
+the previous emitted frame (``y_i ∈ [y_{i−1} − v, y_{i−1} + v]``, ``v = max_velocity / f``),
+then clipped to the position limits (which keeps the step: ``y_{i−1}`` is inside them). The
+rule's activations (corrections > 1e-12 rad) are counted per joint. The reference survives
+:meth:`flush`, so the output stays within the speed limit across trials; :meth:`reset`
+forgets it; :meth:`StreamingVelocityLimiter.continue_from` hands it to a new limiter.
+
+**Joint-limit scaler** (:class:`StreamingJointLimitScaler`, SPEC §2.2). Per scaling domain (a
+``local`` joint, or a ``coupled`` group), when frame ``i`` is emitted with frames ``i..j``
+(``j = i + L``) visible:
+
+* *idle*: if no visible excursion's expanded segment reaches frame ``i − 1`` and frame ``i``
+  is inside the limits, frame ``i`` is unchanged. Otherwise a segment starts at anchor
+  ``a = i − 1`` (the last emitted frame, pivot = its emitted value; ``a = 0`` with the pivot
+  clipped into the limits at a trial start). If the merged segment's end ``b`` is visible
+  (every excursion in it has ended and ``b <= j``), the segment is *planned* exactly as
+  offline (same extremes, pivots, factors and blend) and frames ``a+1..b`` are emitted from
+  the plan. This equals the offline result when every merged segment ``[a, b]`` fits the
+  buffer by the time frame ``a + 1`` is emitted, ``b − a <= L + 1`` (for a lone excursion of
+  ``ℓ + 1`` frames: ``ℓ + 2·ceil(m·ℓ) <= L + 1``).
+* **fallback** (*open*), when the segment's end is not visible — an excursion longer than the
+  buffer: scale about the pivot ``c`` with the factor needed by the visible future,
+  ``S_i = min(S_req,i, S_{i−1} + ρ)``, ``S_req,i = min(1, pivot_scale(c, max θ[i..j],
+  min θ[i..j]))``, ``θ'_i = c + S_i (θ_i − c)``: the factor drops at once when a new extreme
+  enters the buffer (so every emitted frame stays inside the limits: ``θ_i`` is one of the
+  visible frames) and recovers at most ``ρ = 1 / (recovery_s · f)`` per frame, so the output
+  does not jump back when the excursion ends. When ``S`` is back at 1 the domain is idle
+  again. A coupled group shares one ``S`` (the minimum over its members).
+* ``global`` joints use the affine map of the range seen so far (buffer included), which
+  jumps when a new extreme arrives; ``clamp`` joints are clipped.
+
+Every emitted frame is finally clipped to the position limits (counted). Frames are assumed
+evenly spaced at ``rate_hz``; stamps [ns] are carried through untouched and must increase
+within a trial.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import cast
+
+import numpy as np
+import numpy.typing as npt
+
+from .errors import LimitFiltersError
+from .joint_limit_scaling import (
+    as_trajectory,
+    blend_apply,
+    blend_factor,
+    domains,
+    excursions,
+    global_map,
+    margin_frames,
+    pivot_scale,
+    scale_joint_limits,
+    segment_plan,
+)
+from .limits import LimitArrays, ScalerOptions, VelocityOptions
+from .velocity_limiting import check_stiffness, per_frame_speed, tracking_pass
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
+
+#: Corrections of the streaming rate limiter below this are rounding, not counted [rad].
+RATE_SLACK = 1e-12
+
+
+@dataclass(frozen=True)
+class StreamFrame:
+    """One emitted frame.
+
+    Attributes:
+        stamp: The stamp of the input frame it came from [ns], unchanged.
+        q: ``(J,)`` positions [rad], in the joint order of the filter's ``limits.names``.
+        qd: ``(J,)`` velocities [rad/s] (velocity limiter: the backward difference to the
+            previous emitted frame times f, 0 for the first frame ever emitted or after
+            :meth:`StreamingVelocityLimiter.reset`); ``None`` from the joint-limit scaler.
+    """
+
+    stamp: int
+    q: FloatArray
+    qd: FloatArray | None = None
+
+
+class _Buffer:
+    """Rows appended at the end, dropped at the front; a contiguous view of what is held."""
+
+    def __init__(self, width: int, capacity: int = 64) -> None:
+        self._data = np.empty((max(capacity, 4), width))
+        self._start = 0
+        self._end = 0
+
+    def __len__(self) -> int:
+        return self._end - self._start
+
+    def append(self, row: FloatArray) -> None:
+        if self._end == self._data.shape[0]:
+            held = self._end - self._start
+            if held * 2 > self._data.shape[0]:
+                grown = np.empty((self._data.shape[0] * 2, self._data.shape[1]))
+                grown[:held] = self._data[self._start : self._end]
+                self._data = grown
+            else:
+                self._data[:held] = self._data[self._start : self._end]
+            self._start, self._end = 0, held
+        self._data[self._end] = row
+        self._end += 1
+
+    def pop_front(self) -> None:
+        self._start += 1
+        if self._start == self._end:
+            self._start = self._end = 0
+
+    def clear(self) -> None:
+        self._start = self._end = 0
+
+    def view(self) -> FloatArray:
+        return self._data[self._start : self._end]
+
+
+class _StreamBase:
+    """Input checks, the pending stamps and the lookahead shared by both filters."""
+
+    def __init__(self, limits: LimitArrays, lookahead: int) -> None:
+        self.limits = limits
+        self.lookahead = lookahead
+        self._lo = limits.min_position
+        self._hi = limits.max_position
+        self._stamps: deque[int] = deque()
+        self._last_stamp: int | None = None
+        self.frames_in = 0
+        self.frames_out = 0
+
+    @property
+    def lookahead_frames(self) -> int:
+        """The lookahead L [frames]: the latency this filter adds."""
+        return self.lookahead
+
+    @property
+    def pending(self) -> int:
+        """Frames pushed but not emitted yet."""
+        return len(self._stamps)
+
+    def _check(self, stamp: int, q: npt.ArrayLike) -> FloatArray:
+        if isinstance(stamp, bool) or not isinstance(stamp, int | np.integer):
+            raise LimitFiltersError(f'stamp: expected an integer [ns], got {stamp!r}')
+        row = np.asarray(q, dtype=np.float64)
+        if row.shape != (self.limits.size,):
+            raise LimitFiltersError(
+                f'frame {int(stamp)}: expected {self.limits.size} positions, got shape {row.shape}'
+            )
+        bad = ~np.isfinite(row)
+        if bad.any():
+            name = self.limits.names[int(np.flatnonzero(bad)[0])]
+            raise LimitFiltersError(f'frame {int(stamp)}: joint {name!r} is not finite')
+        if self._last_stamp is not None and stamp <= self._last_stamp:
+            raise LimitFiltersError(
+                f'frame {int(stamp)}: stamp not after the previous frame ({self._last_stamp})'
+            )
+        return row.copy()
+
+    def _accept(self, stamp: int) -> None:
+        self._stamps.append(int(stamp))
+        self._last_stamp = int(stamp)
+        self.frames_in += 1
+
+
+# --- velocity limiter -------------------------------------------------------------------------
+class StreamingVelocityLimiter(_StreamBase):
+    """SPEC §2.3 with a lookahead of L frames (module docstring).
+
+    Args:
+        limits: Position and velocity limits; ``q`` columns are ``limits.names``.
+        options: Stiffness per joint, frame rate and lookahead (default
+            :class:`~limit_filters.limits.VelocityOptions`).
+
+    Attributes:
+        rate_limited: ``(J,)`` frames the safety rate limiter corrected.
+        clamped: ``(J,)`` frames the position clamp changed.
+    """
+
+    def __init__(self, limits: LimitArrays, options: VelocityOptions | None = None) -> None:
+        options = options if options is not None else VelocityOptions()
+        super().__init__(limits, options.lookahead_frames)
+        self.options = options
+        joints = limits.size
+        self._k = check_stiffness(options.k_s_vector(limits.names), joints)
+        self._damping = 2.0 * np.sqrt(self._k)
+        self._vmax = per_frame_speed(limits.max_velocity, options.rate_hz, joints)
+        self._rate = options.rate_hz
+        self._theta = _Buffer(joints)
+        self._forward = _Buffer(joints)
+        self._last_out: FloatArray | None = None
+        self.rate_limited = np.zeros(joints, dtype=np.int64)
+        self.clamped = np.zeros(joints, dtype=np.int64)
+        self._start_trial()
+
+    def _start_trial(self) -> None:
+        self._theta.clear()
+        self._forward.clear()
+        self._stamps.clear()
+        self._last_stamp = None
+        self._emitted = 0
+        self._position: FloatArray | None = None
+        self._velocity = np.zeros(self.limits.size)
+        self._previous: FloatArray | None = None
+        self._desired = np.zeros(self.limits.size)
+
+    def reset(self) -> None:
+        """Drop the buffer and forget the last emitted frame (the next push starts afresh)."""
+        self._start_trial()
+        self._last_out = None
+
+    @property
+    def last_output(self) -> FloatArray | None:
+        """``(J,)`` the last emitted positions [rad] (the rate limiter's reference), or None."""
+        return None if self._last_out is None else self._last_out.copy()
+
+    def continue_from(self, q: npt.ArrayLike) -> None:
+        """Take ``q`` as the last emitted frame: the next frames are rate-limited from it.
+
+        For a new limiter that replaces one (e.g. at a new frame rate) while the robot is
+        still where the old one left it (``old.last_output``).
+
+        Args:
+            q: ``(J,)`` positions [rad], finite.
+
+        Raises:
+            LimitFiltersError: Wrong shape or a non-finite value.
+        """
+        row = np.asarray(q, dtype=np.float64)
+        if row.shape != (self.limits.size,) or not np.isfinite(row).all():
+            raise LimitFiltersError(
+                f'continue_from: expected {self.limits.size} finite positions, got {row!r}'
+            )
+        self._last_out = np.clip(row, self._lo, self._hi)
+
+    def push(self, stamp: int, q: npt.ArrayLike) -> list[StreamFrame]:
+        """Add one frame; return the frames that became final (one once ``L`` are buffered).
+
+        Args:
+            stamp: The frame's stamp [ns], after the previous frame's in this trial.
+            q: ``(J,)`` positions [rad], columns ``limits.names``, finite.
+
+        Returns:
+            The emitted frames, oldest first: ``[]`` while the buffer fills, then exactly
+            the frame pushed ``L`` pushes ago.
+
+        Raises:
+            LimitFiltersError: Bad stamp, shape or a non-finite value; nothing is changed.
+        """
+        theta = self._check(stamp, q)
+        self._accept(stamp)
+        if self._position is None or self._previous is None:
+            self._position = theta.copy()
+        else:
+            # One step of tracking_pass, same arithmetic (so L >= N equals offline).
+            t = (self._desired - self._velocity) * self._damping
+            t += (self._previous - self._position) * self._k
+            t += self._velocity
+            self._velocity = np.maximum(np.minimum(t, self._vmax), -self._vmax)
+            self._position = self._position + self._velocity
+            self._desired = theta - self._previous
+        self._previous = theta
+        self._theta.append(theta)
+        self._forward.append(self._position)
+        if len(self._theta) <= self.lookahead:
+            return []
+        held = self._theta.view()
+        backward = tracking_pass(held[::-1], self._k, self._vmax)[-1]
+        frame = self._emit(self._forward.view()[0], backward)
+        self._theta.pop_front()
+        self._forward.pop_front()
+        return [frame]
+
+    def flush(self) -> list[StreamFrame]:
+        """Emit every buffered frame (trial end or idle timeout) and end the trial.
+
+        Returns:
+            The buffered frames, oldest first (the backward pass starts at rest on the last
+            pushed frame, as offline at a trial end). The last emitted frame stays the rate
+            limiter's reference for the next trial.
+        """
+        out: list[StreamFrame] = []
+        if len(self._theta):
+            backward = tracking_pass(self._theta.view()[::-1], self._k, self._vmax)[::-1]
+            for forward, back in zip(self._forward.view(), backward, strict=True):
+                out.append(self._emit(forward, back))
+        self._start_trial()
+        return out
+
+    def _emit(self, forward: FloatArray, backward: FloatArray) -> StreamFrame:
+        value = 0.5 * (forward + backward)
+        if self._last_out is not None:
+            limited = np.clip(value, self._last_out - self._vmax, self._last_out + self._vmax)
+            self.rate_limited += np.abs(limited - value) > RATE_SLACK
+            value = limited
+        final = np.clip(value, self._lo, self._hi)
+        self.clamped += final != value
+        if self._last_out is None:
+            qd = np.zeros_like(final)
+        else:
+            qd = (final - self._last_out) * self._rate
+        self._last_out = final
+        self._emitted += 1
+        self.frames_out += 1
+        return StreamFrame(self._stamps.popleft(), final, qd)
+
+
+# --- joint-limit scaler -----------------------------------------------------------------------
+#: Segment states of a scaling domain (plain ints: compared per domain and frame).
+_IDLE, _PLANNED, _OPEN = 0, 1, 2
+
+
+@dataclass
+class _Domain:
+    """One scaling domain (a local joint, or a coupled group) and its fallback factor."""
+
+    columns: npt.NDArray[np.intp]
+    coupled: bool
+    scale: float = 1.0
+
+
+class StreamingJointLimitScaler(_StreamBase):
+    """SPEC §2.2 with a lookahead of L frames and the fallback of the module docstring.
+
+    Args:
+        limits: Position limits; ``q`` columns are ``limits.names``.
+        options: Margin, modes, coupled groups, lookahead, rate and the fallback's recovery
+            time (default :class:`~limit_filters.limits.ScalerOptions`).
+
+    Attributes:
+        clamped: ``(J,)`` frames the final clamp changed.
+        fallback: ``(J,)`` frames emitted by the fallback rule.
+        planned: ``(J,)`` segments planned from a fully visible segment.
+        late: ``(J,)`` of those, how many started after their offline anchor (seen late).
+    """
+
+    def __init__(self, limits: LimitArrays, options: ScalerOptions | None = None) -> None:
+        options = options if options is not None else ScalerOptions()
+        super().__init__(limits, options.lookahead_frames)
+        self.options = options
+        joints = limits.size
+        self._modes, self._groups = options.resolve(limits.names)
+        self._margin = options.margin
+        self._recovery = 1.0 / (options.recovery_s * options.rate_hz)
+        self._globals = np.array(
+            [j for j, mode in enumerate(self._modes) if mode == 'global'], dtype=np.intp
+        )
+        self._domains = [
+            _Domain(np.array(cols, dtype=np.intp), coupled)
+            for cols, coupled in domains(self._modes, self._groups)
+        ]
+        self._coupled = [domain for domain in self._domains if domain.coupled]
+        self._theta = _Buffer(joints)
+        # Per column: the state of its domain, and the plan or fallback pivot it uses.
+        self._state = np.zeros(joints, dtype=np.int8)
+        self._start = np.zeros(joints, dtype=np.int64)
+        self._end = np.zeros(joints, dtype=np.int64)
+        self._c0 = np.zeros(joints)
+        self._c1 = np.zeros(joints)
+        self._s0 = np.ones(joints)
+        self._s1 = np.ones(joints)
+        self._pivot = np.zeros(joints)
+        self.clamped = np.zeros(joints, dtype=np.int64)
+        self.fallback = np.zeros(joints, dtype=np.int64)
+        self.planned = np.zeros(joints, dtype=np.int64)
+        self.late = np.zeros(joints, dtype=np.int64)
+        self._start_trial()
+
+    def _start_trial(self) -> None:
+        self._theta.clear()
+        self._stamps.clear()
+        self._last_stamp = None
+        self._emitted = 0
+        self._prev_in: FloatArray | None = None
+        self._prev_out: FloatArray | None = None
+        self._peak = np.full(self.limits.size, -math.inf)
+        self._trough = np.full(self.limits.size, math.inf)
+        self._state[:] = _IDLE
+
+    def reset(self) -> None:
+        """Drop the buffer and every segment state (the next push starts a new trial)."""
+        self._start_trial()
+
+    def push(self, stamp: int, q: npt.ArrayLike) -> list[StreamFrame]:
+        """Add one frame; return the frames that became final (one once ``L`` are buffered).
+
+        Args:
+            stamp: The frame's stamp [ns], after the previous frame's in this trial.
+            q: ``(J,)`` positions [rad], columns ``limits.names``, finite.
+
+        Returns:
+            The emitted frames (``qd`` is ``None``), oldest first: ``[]`` while the buffer
+            fills, then exactly the frame pushed ``L`` pushes ago.
+
+        Raises:
+            LimitFiltersError: Bad stamp, shape or a non-finite value; nothing is changed.
+        """
+        theta = self._check(stamp, q)
+        self._accept(stamp)
+        self._theta.append(theta)
+        np.maximum(self._peak, theta, out=self._peak)
+        np.minimum(self._trough, theta, out=self._trough)
+        if len(self._theta) <= self.lookahead:
+            return []
+        return [self._emit(final=False)]
+
+    def flush(self) -> list[StreamFrame]:
+        """Emit every buffered frame (trial end or idle timeout) and end the trial.
+
+        Returns:
+            The buffered frames, oldest first. If none of the trial was emitted yet (the
+            trial fits in the lookahead), they are the offline result of the whole trial.
+        """
+        out: list[StreamFrame] = []
+        if len(self._theta) and self._emitted == 0:
+            scaled, report = scale_joint_limits(
+                self._theta.view(),
+                self._lo,
+                self._hi,
+                margin=self._margin,
+                modes=self._modes,
+                groups=self._groups,
+            )
+            self.clamped += report.clamped
+            for row in scaled:
+                out.append(StreamFrame(self._stamps.popleft(), row.copy()))
+                self.frames_out += 1
+        else:
+            while len(self._theta):
+                out.append(self._emit(final=True))
+        self._start_trial()
+        return out
+
+    # - emission -
+    def _emit(self, final: bool) -> StreamFrame:
+        window = self._theta.view()
+        theta = window[0]
+        index = self._emitted
+        lo, hi = self._lo, self._hi
+        value = theta.copy()
+        if self._globals.size:
+            g = self._globals
+            g = g[(self._peak[g] > hi[g]) | (self._trough[g] < lo[g])]
+            scale, centre, target = global_map(self._peak[g], self._trough[g], lo[g], hi[g])
+            value[g] = scale * (theta[g] - centre) + target
+        # An idle domain can start a segment at this frame only if one of its joints leaves
+        # the limits within the largest margin a visible excursion can have.
+        beyond = (window > hi) | (window < lo)
+        first = np.where(beyond.any(axis=0), beyond.argmax(axis=0), window.shape[0])
+        reach = int(margin_frames(window.shape[0] - 1, self._margin))
+        near = cast(list[bool], (first < reach).tolist())
+        state = self._state
+        for domain in self._domains:
+            if any(near[j] for j in domain.columns) and state[domain.columns[0]] == _IDLE:
+                self._idle(domain, window, index, final)
+        planned = np.flatnonzero(state == _PLANNED)
+        if planned.size:
+            value[planned] = self._planned(planned, theta, index)
+        opened = np.flatnonzero(state == _OPEN)
+        if opened.size:
+            value[opened] = self._open(opened, window, theta)
+        result = np.clip(value, lo, hi)
+        self.clamped += result != value
+        self._prev_in = theta.copy()
+        self._prev_out = result
+        self._emitted += 1
+        self._theta.pop_front()
+        self.frames_out += 1
+        return StreamFrame(self._stamps.popleft(), result)
+
+    def _planned(self, cols: npt.NDArray[np.intp], theta: FloatArray, index: int) -> FloatArray:
+        """Frame ``index`` of the planned segments of columns ``cols`` (offline's formula)."""
+        span = self._end[cols] - self._start[cols]
+        w = np.zeros(cols.size)
+        np.divide(index - self._start[cols], span, out=w, where=span > 0)
+        factor = np.ones(self.limits.size)
+        factor[cols] = blend_factor(w, self._s0[cols], self._s1[cols])
+        for domain in self._coupled:
+            if self._state[domain.columns[0]] == _PLANNED:
+                factor[domain.columns] = np.min(factor[domain.columns])
+        value = blend_apply(theta[cols], w, self._c0[cols], self._c1[cols], factor[cols])
+        self._state[cols[self._end[cols] <= index]] = _IDLE
+        return value
+
+    def _open(
+        self, cols: npt.NDArray[np.intp], window: FloatArray, theta: FloatArray
+    ) -> FloatArray:
+        """The fallback for columns ``cols``: ``c + S (θ − c)``, ``S`` from the visible future."""
+        block = window[:, cols]
+        lo, hi = self._lo[cols], self._hi[cols]
+        need = np.ones(self.limits.size)
+        need[cols] = pivot_scale(self._pivot[cols], block.max(axis=0), block.min(axis=0), lo, hi)
+        scale = np.ones(self.limits.size)
+        states = self._state.tolist()
+        for domain in self._domains:
+            if states[domain.columns[0]] != _OPEN:
+                continue
+            domain.scale = min(float(np.min(need[domain.columns])), domain.scale + self._recovery)
+            if domain.scale >= 1.0:
+                self._state[domain.columns] = _IDLE  # recovered: unchanged from now on
+            else:
+                scale[domain.columns] = domain.scale
+        self.fallback[cols] += 1
+        pivot = self._pivot[cols]
+        value: FloatArray = pivot + scale[cols] * (theta[cols] - pivot)
+        recovered = scale[cols] >= 1.0
+        value[recovered] = theta[cols][recovered]
+        return value
+
+    def _idle(self, domain: _Domain, window: FloatArray, index: int, final: bool) -> None:
+        """Decide, at an idle domain, whether frame ``index`` starts a segment, and which."""
+        cols = domain.columns
+        lo, hi = self._lo[cols], self._hi[cols]
+        block = window[:, cols]
+        last = block.shape[0] - 1
+        _, i0, i1 = excursions(block, lo, hi)
+        pad = margin_frames(i1 - i0, self._margin)
+        starts: list[int] = []
+        ends: list[float] = []
+        for r0, r1, m in zip(i0.tolist(), i1.tolist(), pad.tolist(), strict=True):
+            starts.append(r0 - m)
+            if r1 == last and not final:
+                ends.append(math.inf)  # still outside at the newest frame: end unknown
+            else:
+                ends.append(min(r1 + m, last) if final else r1 + m)
+        if not starts:
+            return
+        order = sorted(range(len(starts)), key=starts.__getitem__)
+        first = starts[order[0]]
+        if first > -1 and not bool(((block[0] > hi) | (block[0] < lo)).any()):
+            return  # frame index is in no visible expanded segment (or is its anchor)
+        reach = ends[order[0]]
+        for k in order[1:]:
+            if starts[k] < reach:
+                reach = max(reach, ends[k])
+        if index == 0 or self._prev_out is None or self._prev_in is None:
+            anchor, pivot0 = index, np.clip(block[0], lo, hi)
+            head = block
+        else:
+            anchor, pivot0 = index - 1, self._prev_out[cols].copy()
+            head = np.vstack((self._prev_in[cols][None, :], block))
+        if reach <= last:
+            end = int(reach)
+            pivots = (pivot0, np.clip(block[end], lo, hi))
+            s0, s1 = segment_plan(head[: end + 1 + index - anchor], lo, hi, pivots)
+            self._state[cols] = _PLANNED
+            self._start[cols], self._end[cols] = anchor, index + end
+            self._c0[cols], self._c1[cols] = pivots
+            self._s0[cols], self._s1[cols] = s0, s1
+            self.planned[cols] += 1
+            self.late[cols] += int(index > 0 and first < -1)  # offline it started before a
+        else:
+            self._state[cols] = _OPEN
+            self._pivot[cols] = pivot0
+            domain.scale = 1.0
+
+
+def run_stream(
+    stream: StreamingJointLimitScaler | StreamingVelocityLimiter,
+    stamps: Iterable[int],
+    q: npt.ArrayLike,
+) -> tuple[IntArray, FloatArray, FloatArray | None]:
+    """Push a whole trial through a stream and flush it.
+
+    Args:
+        stream: A streaming filter.
+        stamps: ``(N,)`` stamps [ns], increasing.
+        q: ``(N, J)`` positions [rad], columns ``stream.limits.names``.
+
+    Returns:
+        ``(stamps, q, qd)`` of the emitted frames: ``(N,)``, ``(N, J)`` [rad] and ``(N, J)``
+        [rad/s] (``None`` from the joint-limit scaler).
+    """
+    theta = as_trajectory(q, stream.limits.size)
+    frames: list[StreamFrame] = []
+    for stamp, row in zip(stamps, theta, strict=True):
+        frames.extend(stream.push(int(stamp), row))
+    frames.extend(stream.flush())
+    out_stamps = np.array([f.stamp for f in frames], dtype=np.int64)
+    out_q = np.array([f.q for f in frames], dtype=np.float64).reshape(len(frames), theta.shape[1])
+    if frames and frames[0].qd is not None:
+        out_qd = np.array([f.qd for f in frames], dtype=np.float64)
+        return out_stamps, out_q, out_qd
+    return out_stamps, out_q, None

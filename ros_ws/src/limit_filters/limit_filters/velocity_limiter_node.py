@@ -1,0 +1,86 @@
+"""``velocity_limiter``: ``limits/position/joint_states`` → ``limits/velocity/joint_states``.
+
+SPEC §2.3 forward/backward velocity limiting, streaming with a lookahead of ``lookahead_s``
+(:class:`limit_filters.streaming.StreamingVelocityLimiter`): it adds exactly that latency.
+Output frames carry position [rad] and velocity [rad/s]; every one is inside the position
+limits and within the velocity limit of the frame before it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from mocap_bridge import ros_io
+
+from .errors import LimitFiltersError
+from .filter_node import LimitFilterNode
+from .limits import VelocityOptions
+from .ros_limits import declare_limits, declare_robot
+from .streaming import StreamingVelocityLimiter
+
+
+@dataclass(frozen=True)
+class VelocityParams:
+    """Parameters of the node beyond the limits (see :class:`VelocityOptions`).
+
+    Attributes:
+        default_k_s: stiffness of joints not in ``k_s`` [1/frame²] (0 = the robot's proposal).
+        k_s: per-joint stiffness, entries ``JOINT:value``.
+        lookahead_s: lookahead [s] = the latency this node adds.
+        rate_hz: frame rate until a trial start event gives it [Hz].
+        idle_timeout_s: flush the buffer after this long without input [s].
+    """
+
+    default_k_s: float = 0.0
+    k_s: tuple[str, ...] = ()
+    lookahead_s: float = 0.25
+    rate_hz: float = 120.0
+    idle_timeout_s: float = 0.5
+
+    def __post_init__(self) -> None:
+        for entry in self.k_s:
+            name, _, value = entry.partition(':')
+            try:
+                float(value)
+            except ValueError:
+                raise LimitFiltersError(f"k_s: expected 'JOINT:value', got {entry!r}") from None
+        if not (self.idle_timeout_s > 0 and math.isfinite(self.idle_timeout_s)):
+            raise LimitFiltersError(f'idle_timeout_s: expected > 0, got {self.idle_timeout_s}')
+
+
+class VelocityLimiterNode(LimitFilterNode):
+    def __init__(self) -> None:
+        super().__init__(
+            'velocity_limiter', 'limits/position/joint_states', 'limits/velocity/joint_states'
+        )
+        params = ros_io.declare_options(self, VelocityParams)
+        robot, names = declare_robot(self)
+        limits = declare_limits(self, robot, names)
+        k_s = {name: robot.k_s[name] for name in names if name in robot.k_s}
+        if params.default_k_s > 0:
+            k_s = {}
+        k_s.update({e.split(':')[0]: float(e.split(':')[1]) for e in params.k_s})
+
+        def options(rate: float) -> VelocityOptions:
+            kwargs = {'default_k_s': params.default_k_s} if params.default_k_s > 0 else {}
+            return VelocityOptions(k_s=k_s, lookahead_s=params.lookahead_s, rate_hz=rate, **kwargs)
+
+        options(params.rate_hz).k_s_vector(names)  # refuse unknown joints at start-up
+        ros_io.freeze_parameters(self)
+        self.start_filter(
+            limits,
+            lambda rate: StreamingVelocityLimiter(limits, options(rate)),
+            params.rate_hz,
+            params.idle_timeout_s,
+            with_velocity=True,
+        )
+        self.get_logger().info(f'{len(names)} joints, lookahead {params.lookahead_s:g} s')
+
+
+def main(args: list[str] | None = None) -> int:
+    return ros_io.run(VelocityLimiterNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
