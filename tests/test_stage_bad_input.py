@@ -1,0 +1,110 @@
+"""Bad frames into the limit-filter nodes: counted, logged drops; output continuous and inside
+the limits; never a crash.
+
+The joint_limit_scaler → velocity_limiter chain runs as separate processes; the test
+publishes a stream mixing good frames with NaN, unknown, missing and reordered joints,
+duplicate and out-of-order stamps and a gap, and reads what comes out of the velocity limiter.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+import rclpy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from db_sim_robot.description import load_limits
+from mocap_bridge import ros_io
+from mocap_bridge.graph import NodeProcess, child_env
+from mocap_bridge.trial import TrialEvent
+
+RATE = 120.0
+
+
+def frame(stamp: int, names: list[str], q: np.ndarray) -> JointState:
+    msg = JointState()
+    msg.header.stamp = ros_io.stamp_msg(stamp)
+    msg.name = list(names)
+    msg.position = [float(v) for v in q]
+    return msg
+
+
+def test_bad_frames_are_dropped_and_limits_hold(tmp_path: Path, ros_domain: int) -> None:
+    limits = load_limits()
+    names = list(limits)
+    lo = np.array([limits[n].min_position for n in names])
+    hi = np.array([limits[n].max_position for n in names])
+    vmax = np.array([limits[n].max_velocity for n in names])
+    env = child_env(ros_domain, {'ROS_LOG_DIR': str(tmp_path / 'ros_log')})
+    nodes = [
+        NodeProcess('limit_filters', 'joint_limit_scaler', log_dir=tmp_path, env=env).start(),
+        NodeProcess('limit_filters', 'velocity_limiter', log_dir=tmp_path, env=env).start(),
+    ]
+    os.environ['ROS_DOMAIN_ID'] = str(ros_domain)
+    rclpy.init()
+    received: list[JointState] = []
+    try:
+        node = rclpy.create_node('bad_input_source')
+        pub = node.create_publisher(JointState, 'retarget/joint_states', ros_io.STREAM_QOS)
+        events = node.create_publisher(String, ros_io.TRIAL_EVENTS, ros_io.EVENT_QOS)
+        node.create_subscription(
+            JointState, 'limits/velocity/joint_states', received.append, ros_io.STREAM_QOS
+        )
+        ros_io.wait_for_graph(
+            node,
+            {
+                'retarget/joint_states': (1, 1),
+                'limits/position/joint_states': (1, 1),
+                'limits/velocity/joint_states': (1, 1),
+                ros_io.TRIAL_EVENTS: (1, 2),
+            },
+            timeout=30.0,
+        )
+        rng = np.random.default_rng(7)
+        t0 = 1_000_000_000_000
+        # a fast, large human-like motion: far outside the DB's range and speed
+        good = 2.5 * np.sin(np.linspace(0, 6 * np.pi, 240))[:, None] * rng.uniform(0.5, 1.5, 20)
+        sent_good = 0
+        events.publish(String(data=TrialEvent('start', 'bad', 0, t0, 240, RATE).to_json()))
+        for i, q in enumerate(good):
+            stamp = t0 + round(i * 1e9 / RATE)
+            if 100 <= i < 110:
+                continue  # a gap in the stream
+            order = rng.permutation(20) if i % 7 == 0 else np.arange(20)  # reordered names
+            pub.publish(frame(stamp, [names[k] for k in order], q[order]))
+            sent_good += 1
+            if i % 20 == 5:
+                bad = q.copy()
+                bad[3] = np.nan
+                pub.publish(frame(stamp + 1, names, bad))  # NaN
+                pub.publish(frame(stamp + 2, names[:-1], q[:-1]))  # a joint missing
+                pub.publish(frame(stamp + 3, [*names[:-1], 'X_NOPE'], q))  # unknown joint
+                pub.publish(frame(stamp, names, q))  # duplicate stamp
+                pub.publish(frame(stamp - 5_000_000, names, q))  # out of order
+            if i % 10 == 0:
+                rclpy.spin_once(node, timeout_sec=0)
+        last = t0 + round(239 * 1e9 / RATE)
+        events.publish(String(data=TrialEvent('end', 'bad', 0, last, 240, RATE).to_json()))
+        deadline = time.monotonic() + 20.0
+        while len(received) < sent_good and time.monotonic() < deadline:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        node.destroy_node()
+    finally:
+        rclpy.shutdown()
+        codes = [n.stop() for n in nodes]
+    assert codes == [0, 0], '\n'.join(n.log_tail() for n in nodes)
+    assert len(received) == sent_good  # every good frame, no bad one
+    out_names = list(received[0].name)
+    q = np.array([m.position for m in received])[:, [out_names.index(n) for n in names]]
+    assert np.all(np.isfinite(q))
+    assert np.all(q >= lo - 1e-12) and np.all(q <= hi + 1e-12)
+    assert np.all(np.abs(np.diff(q, axis=0)) <= vmax / RATE + 1e-9)
+    scaler_log = nodes[0].log_path.read_text()
+    for reason in ('non_finite', 'missing_joints', 'duplicate_stamp', 'stamp_out_of_order'):
+        assert f'dropped ({reason}' in scaler_log, reason
+    # the unknown joint comes with all 20 known ones: the scaler ignores extra joints
+    assert 'dropped (' not in nodes[1].log_path.read_text()  # nothing bad reached the limiter
