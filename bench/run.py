@@ -8,7 +8,7 @@ Figures:
     reader_fps_bvh, reader_fps_amc, reader_fps_c3d: frames read per second (file → Motion,
         including forward kinematics / segment frames), one core.
     limits_batch_fps, limits_stream_ms_p99, lookahead_deviation_rad: bench/bench_limits.py.
-    retarget_batch_fps, retarget_stream_ms_p99: bench/bench_retarget.py.
+    retarget_batch_fps, retarget_stream_ms_p99: retarget_core/bench_retarget.py.
     replay_timing_error_ms_p50, replay_timing_error_ms_p99: |arrival − schedule| of the
         ``replay`` node's frames at 1× (the schedule is the frame's stamp), seen by a
         subscriber in another process (so DDS transport is included), over the 10 HDM05
@@ -133,12 +133,9 @@ def main() -> int:
     from bench_limits import bench_limits
 
     results.update(bench_limits())
-    try:
-        from bench_retarget import bench_retarget
-    except ImportError:
-        pass
-    else:
-        results.update(bench_retarget())
+    from retarget_core.bench_retarget import bench_retarget
+
+    results.update(bench_retarget())
     with domain_id() as domain:
         os.environ['ROS_DOMAIN_ID'] = str(domain)
         trials = sorted((DATA / 'hdm05/amc/rotateArmsBothBackward1Reps').glob('*.amc'))

@@ -1,0 +1,12 @@
+# `ros2 run retarget_core ik_mapper --ros-args --params-file ik_mapper.yaml`
+# human/joint_states + human/robot_description -> retarget/joint_states (SPEC §2.1)
+ik_mapper:
+  ros__parameters:
+    robot_description_file: ''    # '' = the robot map's URDF (the DB)
+    robot_map_file: ''            # '' = retarget_core/config/robots/db.yaml
+    skeleton_map_file: ''         # '' = the shipped map that fits the performer's segments
+    singular_threshold_deg: 10.0  # [deg] shoulder singular-region half width
+    lookahead_s: 0.25             # [s] singular-region lookahead = the latency this node adds
+    rate_hz: 120.0                # [Hz] until a trial start event gives the rate
+    idle_timeout_s: 0.5           # [s] flush the buffer after this long without input
+    hold_s: 2.0                   # [s] frames wait this long for their performer's URDF

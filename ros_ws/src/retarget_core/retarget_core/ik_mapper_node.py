@@ -1,0 +1,232 @@
+"""``ik_mapper``: ``human/joint_states`` + ``human/robot_description`` → ``retarget/joint_states``.
+
+The performer's URDF gives, with Pinocchio, the world pose of each segment from a joint-state
+frame (:class:`retarget_core.poses.HumanUrdfKinematics`); the streaming retargeter maps them
+onto the robot's joints (SPEC §2.1, limits not applied) with a lookahead of ``lookahead_s``
+for the singular-region interpolation. Output frames keep the input frames' stamps.
+
+Frames that arrive before the performer's URDF — or while the node still holds another
+performer's (a trial's start event names the one it needs by digest) — wait, up to
+``hold_s``; older ones are dropped and counted. Frames with unknown, missing or duplicate
+joints, NaN, or stale stamps are dropped and counted (:mod:`mocap_bridge.joint_stream`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from std_msgs.msg import String
+
+from mocap_bridge import ros_io
+from mocap_bridge.joint_stream import Dropped, JointFrameChecker
+from mocap_bridge.trial import TrialEvent, description_digest
+
+from .config import (
+    RetargetOptions,
+    SkeletonMap,
+    choose_skeleton_map,
+    load_robot_map,
+    load_skeleton_map,
+)
+from .errors import RetargetConfigError, RetargetError
+from .poses import HumanUrdfKinematics
+from .retarget import Retargeter
+from .robot import RobotKinematics
+from .streaming import RetargetFrame, StreamingRetargeter
+
+
+@dataclass(frozen=True)
+class IkParams:
+    """Parameters of ``ik_mapper``.
+
+    Attributes:
+        robot_description_file: the robot's URDF ('' = the robot map's, the DB's).
+        robot_map_file: the robot map YAML ('' = the shipped ``robots/db.yaml``).
+        skeleton_map_file: the skeleton map YAML ('' = the shipped map that fits the
+            performer's segments).
+        singular_threshold_deg: a shoulder within this of its singularity gets the
+            singular-region treatment [deg].
+        lookahead_s: lookahead for the singular-region interpolation [s] = added latency.
+        rate_hz: frame rate until a trial's start event gives it [Hz].
+        idle_timeout_s: flush the buffer after this long without input [s].
+        hold_s: how long frames wait for their performer's URDF [s].
+    """
+
+    robot_description_file: str = ''
+    robot_map_file: str = ''
+    skeleton_map_file: str = ''
+    singular_threshold_deg: float = 10.0
+    lookahead_s: float = 0.25
+    rate_hz: float = 120.0
+    idle_timeout_s: float = 0.5
+    hold_s: float = 2.0
+
+    def __post_init__(self) -> None:
+        for name in ('lookahead_s', 'idle_timeout_s', 'hold_s', 'rate_hz'):
+            value = getattr(self, name)
+            if not (value >= 0 and math.isfinite(value)) or (name == 'rate_hz' and value == 0):
+                raise RetargetConfigError(f'{name}: expected a finite number >= 0, got {value}')
+
+    def lookahead_frames(self, rate_hz: float) -> int:
+        return max(0, math.ceil(self.lookahead_s * rate_hz - 1e-9))
+
+
+def fitting_skeleton_map(segments: list[str]) -> SkeletonMap:
+    """The one shipped skeleton map whose segments the performer has (any format)."""
+    found: dict[str, SkeletonMap] = {}
+    for fmt in ('amc', 'bvh', 'c3d'):
+        try:
+            smap = choose_skeleton_map(fmt, segments)
+        except RetargetConfigError:
+            continue
+        found[smap.family] = smap
+    if len(found) != 1:
+        raise RetargetConfigError(
+            f'skeleton map: {len(found)} shipped maps fit segments {segments[:8]}...; '
+            'set skeleton_map_file'
+        )
+    return next(iter(found.values()))
+
+
+class IkMapperNode(ros_io.StageNode):
+    """Streams human joint states through the retargeter."""
+
+    def __init__(self) -> None:
+        super().__init__('ik_mapper', ros_io.HUMAN_JOINT_STATES, 'retarget/joint_states')
+        self.params = ros_io.declare_options(self, IkParams)
+        ros_io.freeze_parameters(self)
+        p = self.params
+        self.robot = RobotKinematics(
+            load_robot_map(p.robot_map_file or None), p.robot_description_file or None
+        )
+        self.fixed_map = load_skeleton_map(p.skeleton_map_file) if p.skeleton_map_file else None
+        self.options = RetargetOptions(singular_threshold=math.radians(p.singular_threshold_deg))
+        self.idle_timeout_s = p.idle_timeout_s
+        self.rate_hz = p.rate_hz
+        self.human: HumanUrdfKinematics | None = None
+        self.human_digest = ''
+        self.wanted_digest = ''
+        self.retargeter: Retargeter | None = None
+        self.segments: tuple[str, ...] = ()
+        self.stream: StreamingRetargeter | None = None
+        self.checker: JointFrameChecker | None = None
+        self.q_order: np.ndarray | None = None
+        self.held: deque[tuple[int, Any]] = deque()
+        self.trial_frames = 0
+        self.end_after: int | None = None
+        self.create_subscription(
+            String, ros_io.HUMAN_DESCRIPTION, self._description, ros_io.LATCHED_QOS
+        )
+        self.get_logger().info(
+            f'robot {self.robot.urdf_path.name}: {len(self.robot.robot_map.joints)} joints; '
+            f'lookahead {p.lookahead_s:g} s; waiting for {ros_io.HUMAN_DESCRIPTION}'
+        )
+
+    # --- the performer --------------------------------------------------------------------
+    def _description(self, msg: String) -> None:
+        digest = description_digest(msg.data)
+        if digest == self.human_digest:
+            return
+        try:
+            human = HumanUrdfKinematics(msg.data)
+            smap = self.fixed_map or fitting_skeleton_map(list(human.segment_names))
+            retargeter = Retargeter(self.robot, smap, human.body(), options=self.options)
+        except RetargetError as exc:
+            self.drop('bad_description', f'{ros_io.HUMAN_DESCRIPTION}: {exc}')
+            return
+        self._flush()
+        self.human, self.human_digest, self.retargeter = human, digest, retargeter
+        self.segments = retargeter.required_segments  # forward kinematics of these only
+        self.stream = StreamingRetargeter(retargeter, self.params.lookahead_frames(self.rate_hz))
+        self.checker = JointFrameChecker(human.joint_names)
+        self.q_order = human.joint_order(human.joint_names)
+        self.get_logger().info(
+            f'performer {digest}: {len(human.segment_names)} segments, map {smap.family}'
+        )
+        self._release_held()
+
+    def _ready(self) -> bool:
+        return self.stream is not None and (
+            not self.wanted_digest or self.wanted_digest == self.human_digest
+        )
+
+    def _release_held(self) -> None:
+        while self.held and self._ready():
+            stamp, msg = self.held.popleft()
+            self._process(stamp, msg)
+
+    # --- frames ---------------------------------------------------------------------------
+    def on_frame(self, stamp: int, msg: Any) -> None:
+        if not self._ready():
+            self.held.append((stamp, msg))
+            limit = max(1, round(self.params.hold_s * self.rate_hz))
+            while len(self.held) > limit:
+                old, _ = self.held.popleft()
+                self.drop('no_description', f'frame {old} ns: no matching performer URDF yet')
+            return
+        self._process(stamp, msg)
+
+    def _process(self, stamp: int, msg: Any) -> None:
+        assert self.checker is not None and self.human is not None and self.stream is not None
+        q = self.checker.check(stamp, msg.name, msg.position)
+        if isinstance(q, Dropped):
+            self.drop(q.reason, f'frame {stamp} ns: {q.detail}')
+            return
+        configuration = np.empty(self.human.model.nq)
+        configuration[self.q_order] = q
+        try:
+            poses = self.human.poses(configuration, self.segments)
+            frames = self.stream.push(poses, tag=stamp)
+        except RetargetError as exc:
+            self.drop('bad_pose', f'frame {stamp} ns: {exc}')
+            return
+        self._publish(frames)
+        self.trial_frames += 1
+        if self.end_after is not None and self.trial_frames >= self.end_after:
+            self._flush()
+
+    def _publish(self, frames: list[RetargetFrame]) -> None:
+        assert self.stream is not None
+        for frame in frames:
+            assert isinstance(frame.tag, int)
+            self.publish_frame(frame.tag, self.stream.names, frame.q)
+
+    def _flush(self) -> None:
+        self.end_after = None
+        if self.stream is not None:
+            self._publish(self.stream.flush())
+
+    # --- trials ---------------------------------------------------------------------------
+    def on_trial_start(self, event: TrialEvent) -> None:
+        self._flush()
+        self.trial_frames = 0
+        self.wanted_digest = event.description
+        if self.checker is not None:
+            self.checker.reset()
+        if event.rate_hz != self.rate_hz and self.retargeter is not None:
+            self.rate_hz = event.rate_hz
+            self.stream = StreamingRetargeter(
+                self.retargeter, self.params.lookahead_frames(self.rate_hz)
+            )
+        self._release_held()
+
+    def on_trial_end(self, event: TrialEvent) -> None:
+        if self.trial_frames >= event.frames:
+            self._flush()
+        else:
+            self.end_after = event.frames
+
+    def on_idle(self) -> None:
+        self._flush()
+
+
+def main(args: list[str] | None = None) -> int:
+    return ros_io.run(IkMapperNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

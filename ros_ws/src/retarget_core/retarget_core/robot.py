@@ -1,0 +1,303 @@
+"""The robot side, read from its URDF with Pinocchio: joint axes, zero-pose rotations, bones.
+
+For each joint group of the robot map (:class:`retarget_core.config.JointGroup`) this finds,
+at the zero configuration, the joint axes ``a1, a2, a3`` expressed in the parent role's link
+frame and the parent→child rotation ``M0``. Moving a joint's fixed placement past the
+rotations before it gives, for any serial chain,
+
+    ``R_parent→child(q) = R(a1, q1) · R(a2, q2) · R(a3, q3) · M0``.
+
+When the three axes are mutually orthogonal (the DB's are), the proper rotation
+``K = [a1 | a2 | s·a3]`` (columns; ``s = det[a1 a2 a3] = ±1``) turns this into the intrinsic
+``XYZ`` Euler sequence:
+
+    ``Kᵀ · R_parent→child · M0ᵀ · K = Rx(φ1) · Ry(φ2) · Rz(φ3)``,  ``φ = (q1, q2, s·q3)``,
+
+so scipy's ``Rotation.as_euler('XYZ')`` splits any group (:mod:`retarget_core.euler`). Groups
+with non-orthogonal axes are refused. Construction checks the formula against Pinocchio's own
+forward kinematics on random configurations (1e-9), and that the joints form a serial chain
+from the parent link to the child link.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+from scipy.spatial.transform import Rotation
+
+from .config import ROOT_ROLE, JointGroup, RobotMap
+from .errors import RetargetConfigError
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
+
+#: Joint limits wider than this are treated as none: mid-range 0, half-range π.
+_UNLIMITED = 1e6
+
+
+@dataclass(frozen=True)
+class GroupKinematics:
+    """A joint group's constants, in the parent role's link frame at the zero configuration.
+
+    Attributes:
+        spec: The group from the robot map.
+        q_index: ``(k,)`` columns of the group's joints in the robot's q vector.
+        axes: ``(k, 3)`` unit joint axes in the parent link frame at q = 0.
+        zero_rotation: ``(3, 3)`` M0, parent link → child link rotation at q = 0.
+        frame: ``(3, 3)`` K (3-DOF groups; identity for hinges).
+        signs: ``(k,)`` φ = signs · q: ``(1, 1, s)`` for a 3-DOF group, ``(1,)`` for a hinge.
+        mid: ``(k,)`` middle of each joint's range, in φ coordinates [rad].
+        half: ``(k,)`` half of each joint's range [rad] (π without limits).
+        singular_at: Middle-angle values φ2 [rad] treated as singular (from the robot map).
+        bone: Hinges only: ``(3,)`` unit direction of the child link's bone in the *parent*
+            link frame at q = 0 (``M0 ·`` the bone in the child frame); zeros otherwise.
+    """
+
+    spec: JointGroup
+    q_index: IntArray
+    axes: FloatArray
+    zero_rotation: FloatArray
+    frame: FloatArray
+    signs: FloatArray
+    mid: FloatArray
+    half: FloatArray
+    singular_at: tuple[float, ...]
+    bone: FloatArray
+
+    def relative_rotation(self, q: FloatArray) -> FloatArray:
+        """Parent→child link rotation ``(N, 3, 3)`` for the group's joint angles ``(N, k)``."""
+        out = np.broadcast_to(self.zero_rotation, (q.shape[0], 3, 3)).copy()
+        for i in reversed(range(len(self.spec.joints))):
+            step = Rotation.from_rotvec(q[:, i, None] * self.axes[i]).as_matrix()
+            out = step @ out
+        return out
+
+
+class RobotKinematics:
+    """A robot's URDF as the retargeter needs it: joint order, groups, reference link poses.
+
+    Args:
+        robot_map: The robot map.
+        urdf_path: The URDF (default: ``robot_map.resolve_urdf()``).
+
+    Raises:
+        RetargetConfigError: The URDF and the map disagree (joints, links, chains), or a
+            3-DOF group's axes are not orthogonal.
+    """
+
+    def __init__(self, robot_map: RobotMap, urdf_path: str | Path | None = None) -> None:
+        import pinocchio as pin
+
+        self._pin = pin
+        self.robot_map = robot_map
+        path = Path(urdf_path) if urdf_path is not None else robot_map.resolve_urdf()
+        self.urdf_path = path
+        where = f'{robot_map.source} with {path.name}'
+        try:
+            self.model = pin.buildModelFromUrdf(str(path))
+        except (RuntimeError, ValueError) as err:
+            raise RetargetConfigError(f'{path}: Pinocchio cannot read it: {err}') from None
+        model = self.model
+        self.data = model.createData()
+        self.names: tuple[str, ...] = tuple(model.names[j] for j in range(1, model.njoints))
+        if model.nq != len(self.names) or model.nv != len(self.names):
+            raise RetargetConfigError(f'{path}: expected 1-DOF joints only')
+        mapped = set(robot_map.joints)
+        for name in self.names:
+            if name not in mapped:
+                raise RetargetConfigError(
+                    f'{where}: joint {name} is in no group of the robot map and not in hold'
+                )
+        for name in mapped:
+            if name not in self.names:
+                raise RetargetConfigError(f'{where}: the URDF has no joint {name}')
+        self._qi = {self.names[j - 1]: int(model.joints[j].idx_q) for j in range(1, model.njoints)}
+        self._frame: dict[str, int] = {}
+        for role, link in robot_map.links.items():
+            if not model.existFrame(link, pin.BODY):
+                raise RetargetConfigError(
+                    f'{robot_map.source}: links.{role}: the URDF has no link {link!r}'
+                )
+            self._frame[role] = int(model.getFrameId(link, pin.BODY))
+        root_joint = model.frames[self._frame[ROOT_ROLE]].parentJoint
+        if root_joint != 0:
+            raise RetargetConfigError(
+                f'{robot_map.source}: links.{ROOT_ROLE}: {robot_map.links[ROOT_ROLE]!r} '
+                'is not the fixed root link of the URDF'
+            )
+        self.hold_q = np.zeros(model.nq)
+        for joint, value in robot_map.hold.items():
+            self.hold_q[self._qi[joint]] = value
+        self.groups: tuple[GroupKinematics, ...] = tuple(
+            self._group(g, where) for g in robot_map.groups
+        )
+        self._check_groups(where)
+
+    # --- indexing ---------------------------------------------------------------------------
+    def q_index(self, names: Sequence[str]) -> IntArray:
+        """Columns of ``names`` in the robot's q vector (Pinocchio order = ``self.names``)."""
+        return np.array([self._qi[n] for n in names], dtype=np.int64)
+
+    def q_from_angles(self, angles: Mapping[str, float]) -> FloatArray:
+        """A configuration ``(nq,)``: held joints at their hold angle, ``angles`` [rad] set, the
+        rest 0."""
+        q = self.hold_q.copy()
+        for name, value in angles.items():
+            q[self._qi[name]] = value
+        return q
+
+    # --- forward kinematics (Pinocchio) -----------------------------------------------------
+    def link_poses(
+        self, q: FloatArray, roles: Sequence[str] | None = None
+    ) -> tuple[dict[str, FloatArray], dict[str, FloatArray]]:
+        """Link rotations and origins relative to the root link, by role.
+
+        Args:
+            q: ``(nq,)`` or ``(N, nq)`` joint angles [rad].
+            roles: Roles to return (default: every role of the map).
+
+        Returns:
+            (rotations, positions): role → ``(N, 3, 3)`` and role → ``(N, 3)`` [m].
+        """
+        pin = self._pin
+        qs = np.atleast_2d(np.asarray(q, dtype=np.float64))
+        wanted = list(roles) if roles is not None else list(self._frame)
+        rot = {r: np.empty((qs.shape[0], 3, 3)) for r in wanted}
+        pos = {r: np.empty((qs.shape[0], 3)) for r in wanted}
+        root = self._frame[ROOT_ROLE]
+        for n, qn in enumerate(qs):
+            pin.forwardKinematics(self.model, self.data, qn)
+            base = pin.updateFramePlacement(self.model, self.data, root)
+            inv = base.inverse()
+            for r in wanted:
+                placement = inv * pin.updateFramePlacement(self.model, self.data, self._frame[r])
+                rot[r][n] = placement.rotation
+                pos[r][n] = placement.translation
+        return rot, pos
+
+    def bone(self, role: str, tip_role: str) -> FloatArray:
+        """Unit vector, in ``role``'s link frame, from its origin to ``tip_role``'s link origin.
+
+        Raises:
+            RetargetConfigError: The tip moves in the link frame (joints between them that do
+                not pass through it), or coincides with the origin.
+        """
+        rng = np.random.default_rng(0)
+        lo, hi = self.position_limits()
+        qs = np.vstack([np.zeros(self.model.nq), rng.uniform(lo, hi, (4, self.model.nq))])
+        rot, pos = self.link_poses(qs, [role, tip_role])
+        local = np.einsum('nji,nj->ni', rot[role], pos[tip_role] - pos[role])
+        if np.abs(local - local[0]).max() > 1e-9:
+            raise RetargetConfigError(
+                f'{self.robot_map.source}: arms: the origin of {tip_role} moves in the frame of '
+                f'{role}; a bone needs the joints between them to rotate about its tip'
+            )
+        length = float(np.linalg.norm(local[0]))
+        if length < 1e-6:
+            raise RetargetConfigError(
+                f'{self.robot_map.source}: arms: {role} and {tip_role} have the same origin'
+            )
+        return np.asarray(local[0] / length, dtype=np.float64)
+
+    def arm_bones(self) -> dict[str, list[tuple[str, str, FloatArray]]]:
+        """Side → [(role, tip role, unit bone in the role's link frame)] along each arm."""
+        return {
+            side: [(a, b, self.bone(a, b)) for a, b in zip(roles[:-1], roles[1:], strict=True)]
+            for side, roles in self.robot_map.arms.items()
+        }
+
+    # --- construction helpers ---------------------------------------------------------------
+    def position_limits(self) -> tuple[FloatArray, FloatArray]:
+        """``(lower, upper)`` joint limits ``(nq,)`` [rad] from the URDF; a joint without
+        limits (or wider than 1e6) gets ``(−π, π)`` (mid-range 0, half-range π)."""
+        lo = np.asarray(self.model.lowerPositionLimit, dtype=np.float64).copy()
+        hi = np.asarray(self.model.upperPositionLimit, dtype=np.float64).copy()
+        wide = ~(np.isfinite(lo) & np.isfinite(hi)) | (hi - lo > _UNLIMITED) | (hi <= lo)
+        lo[wide], hi[wide] = -math.pi, math.pi
+        return lo, hi
+
+    def _group(self, spec: JointGroup, where: str) -> GroupKinematics:
+        pin = self._pin
+        model, data = self.model, self.data
+        key = f'{where}: groups.{spec.name}'
+        ids = [int(model.getJointId(j)) for j in spec.joints]
+        parent_joint = model.frames[self._frame[spec.parent]].parentJoint
+        chain = [parent_joint, *ids]
+        for before, joint in zip(chain[:-1], chain[1:], strict=True):
+            if model.parents[joint] != before:
+                raise RetargetConfigError(
+                    f'{key}: the joints are not a serial chain from link '
+                    f'{self.robot_map.links[spec.parent]!r} (joint {model.names[joint]} follows '
+                    f'{model.names[model.parents[joint]]}, expected {model.names[before]})'
+                )
+        if model.frames[self._frame[spec.child]].parentJoint != ids[-1]:
+            raise RetargetConfigError(
+                f'{key}: link {self.robot_map.links[spec.child]!r} does not hang from '
+                f'{spec.joints[-1]}'
+            )
+        q0 = np.zeros(model.nq)
+        pin.computeJointJacobians(model, data, q0)
+        pin.updateFramePlacements(model, data)
+        parent_rot = data.oMf[self._frame[spec.parent]].rotation
+        child_rot = data.oMf[self._frame[spec.child]].rotation
+        axes = []
+        for jid in ids:
+            jac = pin.getJointJacobian(model, data, jid, pin.WORLD)
+            axis_world = jac[3:, model.joints[jid].idx_v]
+            axes.append(parent_rot.T @ axis_world)
+        axes_arr = np.array(axes, dtype=np.float64)
+        m0 = np.asarray(parent_rot.T @ child_rot, dtype=np.float64)
+        lo, hi = self.position_limits()
+        qi = self.q_index(spec.joints)
+        mid_q = (lo[qi] + hi[qi]) / 2.0
+        half = (hi[qi] - lo[qi]) / 2.0
+        if spec.is_hinge:
+            tip = self._hinge_tip(spec, where)
+            bone = m0 @ self.bone(spec.child, tip)
+            return GroupKinematics(
+                spec, qi, axes_arr, m0, np.eye(3), np.ones(1), mid_q, half, (), bone
+            )
+        gram = axes_arr @ axes_arr.T
+        if np.abs(gram - np.eye(3)).max() > 1e-9:
+            raise RetargetConfigError(
+                f'{key}: the joint axes are not mutually orthogonal at the zero pose '
+                f'(cosines {np.round(gram[np.triu_indices(3, 1)], 6).tolist()}); only such '
+                '3-DOF groups can be split by an Euler sequence'
+            )
+        s3 = float(np.sign(np.linalg.det(axes_arr.T)))
+        frame = np.column_stack([axes_arr[0], axes_arr[1], s3 * axes_arr[2]])
+        signs = np.array([1.0, 1.0, s3])
+        singular = spec.singular_at if spec.singular_joint is not None else ()
+        return GroupKinematics(
+            spec, qi, axes_arr, m0, frame, signs, signs * mid_q, half, singular, np.zeros(3)
+        )
+
+    def _hinge_tip(self, spec: JointGroup, where: str) -> str:
+        for roles in self.robot_map.arms.values():
+            if spec.child in roles[:-1]:
+                return roles[roles.index(spec.child) + 1]
+        raise RetargetConfigError(
+            f'{where}: groups.{spec.name}: the hinge fits the bone of {spec.child!r}, so that '
+            'role must be followed by another role in one of the arms'
+        )
+
+    def _check_groups(self, where: str) -> None:
+        """The group formula against Pinocchio on random configurations (1e-9)."""
+        rng = np.random.default_rng(1)
+        qs = rng.uniform(-math.pi, math.pi, (8, self.model.nq))
+        roles = {g.spec.parent for g in self.groups} | {g.spec.child for g in self.groups}
+        rot, _ = self.link_poses(qs, sorted(roles))
+        for g in self.groups:
+            pin_rel = np.einsum('nji,njk->nik', rot[g.spec.parent], rot[g.spec.child])
+            ours = g.relative_rotation(qs[:, g.q_index])
+            err = float(np.abs(pin_rel - ours).max())
+            if err > 1e-9:
+                raise RetargetConfigError(
+                    f'{where}: groups.{g.spec.name}: R(a1,q1)R(a2,q2)R(a3,q3)M0 differs from '
+                    f'the forward kinematics by {err:.2g}'
+                )

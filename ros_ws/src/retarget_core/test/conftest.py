@@ -1,0 +1,49 @@
+"""Test set-up: the package and its neighbours importable from a source checkout; the DB
+robot built once; a summary of measured figures printed at the end of the run."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).resolve().parent
+SRC = HERE.parents[1]
+sys.path.insert(0, str(HERE.parent))  # retarget_core
+sys.path.insert(0, str(SRC / 'db_sim_robot'))
+sys.path.insert(0, str(SRC / 'mocap_bridge'))
+sys.path.insert(0, str(HERE))  # test helpers
+
+from db_sim_robot import description  # noqa: E402
+from retarget_core.config import load_robot_map  # noqa: E402
+from retarget_core.robot import RobotKinematics  # noqa: E402
+
+ROOT = SRC.parents[1]
+DATA = ROOT / 'data' / 'mocap'
+SHARED = ROOT.parent / 'shared' / 'mocap'
+ROBOT_MAP = HERE.parent / 'config' / 'robots' / 'db.yaml'
+SKELETON_MAPS = HERE.parent / 'config' / 'skeleton_maps'
+
+#: Figures the tests measured, printed after the run (``pytest_terminal_summary``).
+REPORT: list[str] = []
+
+
+@pytest.fixture(scope='session')
+def robot() -> RobotKinematics:
+    """The DB: the shipped robot map on db_sim_robot's URDF (source tree)."""
+    return RobotKinematics(load_robot_map(ROBOT_MAP), description.description_path())
+
+
+@pytest.fixture
+def report() -> Iterator[list[str]]:
+    """Lines appended here are printed in the test run's summary."""
+    yield REPORT
+
+
+def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter) -> None:
+    if REPORT:
+        terminalreporter.section('retarget_core figures')
+        for line in REPORT:
+            terminalreporter.write_line(line)

@@ -1,0 +1,188 @@
+"""Real captures: every HDM05 AMC trial, the C3D files, the CMU-style BVH fixture and (when
+../shared/mocap is there) the Bandai Namco BVH files give finite joint angles that move only
+as much as the performer does, and robot bones pointing where the human's do."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from retarget_realdata import BANDAI, FAMILIES, Trial, trials
+from scipy.spatial.transform import Rotation
+
+from retarget_core.euler import wrap
+from retarget_core.robot import RobotKinematics
+
+#: Where no singular period is involved, the angle [deg] between the robot's bone (Pinocchio
+#: FK of the output) and the human's, at most: upper arm (a 3-DOF match) and forearm (the
+#: hinge fit: the human forearm's distance from the elbow plane).
+BOUNDS = {
+    'hdm05_amc': (0.01, 1.5),
+    'c3d': (0.01, 5.0),
+    'cmu_bvh': (0.01, 0.5),
+    'bandai_bvh': (0.01, 2.0),
+}
+#: Inside the shoulder's singular periods the shoulder is the interpolated, constrained
+#: solution; its bones stay within this of the human's [deg].
+SINGULAR_BOUND = 20.0
+
+
+def _family(family: str, robot: RobotKinematics) -> tuple[Trial, ...]:
+    if family == 'bandai_bvh' and not BANDAI.is_dir():
+        pytest.skip(f'{BANDAI} is absent')
+    found = trials(family, robot)
+    assert found, family
+    return found
+
+
+def _canonical_steps(trial: Trial, g: int) -> np.ndarray:
+    """Frame-to-frame rotation angle [rad] of group g's input (its relative rotation)."""
+    a, _, _ = trial.raw.group(g)
+    if a.shape[1] == 1:
+        return np.abs(wrap(np.diff(a[:, 0])))
+    r = Rotation.from_euler('XYZ', a)
+    return np.asarray((r[1:] * r[:-1].inv()).magnitude())
+
+
+@pytest.mark.parametrize('family', FAMILIES)
+def test_finite_and_moving_only_as_the_performer_does(
+    family: str, robot: RobotKinematics, report: list[str]
+) -> None:
+    """No 2π (or any) jump the human does not make. Per group and pair of frames:
+
+    * both outside singular periods: ``|Δφ| <= Δθ / sin(threshold)`` (1 % slack), Δθ the
+      rotation between the group's input on the two frames (the XYZ Euler rates are at most
+      ``|ω| / |cos φ2|``, and ``|cos φ2| >= sin(threshold)`` there); hinges: ``|Δφ| = Δθ``;
+    * through a singular period: σ moves at most ``1.01 Δθ`` per frame and τ = φ1 − ε φ3 is
+      the straight line between the exact frames around the period.
+    """
+    found = _family(family, robot)
+    largest = 0.0  # per 1/120 s
+    largest_frame = 0.0  # per frame
+    largest_clean = 0.0  # per frame, where the input moves less than the glitch rate
+    glitches = 0
+    frames = 0
+    for trial in found:
+        q = trial.result.q
+        assert np.isfinite(q).all(), trial.path.name
+        scale = trial.motion.rate_hz / 120.0  # per frame -> per 1/120 s
+        frames += trial.motion.frames
+        thr = trial.retargeter.options.singular_threshold
+        for g, grp in enumerate(robot.groups):
+            phi = q[:, grp.q_index] * grp.signs
+            step = np.abs(np.diff(phi, axis=0)).max(axis=1)
+            dtheta = _canonical_steps(trial, g)
+            glitch = dtheta * scale > math.radians(20)
+            glitches += int(glitch.sum())
+            largest_clean = max(largest_clean, float(step[~glitch].max(initial=0.0)))
+            largest = max(largest, float(step.max()) * scale)
+            largest_frame = max(largest_frame, float(step.max()))
+            if grp.spec.is_hinge:
+                assert np.allclose(step, dtheta, atol=1e-9), (trial.path.name, grp.spec.name)
+                continue
+            near = trial.result.singular[:, g]
+            calm = ~(near[1:] | near[:-1])
+            limit = 1.01 * dtheta / math.sin(thr) + 1e-9
+            assert (step[calm] <= limit[calm]).all(), (trial.path.name, grp.spec.name)
+            _check_periods(trial, grp.q_index, grp.signs, near, dtheta)
+    report.append(
+        f'{family}: {len(found)} files, {frames} frames: finite; largest joint step '
+        f'{math.degrees(largest_frame):.0f} deg per frame ({math.degrees(largest):.0f} deg per '
+        f"1/120 s); {glitches} frame pairs where a group's input itself turns more than "
+        f'20 deg per 1/120 s (capture glitches); elsewhere at most '
+        f'{math.degrees(largest_clean):.0f} deg per frame'
+    )
+
+
+def _check_periods(
+    trial: Trial, cols: np.ndarray, signs: np.ndarray, near: np.ndarray, dtheta: np.ndarray
+) -> None:
+    phi = trial.result.q[:, cols] * signs
+    idx = np.flatnonzero(near)
+    if not idx.size:
+        return
+    starts = idx[np.r_[True, np.diff(idx) > 1]]
+    stops = idx[np.r_[np.diff(idx) > 1, True]] + 1
+    for s, e in zip(starts, stops, strict=True):
+        if s == 0 or e >= len(near):
+            continue
+        seg = phi[s - 1 : e + 1]
+        eps = 1.0 if math.sin(seg[1, 1]) > 0 else -1.0
+        sigma = seg[:, 0] + eps * seg[:, 2]
+        assert (np.abs(np.diff(sigma)) <= 1.01 * dtheta[s - 1 : e] + 1e-9).all()
+        tau = seg[:, 0] - eps * seg[:, 2]
+        assert np.abs(np.diff(tau, 2)).max(initial=0.0) < 1e-9
+
+
+@pytest.mark.parametrize('family', FAMILIES)
+def test_robot_bones_point_like_the_human(
+    family: str, robot: RobotKinematics, report: list[str]
+) -> None:
+    found = _family(family, robot)
+    calm: dict[str, list[np.ndarray]] = {'upper arm': [], 'forearm': []}
+    singular: list[np.ndarray] = []
+    for trial in found:
+        result = trial.result
+        arms = robot.arm_bones()
+        roles = sorted({role for bones in arms.values() for role, _, _ in bones})
+        rot, _ = robot.link_poses(result.q, roles)
+        for i, side in enumerate(result.arm_sides):
+            g = result.group_names.index(f'{side}_shoulder')
+            near = result.singular[:, g]
+            for j, (role, _, bone) in enumerate(arms[side][:2]):
+                cos = np.sum((rot[role] @ bone) * result.bone_dirs[:, i, j], axis=1)
+                angle = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+                calm['upper arm' if j == 0 else 'forearm'].append(angle[~near])
+                singular.append(angle[near])
+    for (kind, parts), bound in zip(calm.items(), BOUNDS[family], strict=True):
+        err = np.concatenate(parts)
+        report.append(
+            f'{family}: {kind} direction error outside singular periods [deg]: median '
+            f'{np.median(err):.2f}, p95 {np.percentile(err, 95):.2f}, max {err.max():.2f} '
+            f'(bound {bound})'
+        )
+        assert err.max() <= bound, (family, kind)
+    sing = np.concatenate(singular)
+    if sing.size:
+        report.append(
+            f'{family}: arm direction error in shoulder singular periods [deg] '
+            f'({sing.size // 2} frame-arms): median {np.median(sing):.2f}, '
+            f'p95 {np.percentile(sing, 95):.2f}, max {sing.max():.2f} (bound {SINGULAR_BOUND})'
+        )
+        assert sing.max() <= SINGULAR_BOUND
+
+
+def test_streaming_equals_a_windowed_batch(robot: RobotKinematics) -> None:
+    """With ``track_window = lookahead + 1`` the batch judges each run on what the stream's
+    buffer shows, and both agree (no singular period here is longer than the buffer); with
+    whole-run judging they differ on this trial (the humerus spins at a straight elbow)."""
+    from dataclasses import replace
+
+    from retarget_core.poses import segment_poses_from_motion
+    from retarget_core.retarget import Retargeter
+    from retarget_core.streaming import StreamingRetargeter
+
+    lookahead = 30
+    trial = next(
+        t
+        for t in trials('hdm05_amc', robot)
+        if t.path.name.startswith('HDM_tr_rotateArms') and t.path.name.endswith('015_120.amc')
+    )
+    poses = segment_poses_from_motion(trial.motion)
+    base = trial.retargeter
+    windowed = Retargeter(
+        robot,
+        base.skeleton_map,
+        base.body,
+        options=replace(base.options, track_window=lookahead + 1),
+    )
+    for retargeter, equal in ((windowed, True), (base, False)):
+        stream = StreamingRetargeter(retargeter, lookahead)
+        out = []
+        for i in range(poses.frames):
+            out += stream.push(poses.frames_slice(i, i + 1))
+        out += stream.flush()
+        q = np.array([f.q for f in out])
+        same = np.abs(q - retargeter.retarget(poses).q).max() < 1e-12
+        assert same == equal
