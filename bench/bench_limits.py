@@ -1,19 +1,26 @@
 """Benchmarks of the limit filters (limit_filters), for ``bench/run.py``.
 
+Input: the retargeter's output (``retarget_core.retarget.retarget_motion``, IK angles of the
+20 DB joints, limits not applied) of the 40 HDM05 trials in ``data/mocap/hdm05/amc``; each
+trial is retargeted once up front, outside every timed or compared part.
+
 :func:`bench_limits` returns:
 
 * ``limits_batch_fps`` — offline frames per second through both stages (joint-limit scaling,
-  then velocity limiting) for the 20 DB joints, one core: every HDM05 trial mapped onto all 20
-  joints (``limit_filters.sample_input``), one call per trial, median over repeats.
+  then velocity limiting) for the 20 DB joints, one core: one call per retargeted trial,
+  median over repeats.
 * ``limits_stream_ms_p99`` — per-frame cost of the two streaming filters together (one push
   into the scaler, one into the velocity limiter) with a 0.25 s lookahead at 120 Hz, 20
-  joints, p99 [ms] over the HDM05 trials.
+  joints, p99 [ms] over the retargeted trials.
 * ``lookahead_deviation_rad`` — lookahead L [frames] → max |streaming − offline| [rad] of the
-  velocity limiter over the 40 HDM05 trials on the 6 arm joints (input: the offline
+  velocity limiter over the 40 retargeted trials on the 6 arm joints (input: the offline
   joint-limit scaler's output), L in 0, 2, 5, 10, 20, 40, 80.
 
-With ``details=True`` also the per-stage stream costs, the batch rate on one long trajectory,
-and the deviation of both streams chained (each with lookahead L) from both offline stages.
+With ``details=True`` also the per-stage stream costs, the batch rate on one long trajectory
+(the trials concatenated), the deviation of both streams chained (each with lookahead L) from
+both offline stages, its 95th percentile, the fitted decay rates, and — labelled
+``..._human_angles_...`` — the headline deviation on the former stand-in input (HDM05 human
+Euler angles on the DB joints, ``limit_filters.sample_input``), for comparison.
 
 Run alone: ``python bench/bench_limits.py`` (prints the figures).
 """
@@ -29,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-for _pkg in ('limit_filters', 'db_sim_robot', 'mocap_bridge'):
+for _pkg in ('limit_filters', 'db_sim_robot', 'mocap_bridge', 'retarget_core'):
     _path = str(ROOT / 'ros_ws' / 'src' / _pkg)
     if _path not in sys.path:
         sys.path.insert(0, _path)
@@ -40,6 +47,7 @@ from limit_filters.limits import (  # noqa: E402
     ScalerOptions,
     VelocityOptions,
     load_robot_limits,
+    reorder,
 )
 from limit_filters.sample_input import (  # noqa: E402
     ARM_JOINTS,
@@ -56,6 +64,22 @@ from limit_filters.velocity_limiting import limit_trajectory_velocity  # noqa: E
 LOOKAHEADS = (0, 2, 5, 10, 20, 40, 80)
 RATE = 120.0
 PERIOD_NS = 8_333_333
+
+
+def retargeted_trials(paths: list[Path], names: tuple[str, ...]) -> list[np.ndarray]:
+    """The retargeter's output (IK angles, limits not applied) of each trial, columns in the
+    order of ``names`` [rad]; every trial must be at :data:`RATE`."""
+    from mocap_bridge.readers import read_motion
+    from retarget_core.retarget import retarget_motion
+
+    out: list[np.ndarray] = []
+    for path in paths:
+        motion = read_motion(path)
+        if abs(motion.rate_hz - RATE) > 1e-9:
+            raise ValueError(f'{path}: {motion.rate_hz} Hz, the benchmark assumes {RATE} Hz')
+        result = retarget_motion(motion)
+        out.append(np.ascontiguousarray(reorder(result.q, result.names, names)))
+    return out
 
 
 def _offline(q: np.ndarray, limits: LimitArrays, velocity: VelocityOptions) -> np.ndarray:
@@ -153,10 +177,10 @@ def bench_limits(details: bool = False, repeats: int = 5) -> dict[str, object]:
     limits = robot.limits
     velocity = VelocityOptions(k_s=dict(robot.k_s), rate_hz=RATE)
     paths = hdm05_trials()
-    full = [hdm05_joint_trajectories(p, limits, limits.names)[2] for p in paths]
+    full = retargeted_trials(paths, limits.names)
     arms = limits.select(ARM_JOINTS)
     arm_velocity = VelocityOptions(k_s={n: robot.k_s[n] for n in ARM_JOINTS}, rate_hz=RATE)
-    arm = [hdm05_joint_trajectories(p, limits, ARM_JOINTS)[2] for p in paths]
+    arm = [reorder(q, limits.names, ARM_JOINTS) for q in full]
     scaler_ms, velocity_ms = stream_cost_ms(full, limits, velocity)
     both_ms = scaler_ms + velocity_ms
     results: dict[str, object] = {
@@ -199,12 +223,23 @@ def bench_limits(details: bool = False, repeats: int = 5) -> dict[str, object]:
         k_s = float(np.median(list(arm_velocity.k_s.values())))
         slope = decay_per_frame(unsaturated)
         results['lookahead_decay_unsaturated_per_frame'] = round(slope, 4)
-        results['lookahead_decay_unsaturated_per_L_sqrt_k_s'] = round(slope / np.sqrt(k_s), 3)
+        results['lookahead_decay_unsaturated_per_L_sqrt_k_s'] = round(slope / k_s**0.5, 3)
         damping = 2 * np.sqrt(k_s)
         slow_pole = 0.5 * (
             (2 - k_s - damping) + np.sqrt((2 - k_s - damping) ** 2 - 4 * (1 - damping))
         )
         results['lookahead_decay_slow_pole_per_frame'] = round(float(np.log(slow_pole)), 4)
+        headline = results['lookahead_deviation_rad']
+        assert isinstance(headline, dict)
+        # One exponential fitted over every L (a poor fit when the passes saturate).
+        results['lookahead_decay_per_frame'] = round(decay_per_frame(headline, start=0), 4)
+        # The former stand-in input, for comparison only: HDM05 *human* Euler angles on the DB
+        # arm joints (limit_filters.sample_input), not robot angles.
+        human = [hdm05_joint_trajectories(p, limits, ARM_JOINTS)[2] for p in paths]
+        results['lookahead_deviation_human_angles_rad'] = {
+            str(lookahead): float(f'{deviation(human, arms, arm_velocity, lookahead, False):.3g}')
+            for lookahead in LOOKAHEADS
+        }
     return results
 
 
