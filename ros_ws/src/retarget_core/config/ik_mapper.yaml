@@ -10,3 +10,4 @@ ik_mapper:
     rate_hz: 120.0                # [Hz] until a trial start event gives the rate
     idle_timeout_s: 0.5           # [s] flush the buffer after this long without input
     hold_s: 2.0                   # [s] frames wait this long for their performer's URDF
+    publish_robot_description: true  # the robot's URDF on robot_description (transient local)

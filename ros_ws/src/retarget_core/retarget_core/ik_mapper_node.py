@@ -54,6 +54,8 @@ class IkParams:
         rate_hz: frame rate until a trial's start event gives it [Hz].
         idle_timeout_s: flush the buffer after this long without input [s].
         hold_s: how long frames wait for their performer's URDF [s].
+        publish_robot_description: publish the robot's URDF on ``robot_description``
+            (transient local) for RViz / Foxglove.
     """
 
     robot_description_file: str = ''
@@ -64,6 +66,7 @@ class IkParams:
     rate_hz: float = 120.0
     idle_timeout_s: float = 0.5
     hold_s: float = 2.0
+    publish_robot_description: bool = True
 
     def __post_init__(self) -> None:
         for name in ('lookahead_s', 'idle_timeout_s', 'hold_s', 'rate_hz'):
@@ -121,6 +124,11 @@ class IkMapperNode(ros_io.StageNode):
         self.create_subscription(
             String, ros_io.HUMAN_DESCRIPTION, self._description, ros_io.LATCHED_QOS
         )
+        if p.publish_robot_description:
+            self.robot_description = self.create_publisher(
+                String, 'robot_description', ros_io.LATCHED_QOS
+            )
+            self.robot_description.publish(String(data=self.robot.urdf_path.read_text()))
         self.get_logger().info(
             f'robot {self.robot.urdf_path.name}: {len(self.robot.robot_map.joints)} joints; '
             f'lookahead {p.lookahead_s:g} s; waiting for {ros_io.HUMAN_DESCRIPTION}'
