@@ -22,10 +22,8 @@ from mocap_bridge.urdf import skeleton_to_urdf
 from retarget_core.retarget import retarget_motion
 
 ROOT = Path(__file__).resolve().parents[1]
-AMC = (
-    ROOT
-    / 'data/mocap/hdm05/amc/rotateArmsBothBackward1Reps/HDM_bd_rotateArmsBothBackward1Reps_001_120.amc'
-)
+TRIALS = ROOT / 'data/mocap/hdm05/amc/rotateArmsBothBackward1Reps'
+AMC = TRIALS / 'HDM_bd_rotateArmsBothBackward1Reps_001_120.amc'
 
 
 def frame(stamp: int, names: list[str], q: np.ndarray) -> JointState:
