@@ -135,7 +135,7 @@ def main() -> int:
     results.update(bench_limits())
     from retarget_core.bench_retarget import bench_retarget
 
-    results.update(bench_retarget())
+    results.update({k: round(v, 4) for k, v in bench_retarget().items()})
     with domain_id() as domain:
         os.environ['ROS_DOMAIN_ID'] = str(domain)
         trials = sorted((DATA / 'hdm05/amc/rotateArmsBothBackward1Reps').glob('*.amc'))

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import rclpy
+from graph_helpers import joint_state
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
@@ -24,14 +25,6 @@ from retarget_core.retarget import retarget_motion
 ROOT = Path(__file__).resolve().parents[1]
 TRIALS = ROOT / 'data/mocap/hdm05/amc/rotateArmsBothBackward1Reps'
 AMC = TRIALS / 'HDM_bd_rotateArmsBothBackward1Reps_001_120.amc'
-
-
-def frame(stamp: int, names: list[str], q: np.ndarray) -> JointState:
-    msg = JointState()
-    msg.header.stamp = ros_io.stamp_msg(stamp)
-    msg.name = list(names)
-    msg.position = [float(v) for v in q]
-    return msg
 
 
 def test_ik_mapper_waits_drops_and_never_crashes(tmp_path: Path, ros_domain: int) -> None:
@@ -85,15 +78,15 @@ def test_ik_mapper_waits_drops_and_never_crashes(tmp_path: Path, ros_domain: int
             if i == 20:  # the first 20 frames came before the URDF: they must wait, not drop
                 description.publish(String(data=urdf))
             order = rng.permutation(len(names)) if i % 5 == 0 else np.arange(len(names))
-            joints.publish(frame(stamps[i], [names[k] for k in order], q[order]))
+            joints.publish(joint_state(stamps[i], [names[k] for k in order], q[order]))
             if i % 15 == 7:
                 bad = q.copy()
                 bad[4] = np.nan
-                joints.publish(frame(stamps[i] + 1, names, bad))
-                joints.publish(frame(stamps[i] + 2, names[1:], q[1:]))
-                joints.publish(frame(stamps[i] + 3, [*names, 'X_NOPE'], [*q, 0.0]))
-                joints.publish(frame(stamps[i] + 4, [*names[:-1], names[0]], q))
-                joints.publish(frame(stamps[i], names, q))
+                joints.publish(joint_state(stamps[i] + 1, names, bad))
+                joints.publish(joint_state(stamps[i] + 2, names[1:], q[1:]))
+                joints.publish(joint_state(stamps[i] + 3, [*names, 'X_NOPE'], [*q, 0.0]))
+                joints.publish(joint_state(stamps[i] + 4, [*names[:-1], names[0]], q))
+                joints.publish(joint_state(stamps[i], names, q))
             rclpy.spin_once(node, timeout_sec=0)
         end = TrialEvent('end', 'bad', 0, stamps[-1], motion.frames, motion.rate_hz)
         events.publish(String(data=end.to_json()))

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import rclpy
+from graph_helpers import joint_state
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
@@ -23,14 +24,6 @@ from mocap_bridge.graph import NodeProcess, child_env
 from mocap_bridge.trial import TrialEvent
 
 RATE = 120.0
-
-
-def frame(stamp: int, names: list[str], q: np.ndarray) -> JointState:
-    msg = JointState()
-    msg.header.stamp = ros_io.stamp_msg(stamp)
-    msg.name = list(names)
-    msg.position = [float(v) for v in q]
-    return msg
 
 
 def test_bad_frames_are_dropped_and_limits_hold(tmp_path: Path, ros_domain: int) -> None:
@@ -75,16 +68,16 @@ def test_bad_frames_are_dropped_and_limits_hold(tmp_path: Path, ros_domain: int)
             if 100 <= i < 110:
                 continue  # a gap in the stream
             order = rng.permutation(20) if i % 7 == 0 else np.arange(20)  # reordered names
-            pub.publish(frame(stamp, [names[k] for k in order], q[order]))
+            pub.publish(joint_state(stamp, [names[k] for k in order], q[order]))
             sent_good += 1
             if i % 20 == 5:
                 bad = q.copy()
                 bad[3] = np.nan
-                pub.publish(frame(stamp + 1, names, bad))  # NaN
-                pub.publish(frame(stamp + 2, names[:-1], q[:-1]))  # a joint missing
-                pub.publish(frame(stamp + 3, [*names[:-1], 'X_NOPE'], q))  # unknown joint
-                pub.publish(frame(stamp, names, q))  # duplicate stamp
-                pub.publish(frame(stamp - 5_000_000, names, q))  # out of order
+                pub.publish(joint_state(stamp + 1, names, bad))  # NaN
+                pub.publish(joint_state(stamp + 2, names[:-1], q[:-1]))  # a joint missing
+                pub.publish(joint_state(stamp + 3, [*names[:-1], 'X_NOPE'], q))  # unknown joint
+                pub.publish(joint_state(stamp, names, q))  # duplicate stamp
+                pub.publish(joint_state(stamp - 5_000_000, names, q))  # out of order
             if i % 10 == 0:
                 rclpy.spin_once(node, timeout_sec=0)
         last = t0 + round(239 * 1e9 / RATE)

@@ -3,11 +3,10 @@
 Input frames are checked by :class:`mocap_bridge.joint_stream.JointFrameChecker` (NaN,
 missing, unknown or duplicate joints, duplicate or out-of-order stamps: counted, logged,
 dropped). Accepted frames go through the streaming filter; each frame it releases is published
-with the stamp of the input frame it came from. A trial's end event flushes the lookahead
-buffer once the frames it announces have arrived (an end event can overtake the trial's last
-frames: DDS orders per topic); ``idle_timeout_s`` without input flushes it too (a live source
-that stopped, or frames dropped upstream). A trial's start event resets the filter, at the
-trial's frame rate; the velocity limiter then starts from the last frame it sent.
+with the stamp of the input frame it came from. The lookahead buffer is flushed as
+:class:`mocap_bridge.ros_io.StageNode` says (trial end, idle). A trial's start event resets
+the filter, at the trial's frame rate; the velocity limiter then starts from the last frame
+it sent.
 """
 
 from __future__ import annotations
@@ -53,8 +52,6 @@ class LimitFilterNode(StageNode):
         self.with_velocity = with_velocity
         self.checker = JointFrameChecker(limits.names, allow_extra=True)
         self.filter = make_filter(rate_hz)
-        self.trial_frames = 0
-        self.end_after: int | None = None
 
     def on_frame(self, stamp: int, msg: Any) -> None:
         q = self.checker.check(stamp, msg.name, msg.position)
@@ -62,26 +59,21 @@ class LimitFilterNode(StageNode):
             self.drop(q.reason, f'frame {stamp} ns: {q.detail}')
             return
         self._publish(self.filter.push(stamp, q))
-        self.trial_frames += 1
-        if self.end_after is not None and self.trial_frames >= self.end_after:
-            self._flush()
-
-    def _flush(self) -> None:
-        frames = self.filter.flush()
-        self._publish(frames)
-        self.end_after = None
-        if frames:
-            self.get_logger().debug(f'flushed {len(frames)} frames')
+        self.frame_used()
 
     def _publish(self, frames: list[StreamFrame]) -> None:
         for frame in frames:
             velocity = frame.qd if self.with_velocity else None
             self.publish_frame(frame.stamp, self.limits.names, frame.q, velocity)
 
+    def flush(self) -> None:
+        frames = self.filter.flush()
+        self._publish(frames)
+        if frames:
+            self.get_logger().debug(f'flushed {len(frames)} frames')
+
     def on_trial_start(self, event: TrialEvent) -> None:
-        self._flush()
         self.checker.reset()
-        self.trial_frames = 0
         if event.rate_hz != self.rate_hz:
             self.get_logger().info(f'trial {event.trial}: {event.rate_hz:g} Hz')
             self.rate_hz = event.rate_hz
@@ -92,12 +84,3 @@ class LimitFilterNode(StageNode):
             last = getattr(previous, 'last_output', None)
             if last is not None:
                 self.filter.continue_from(last)  # type: ignore[attr-defined]
-
-    def on_trial_end(self, event: TrialEvent) -> None:
-        if self.trial_frames >= event.frames:
-            self._flush()
-        else:
-            self.end_after = event.frames
-
-    def on_idle(self) -> None:
-        self._flush()

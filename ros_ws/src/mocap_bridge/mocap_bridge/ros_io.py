@@ -204,11 +204,16 @@ def stamp_msg(ns: int) -> Time:
 class StageNode(Node):
     """A stage of the graph: JointState frames in, JointState frames out, stamps preserved.
 
-    Subclasses implement :meth:`on_frame` (and optionally :meth:`on_trial_start`,
-    :meth:`on_trial_end`, :meth:`on_idle`) and call :meth:`publish_frame`. Frames that cannot be
-    used are reported with :meth:`drop`: counted by reason and logged (the first of each reason,
-    then every 100th), never raised. ``idle_timeout_s`` after the last input frame
-    :meth:`on_idle` runs once (a live source that stopped: flush buffers).
+    Subclasses implement :meth:`on_frame` and :meth:`flush` (emit what a lookahead buffer
+    holds), optionally :meth:`on_trial_start`, and call :meth:`publish_frame`; after each frame
+    they use they call :meth:`frame_used`. Frames that cannot be used are reported with
+    :meth:`drop`: counted by reason and logged (the first of each reason, then every 100th),
+    never raised.
+
+    When a buffer is flushed: at a trial's start (what is left of the last trial); at its end
+    event once the frames the event announces have arrived (an end event can overtake the
+    trial's last frames: DDS orders per topic, not across topics); and ``idle_timeout_s``
+    after the last input frame (a live source that stopped, or frames dropped upstream).
     """
 
     def __init__(self, name: str, input_topic: str, output_topic: str) -> None:
@@ -219,6 +224,8 @@ class StageNode(Node):
         self.frames_out = 0
         self._last_input = 0.0
         self._idle_reported = True
+        self.trial_frames = 0
+        self._end_after: int | None = None
         self.output = self.create_publisher(JointState, output_topic, STREAM_QOS)
         self.create_subscription(JointState, input_topic, self._frame_received, STREAM_QOS)
         self.create_subscription(String, TRIAL_EVENTS, self._event_received, EVENT_QOS)
@@ -237,14 +244,28 @@ class StageNode(Node):
             self.drop('bad_trial_event', str(exc))
             return
         if event.kind == 'start':
+            self._flush()
+            self.trial_frames = 0
             self.on_trial_start(event)
+        elif self.trial_frames >= event.frames:
+            self._flush()
         else:
-            self.on_trial_end(event)
+            self._end_after = event.frames
+
+    def frame_used(self) -> None:
+        """Count a frame of the current trial; flush once its end event's count is reached."""
+        self.trial_frames += 1
+        if self._end_after is not None and self.trial_frames >= self._end_after:
+            self._flush()
+
+    def _flush(self) -> None:
+        self._end_after = None
+        self.flush()
 
     def _check_idle(self) -> None:
         if not self._idle_reported and time.monotonic() - self._last_input > self.idle_timeout_s:
             self._idle_reported = True
-            self.on_idle()
+            self._flush()
 
     def drop(self, reason: str, detail: str) -> None:
         """Count and log a frame (or event) that is not used."""
@@ -276,14 +297,11 @@ class StageNode(Node):
     def on_frame(self, stamp: int, msg: Any) -> None:
         raise NotImplementedError
 
+    def flush(self) -> None:
+        """Emit every buffered frame (default: nothing is buffered)."""
+
     def on_trial_start(self, event: TrialEvent) -> None:
-        """A trial starts (default: nothing)."""
-
-    def on_trial_end(self, event: TrialEvent) -> None:
-        """A trial ended (default: nothing)."""
-
-    def on_idle(self) -> None:
-        """No input frame for ``idle_timeout_s`` (default: nothing)."""
+        """A trial starts, after the last one's frames are flushed (default: nothing)."""
 
     def close(self) -> None:
         total = sum(self.drops.values())

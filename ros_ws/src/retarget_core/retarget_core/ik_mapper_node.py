@@ -119,8 +119,6 @@ class IkMapperNode(ros_io.StageNode):
         self.checker: JointFrameChecker | None = None
         self.q_order: np.ndarray | None = None
         self.held: deque[tuple[int, Any]] = deque()
-        self.trial_frames = 0
-        self.end_after: int | None = None
         self.create_subscription(
             String, ros_io.HUMAN_DESCRIPTION, self._description, ros_io.LATCHED_QOS
         )
@@ -146,7 +144,7 @@ class IkMapperNode(ros_io.StageNode):
         except RetargetError as exc:
             self.drop('bad_description', f'{ros_io.HUMAN_DESCRIPTION}: {exc}')
             return
-        self._flush()
+        self.flush()
         self.human, self.human_digest, self.retargeter = human, digest, retargeter
         self.segments = retargeter.required_segments  # forward kinematics of these only
         self.stream = StreamingRetargeter(retargeter, self.params.lookahead_frames(self.rate_hz))
@@ -193,9 +191,7 @@ class IkMapperNode(ros_io.StageNode):
             self.drop('bad_pose', f'frame {stamp} ns: {exc}')
             return
         self._publish(frames)
-        self.trial_frames += 1
-        if self.end_after is not None and self.trial_frames >= self.end_after:
-            self._flush()
+        self.frame_used()
 
     def _publish(self, frames: list[RetargetFrame]) -> None:
         assert self.stream is not None
@@ -203,15 +199,12 @@ class IkMapperNode(ros_io.StageNode):
             assert isinstance(frame.tag, int)
             self.publish_frame(frame.tag, self.stream.names, frame.q)
 
-    def _flush(self) -> None:
-        self.end_after = None
+    def flush(self) -> None:
         if self.stream is not None:
             self._publish(self.stream.flush())
 
     # --- trials ---------------------------------------------------------------------------
     def on_trial_start(self, event: TrialEvent) -> None:
-        self._flush()
-        self.trial_frames = 0
         self.wanted_digest = event.description
         if self.checker is not None:
             self.checker.reset()
@@ -221,15 +214,6 @@ class IkMapperNode(ros_io.StageNode):
                 self.retargeter, self.params.lookahead_frames(self.rate_hz)
             )
         self._release_held()
-
-    def on_trial_end(self, event: TrialEvent) -> None:
-        if self.trial_frames >= event.frames:
-            self._flush()
-        else:
-            self.end_after = event.frames
-
-    def on_idle(self) -> None:
-        self._flush()
 
 
 def main(args: list[str] | None = None) -> int:

@@ -1,0 +1,18 @@
+"""Helpers shared by the cross-package graph tests."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from sensor_msgs.msg import JointState
+
+from mocap_bridge import ros_io
+
+
+def joint_state(stamp: int, names: Sequence[str], q: Sequence[float]) -> JointState:
+    """A JointState frame stamped ``stamp`` [ns]."""
+    msg = JointState()
+    msg.header.stamp = ros_io.stamp_msg(stamp)
+    msg.name = list(names)
+    msg.position = [float(v) for v in q]
+    return msg
