@@ -1,9 +1,10 @@
-"""The main job, as far as the graph is built: replay sample trials through ROS and record them.
+"""The main job, as far as the graph is built: sample trials through the ROS graph, recorded.
 
-Starts the recorder, then replays each trial of the HDM05 ``rotateArmsBothBackward1Reps`` set
-(5 performers × 2 takes) in its own ``replay`` process at the file's rate, every process on a
-private DDS domain, and prints what each trial's bag holds. Later stages of the graph (IK,
-limits, the simulated robot, learning, the report) join here as they are built.
+Starts the recorder, the IK mapper, the joint-limit scaler and the velocity limiter, waits
+until their topics are connected, then replays each trial of the HDM05
+``rotateArmsBothBackward1Reps`` set (5 performers × 2 takes) in its own ``replay`` process at
+the file's rate, every process on a private DDS domain, and prints what each trial's bag
+holds. Later stages (the simulated robot, learning, the report) join here as they are built.
 """
 
 from __future__ import annotations
@@ -20,7 +21,38 @@ from mocap_bridge.bag import bag_info
 from mocap_bridge.graph import NodeProcess, NodeProcessError, child_env
 
 ROOT = Path(__file__).resolve().parents[1]
+STAGES = [
+    ('retarget_core', 'ik_mapper'),
+    ('limit_filters', 'joint_limit_scaler'),
+    ('limit_filters', 'velocity_limiter'),
+]
 TRIALS = sorted((ROOT / 'data/mocap/hdm05/amc/rotateArmsBothBackward1Reps').glob('*.amc'))
+
+
+def wait_for_stages(domain: int) -> None:
+    """Until every stage's output has its publisher and subscribers in the graph."""
+    import os
+
+    import rclpy
+
+    from mocap_bridge import ros_io
+
+    os.environ['ROS_DOMAIN_ID'] = str(domain)
+    rclpy.init()
+    try:
+        node = rclpy.create_node('demo_graph_probe')
+        ros_io.wait_for_graph(
+            node,
+            {
+                'retarget/joint_states': (1, 2),
+                'limits/position/joint_states': (1, 2),
+                'limits/velocity/joint_states': (1, 1),
+            },
+            timeout=60.0,
+        )
+        node.destroy_node()
+    finally:
+        rclpy.shutdown()
 
 
 def main() -> int:
@@ -40,7 +72,12 @@ def main() -> int:
             env=env,
             params={'output_dir': str(bags)},
         ).start()
+        stages = [
+            NodeProcess(package, name, log_dir=out / 'logs', env=env).start()
+            for package, name in STAGES
+        ]
         try:
+            wait_for_stages(int(domain))
             for n, trial in enumerate(TRIALS, 1):
                 replay = NodeProcess(
                     'mocap_bridge',
@@ -51,7 +88,7 @@ def main() -> int:
                     params={
                         'file': str(trial),
                         'rate_scale': args.rate_scale,
-                        'wait_for_subscribers': 1,
+                        'wait_for_subscribers': 2,  # the recorder and the IK mapper
                     },
                 ).start()
                 code = replay.wait(120)
@@ -60,11 +97,14 @@ def main() -> int:
                         f'replay of {trial.name} exited {code}\n{replay.log_tail()}'
                     )
                 print(f'[{n}/{len(TRIALS)}] {trial.stem}: replayed', flush=True)
-            time.sleep(1.0)  # the recorder closes a trial's bag 0.5 s after its end event
+            time.sleep(1.5)  # the stages flush at the end event; the bag closes 0.5 s later
         finally:
-            code = record.stop()
-        if code != 0:
-            print(record.log_tail(), file=sys.stderr)
+            codes = {node.name: node.stop() for node in [record, *stages]}
+        failed = [name for name, code in codes.items() if code != 0]
+        if failed:
+            for node in [record, *stages]:
+                if node.name in failed:
+                    print(node.log_tail(), file=sys.stderr)
             return 1
     for bag in sorted(p for p in bags.iterdir() if p.is_dir()):
         info = bag_info(bag)

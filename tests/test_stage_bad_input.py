@@ -3,7 +3,8 @@ the limits; never a crash.
 
 The joint_limit_scaler → velocity_limiter chain runs as separate processes; the test
 publishes a stream mixing good frames with NaN, unknown, missing and reordered joints,
-duplicate and out-of-order stamps and a gap, and reads what comes out of the velocity limiter.
+duplicate and out-of-order stamps and a gap — its first frames ahead of the trial's start
+event — and reads what comes out of the velocity limiter.
 """
 
 from __future__ import annotations
@@ -62,8 +63,10 @@ def test_bad_frames_are_dropped_and_limits_hold(tmp_path: Path, ros_domain: int)
         # a fast, large human-like motion: far outside the DB's range and speed
         good = 2.5 * np.sin(np.linspace(0, 6 * np.pi, 240))[:, None] * rng.uniform(0.5, 1.5, 20)
         sent_good = 0
-        events.publish(String(data=TrialEvent('start', 'bad', 0, t0, 240, RATE).to_json()))
+        start = String(data=TrialEvent('start', 'bad', 0, t0, 240, RATE).to_json())
         for i, q in enumerate(good):
+            if i == 3:  # the trial's first frames overtake its start event: they must be kept
+                events.publish(start)
             stamp = t0 + round(i * 1e9 / RATE)
             if 100 <= i < 110:
                 continue  # a gap in the stream

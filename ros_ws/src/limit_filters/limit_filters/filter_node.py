@@ -59,7 +59,7 @@ class LimitFilterNode(StageNode):
             self.drop(q.reason, f'frame {stamp} ns: {q.detail}')
             return
         self._publish(self.filter.push(stamp, q))
-        self.frame_used()
+        self.frame_used(stamp)
 
     def _publish(self, frames: list[StreamFrame]) -> None:
         for frame in frames:
@@ -72,7 +72,9 @@ class LimitFilterNode(StageNode):
         if frames:
             self.get_logger().debug(f'flushed {len(frames)} frames')
 
-    def on_trial_start(self, event: TrialEvent) -> None:
+    def on_trial_start(self, event: TrialEvent, early: int) -> None:
+        if early:
+            return  # the new trial's first frames are already in this filter
         self.checker.reset()
         if event.rate_hz != self.rate_hz:
             self.get_logger().info(f'trial {event.trial}: {event.rate_hz:g} Hz')

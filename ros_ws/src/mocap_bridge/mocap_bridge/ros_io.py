@@ -10,7 +10,7 @@ import signal
 import sys
 import threading
 import time
-from collections import Counter
+from collections import Counter, deque
 from collections.abc import Callable, Sequence
 from dataclasses import fields
 from typing import Any, TypeVar
@@ -225,6 +225,7 @@ class StageNode(Node):
         self._last_input = 0.0
         self._idle_reported = True
         self.trial_frames = 0
+        self._recent: deque[int] = deque(maxlen=1000)  # stamps of the last frames used
         self._end_after: int | None = None
         self.output = self.create_publisher(JointState, output_topic, STREAM_QOS)
         self.create_subscription(JointState, input_topic, self._frame_received, STREAM_QOS)
@@ -244,16 +245,23 @@ class StageNode(Node):
             self.drop('bad_trial_event', str(exc))
             return
         if event.kind == 'start':
-            self._flush()
-            self.trial_frames = 0
-            self.on_trial_start(event)
+            # frames stamped within the new trial may have overtaken its start event: they
+            # belong to it and stay in the buffer
+            last = event.stamp_ns + round((event.frames + 1) / event.rate_hz * 1e9)
+            early = sum(1 for stamp in self._recent if event.stamp_ns <= stamp <= last)
+            if not early:
+                self._flush()
+            self._end_after = None
+            self.trial_frames = early
+            self.on_trial_start(event, early)
         elif self.trial_frames >= event.frames:
             self._flush()
         else:
             self._end_after = event.frames
 
-    def frame_used(self) -> None:
+    def frame_used(self, stamp: int) -> None:
         """Count a frame of the current trial; flush once its end event's count is reached."""
+        self._recent.append(stamp)
         self.trial_frames += 1
         if self._end_after is not None and self.trial_frames >= self._end_after:
             self._flush()
@@ -300,8 +308,12 @@ class StageNode(Node):
     def flush(self) -> None:
         """Emit every buffered frame (default: nothing is buffered)."""
 
-    def on_trial_start(self, event: TrialEvent) -> None:
-        """A trial starts, after the last one's frames are flushed (default: nothing)."""
+    def on_trial_start(self, event: TrialEvent, early: int) -> None:
+        """A trial starts, after the last one's frames are flushed (default: nothing).
+
+        ``early`` frames of the new trial arrived before its start event and are already in
+        the stage's buffer: a stage must then keep its state instead of resetting it.
+        """
 
     def close(self) -> None:
         total = sum(self.drops.values())

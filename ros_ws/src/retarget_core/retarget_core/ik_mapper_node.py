@@ -191,7 +191,7 @@ class IkMapperNode(ros_io.StageNode):
             self.drop('bad_pose', f'frame {stamp} ns: {exc}')
             return
         self._publish(frames)
-        self.frame_used()
+        self.frame_used(stamp)
 
     def _publish(self, frames: list[RetargetFrame]) -> None:
         assert self.stream is not None
@@ -204,8 +204,11 @@ class IkMapperNode(ros_io.StageNode):
             self._publish(self.stream.flush())
 
     # --- trials ---------------------------------------------------------------------------
-    def on_trial_start(self, event: TrialEvent) -> None:
+    def on_trial_start(self, event: TrialEvent, early: int) -> None:
         self.wanted_digest = event.description
+        if early:  # the new trial's first frames are already in the stream
+            self._release_held()
+            return
         if self.checker is not None:
             self.checker.reset()
         if event.rate_hz != self.rate_hz and self.retargeter is not None:
