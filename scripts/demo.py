@@ -26,6 +26,11 @@ STAGES = [
     ('limit_filters', 'joint_limit_scaler'),
     ('limit_filters', 'velocity_limiter'),
 ]
+STAGE_TOPICS = [
+    'retarget/joint_states',
+    'limits/position/joint_states',
+    'limits/velocity/joint_states',
+]
 TRIALS = sorted((ROOT / 'data/mocap/hdm05/amc/rotateArmsBothBackward1Reps').glob('*.amc'))
 
 
@@ -89,6 +94,7 @@ def main() -> int:
                         'file': str(trial),
                         'rate_scale': args.rate_scale,
                         'wait_for_subscribers': 2,  # the recorder and the IK mapper
+                        'wait_for_event_subscribers': 4,  # and both limit filters
                     },
                 ).start()
                 code = replay.wait(120)
@@ -106,11 +112,21 @@ def main() -> int:
                 if node.name in failed:
                     print(node.log_tail(), file=sys.stderr)
             return 1
+    incomplete = []
     for bag in sorted(p for p in bags.iterdir() if p.is_dir()):
-        info = bag_info(bag)
-        counts = ', '.join(f'{t} {c}' for t, c in sorted(info['message_counts'].items()))
-        print(f'{bag.relative_to(out)}: {counts}')
+        counts = bag_info(bag)['message_counts']
+        print(
+            f'{bag.relative_to(out)}: ' + ', '.join(f'{t} {c}' for t, c in sorted(counts.items()))
+        )
+        stages = [f'/{t}' for t in STAGE_TOPICS]
+        if bag.name.startswith('live_') or any(
+            counts.get(t) != counts.get('/human/joint_states') for t in stages
+        ):
+            incomplete.append(bag.name)
     print(f'bags in {bags}')
+    if incomplete:
+        print(f'frames missing from a stage, or outside any trial: {incomplete}', file=sys.stderr)
+        return 1
     return 0
 
 

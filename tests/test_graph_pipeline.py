@@ -88,6 +88,7 @@ def run_graph(tmp_path: Path, domain: int, lookahead_s: float) -> Path:
             'file': str(AMC),
             'rate_scale': 2.0,
             'wait_for_subscribers': 2,
+            'wait_for_event_subscribers': 4,
             'wait_timeout': 30.0,
         },
     ).start()

@@ -11,7 +11,8 @@ replay:
     iteration_pause: 0.5       # [s]
     trial: ''                  # '' = the file's stem
     frame_id: world
-    wait_for_subscribers: 0    # start when this many subscribers match human/joint_states
+    wait_for_subscribers: 0    # start when this many subscribers match human/joint_states and the URDF
+    wait_for_event_subscribers: -1  # the same for trial/events (every buffering stage); -1 = as above
     wait_timeout: 10.0         # [s]
     exit_when_done: true
     length_unit: 0.0           # BVH metres per unit; 0 = infer

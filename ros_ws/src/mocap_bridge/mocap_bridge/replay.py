@@ -32,8 +32,11 @@ class ReplayOptions:
         iteration_pause: pause between iterations [s].
         trial: trial label ('' = the file's stem).
         frame_id: ``header.frame_id`` of the joint states.
-        wait_for_subscribers: wait until this many subscriptions match the joint-state
-            publisher before starting (0 = do not wait).
+        wait_for_subscribers: wait until this many subscriptions match the joint-state and
+            the description publishers before starting (0 = do not wait).
+        wait_for_event_subscribers: the same for the trial-event publisher (every buffering
+            stage listens to events, not only the stages fed by this node; -1 = as
+            ``wait_for_subscribers``).
         wait_timeout: give up waiting after this long [s] (then start anyway, with a warning).
         exit_when_done: end the process after the last iteration.
         length_unit: BVH metres per file unit (0 = infer from the skeleton).
@@ -50,6 +53,7 @@ class ReplayOptions:
     trial: str = ''
     frame_id: str = 'world'
     wait_for_subscribers: int = 0
+    wait_for_event_subscribers: int = -1
     wait_timeout: float = 10.0
     exit_when_done: bool = True
     length_unit: float = 0.0
@@ -73,6 +77,8 @@ class ReplayOptions:
                 )
         if self.wait_for_subscribers < 0:
             raise ReplayOptionsError("parameter 'wait_for_subscribers' must be >= 0")
+        if self.wait_for_event_subscribers < -1:
+            raise ReplayOptionsError("parameter 'wait_for_event_subscribers' must be >= -1")
         if not self.max_gap_s >= 0:
             raise ReplayOptionsError("parameter 'max_gap_s' must be >= 0")
 

@@ -81,11 +81,16 @@ class ReplayNode(Node):
     def _play(self) -> None:
         opts = self.options
         motion = self.motion
-        if opts.wait_for_subscribers:
-            streams = [self.joint_pub, self.event_pub, self.description_pub]
-            ros_io.wait_for_subscribers(
-                self, streams, opts.wait_for_subscribers, opts.wait_timeout, self._stop
-            )
+        events = opts.wait_for_event_subscribers
+        if events < 0:
+            events = opts.wait_for_subscribers
+        waits = [
+            (opts.wait_for_subscribers, [self.joint_pub, self.description_pub]),
+            (events, [self.event_pub]),
+        ]
+        for count, publishers in waits:
+            if count:
+                ros_io.wait_for_subscribers(self, publishers, count, opts.wait_timeout, self._stop)
         # the performer's URDF is delivered before the trial starts, so that no subscriber
         # (a recorder's cache, the IK mapper) still holds another performer's at the start
         self.description_pub.wait_for_all_acked(timeout=Duration(seconds=opts.wait_timeout))

@@ -253,10 +253,15 @@ class StageNode(Node):
                 self._flush()
             self._end_after = None
             self.trial_frames = early
+            self.get_logger().debug(f'trial {event.trial} starts ({early} frames early)')
             self.on_trial_start(event, early)
         elif self.trial_frames >= event.frames:
+            self.get_logger().debug(f'trial {event.trial} ends ({self.trial_frames} frames)')
             self._flush()
         else:
+            self.get_logger().debug(
+                f'trial {event.trial} ends: {self.trial_frames} of {event.frames} frames here'
+            )
             self._end_after = event.frames
 
     def frame_used(self, stamp: int) -> None:
