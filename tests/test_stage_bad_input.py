@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 import rclpy
 from graph_helpers import joint_state
 from sensor_msgs.msg import JointState
@@ -104,3 +105,43 @@ def test_bad_frames_are_dropped_and_limits_hold(tmp_path: Path, ros_domain: int)
         assert f'dropped ({reason}' in scaler_log, reason
     # the unknown joint comes with all 20 known ones: the scaler ignores extra joints
     assert 'dropped (' not in nodes[1].log_path.read_text()  # nothing bad reached the limiter
+
+
+@pytest.mark.parametrize(
+    ('package', 'name', 'override', 'message'),
+    [
+        (
+            'limit_filters',
+            'joint_limit_scaler',
+            'joint_limits.L_EB.max_position:=3.0',
+            'joint_limits.L_EB.max_position: may only tighten',
+        ),
+        (
+            'limit_filters',
+            'velocity_limiter',
+            'joint_limits.L_SFE.max_velocity:=-1.0',
+            'joint_limits.L_SFE',
+        ),
+        (
+            'limit_filters',
+            'joint_limit_scaler',
+            'joint_limits.L_EB.min_position:=1.5',
+            'joint_limits.L_EB',
+        ),  # inverted: max_position is set to 1.0 below
+        ('limit_filters', 'joint_limit_scaler', 'modes:=[L_EB]', "modes: expected 'JOINT:mode'"),
+        ('limit_filters', 'velocity_limiter', 'lookahead_s:=fast', 'lookahead_s'),
+        ('retarget_core', 'ik_mapper', 'hold_s:=-1.0', 'hold_s'),
+    ],
+)
+def test_bad_parameters_are_refused_at_start(
+    tmp_path: Path, ros_domain: int, package: str, name: str, override: str, message: str
+) -> None:
+    env = child_env(ros_domain, {'ROS_LOG_DIR': str(tmp_path / 'ros_log')})
+    extra = ['-p', 'joint_limits.L_EB.max_position:=1.0'] if 'min_position' in override else []
+    node = NodeProcess(
+        package, name, log_dir=tmp_path, env=env, args=['--ros-args', '-p', override, *extra]
+    ).start()
+    assert node.wait(60) == 2
+    log = node.log_path.read_text()
+    assert message in log, log
+    assert 'Traceback' not in log

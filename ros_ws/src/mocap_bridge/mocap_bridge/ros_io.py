@@ -18,7 +18,6 @@ from typing import Any, TypeVar
 import rclpy
 from builtin_interfaces.msg import Time
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -174,7 +173,7 @@ def run(make_node: Callable[[], Node], args: Sequence[str] | None = None) -> int
     try:
         try:
             node = make_node()
-        except (MocapBridgeError, ParameterException, ValueError, TypeError, OSError) as exc:
+        except Exception as exc:  # any package's configuration error, a file, a parameter
             print(f'[FATAL] {exc}', file=sys.stderr)
             return 2
         while rclpy.ok() and not getattr(node, 'finished', False):
