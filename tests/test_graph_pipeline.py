@@ -77,6 +77,7 @@ def run_graph(tmp_path: Path, domain: int, lookahead_s: float) -> Path:
             'limits/position/joint_states': (1, 2),  # scaler → limiter, recorder
             'limits/velocity/joint_states': (1, 1),  # limiter → recorder
             'human/joint_states': (0, 2),  # → ik_mapper, recorder
+            'robot_description': (1, 1),  # ik_mapper → recorder
         },
     )
     replay = NodeProcess(
@@ -138,6 +139,8 @@ def test_pipeline_stages_keep_every_frame_and_the_limits(
     tmp_path: Path, ros_domain: int, lookahead_s: float
 ) -> None:
     bag = run_graph(tmp_path, ros_domain, lookahead_s)
+    topics = {m.topic for m in read_bag(bag)}
+    assert {'/robot_description', '/human/robot_description'} <= topics  # both URDFs in the bag
     frames = stage_frames(bag)
     motion = read_motion(AMC)
     stamps = frames['retarget'][0]

@@ -48,6 +48,7 @@ class RecordNode(Node):
         self.subscriptions_by_topic: dict[str, object] = {}
         self.bad_events = 0
         self.events_topic = self.resolve_topic_name(ros_io.TRIAL_EVENTS)
+        self.human_description_topic = self.resolve_topic_name(ros_io.HUMAN_DESCRIPTION)
         self._subscribe_known()
         self.create_timer(self.options.flush_period_s / 2, self._tick)
         self.create_timer(0.5, self._subscribe_known)
@@ -97,7 +98,7 @@ class RecordNode(Node):
                 self.recorder.on_event(event, topic, msgtype, data, now)
                 return
         digest = ''
-        if topic in self.recorder.latched and msgtype == 'std_msgs/msg/String':
+        if topic == self.human_description_topic:  # the trial's start event names it
             digest = description_digest(deserialize_message(data, String).data)
         self.recorder.on_message(topic, msgtype, data, now, digest)
 
