@@ -12,7 +12,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
-from text_fuzzing import MUTATION, mutate_bytes
+from text_fuzzing import FUZZ_SETTINGS, MUTATION, mutate_bytes
 
 from mocap_bridge import motion
 from mocap_bridge.asf_amc import AsfSkeleton, find_asf, read_amc, read_asf
@@ -522,12 +522,7 @@ SMALL_BD_AMC = b'\n'.join(AMC_BD.read_bytes().split(b'\n')[: 3 + 30 * 4]) + b'\n
 FUZZ_ASF = read_asf(ASF_BD)
 
 
-@settings(
-    max_examples=150,
-    deadline=None,
-    derandomize=True,
-    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
-)
+@FUZZ_SETTINGS
 @given(st.lists(MUTATION, min_size=1, max_size=4))
 def test_fuzz_amc_raises_only_parse_errors(
     tmp_path: Path, mutations: list[tuple[str, float, float, bytes]]

@@ -8,10 +8,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
-from text_fuzzing import MUTATION, mutate_bytes
+from text_fuzzing import FUZZ_SETTINGS, MUTATION, mutate_bytes
 
 from mocap_bridge import motion
 from mocap_bridge.asf_amc import CMU_BVH_NAMES, read_amc
@@ -542,12 +542,7 @@ def _small_fixture() -> bytes:
 SMALL_BVH = _small_fixture()
 
 
-@settings(
-    max_examples=150,
-    deadline=None,
-    derandomize=True,
-    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
-)
+@FUZZ_SETTINGS
 @given(st.lists(MUTATION, min_size=1, max_size=4))
 def test_fuzz_bvh_raises_only_parse_errors(
     tmp_path: Path, mutations: list[tuple[str, float, float, bytes]]

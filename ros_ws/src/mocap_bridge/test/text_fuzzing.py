@@ -2,7 +2,16 @@
 
 from __future__ import annotations
 
+from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
+
+#: Hypothesis settings of the readers' fuzz tests: reproducible, no deadline.
+FUZZ_SETTINGS = settings(
+    max_examples=150,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
 
 MUTATION = st.tuples(
     st.sampled_from(['replace', 'insert', 'delete', 'drop_line', 'dup_line', 'swap_lines']),
