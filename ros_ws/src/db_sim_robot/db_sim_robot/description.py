@@ -227,6 +227,16 @@ def _select(path: Path, available: Sequence[str], names: Sequence[str] | None) -
     return [name for name in available if name in wanted]
 
 
+def _chosen_joints(
+    urdf_path: str | Path | None, names: Sequence[str] | None
+) -> tuple[Path, list[tuple[str, str, ET.Element]]]:
+    """The URDF's path and its actuated joints ``(name, type, element)`` among ``names``."""
+    path = Path(urdf_path) if urdf_path is not None else description_path()
+    joints = _actuated_joints(path, _read_urdf(path))
+    chosen = set(_select(path, [name for name, _, _ in joints], names))
+    return path, [joint for joint in joints if joint[0] in chosen]
+
+
 def load_limits(
     urdf_path: str | Path | None = None, names: Sequence[str] | None = None
 ) -> dict[str, JointLimits]:
@@ -245,13 +255,9 @@ def load_limits(
     Raises:
         DescriptionError: Malformed URDF or limits (names the file, joint and attribute).
     """
-    path = Path(urdf_path) if urdf_path is not None else description_path()
-    joints = _actuated_joints(path, _read_urdf(path))
-    chosen = set(_select(path, [name for name, _, _ in joints], names))
+    path, joints = _chosen_joints(urdf_path, names)
     limits: dict[str, JointLimits] = {}
     for name, kind, element in joints:
-        if name not in chosen:
-            continue
         limit = element.find('limit')
         if limit is None:
             if kind != 'continuous':
@@ -293,13 +299,9 @@ def load_dynamics(
     Raises:
         DescriptionError: Malformed values (names the file, joint and attribute).
     """
-    path = Path(urdf_path) if urdf_path is not None else description_path()
-    joints = _actuated_joints(path, _read_urdf(path))
-    chosen = set(_select(path, [name for name, _, _ in joints], names))
+    path, joints = _chosen_joints(urdf_path, names)
     out: dict[str, JointDynamics] = {}
     for name, _, element in joints:
-        if name not in chosen:
-            continue
         dynamics = element.find('dynamics')
         if dynamics is None:
             dynamics = ET.Element('dynamics')
