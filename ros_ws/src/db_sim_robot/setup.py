@@ -21,5 +21,5 @@ setup(
     maintainer_email='maintainers@puppeteer.invalid',
     description='MuJoCo simulation of the Sarcos DB humanoid upper body: PD servo plus feedforward torque.',
     license='Apache-2.0',
-    entry_points={'console_scripts': []},
+    entry_points={'console_scripts': ['db_sim = db_sim_robot.db_sim_node:main']},
 )

@@ -7,7 +7,18 @@
   <maintainer email="maintainers@puppeteer.invalid">Puppeteer maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <!-- Skeleton: dependencies are added with the code that needs them. -->
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-pinocchio</exec_depend>
+  <exec_depend>db_sim_robot</exec_depend>
+  <exec_depend>limit_filters</exec_depend>
+  <exec_depend>mocap_bridge</exec_depend>
+  <exec_depend>retarget_core</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

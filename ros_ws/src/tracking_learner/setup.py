@@ -1,3 +1,5 @@
+from glob import glob
+
 from setuptools import find_packages, setup
 
 package_name = 'tracking_learner'
@@ -10,6 +12,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -17,5 +20,10 @@ setup(
     maintainer_email='maintainers@puppeteer.invalid',
     description="Feedforward torque learning across trials, trial orchestration and the paper's assessment.",
     license='Apache-2.0',
-    entry_points={'console_scripts': []},
+    entry_points={
+        'console_scripts': [
+            'learn = tracking_learner.learn_cli:main',
+            'learner = tracking_learner.learner_node:main',
+        ]
+    },
 )

@@ -695,7 +695,8 @@ def mujoco_model(
     joint and in URDF order, an actuator of the same name: ``ctrl`` is the commanded torque
     [N·m], clamped to ±effort limit (``ctrllimited``); the applied torque follows it through a
     first-order lag ``config.actuator_lag`` (MuJoCo ``filterexact`` dynamics, state ``act``)
-    and is clamped to ±effort (``forcelimited``). Joint ranges stay in radians (from the URDF);
+    and is clamped to ±effort (``forcelimited``). Joint ranges stay in radians (from the URDF)
+    and act as hard stops (limit constraint time constant two physics steps);
     damping and Coulomb friction (``frictionloss``) are set from the URDF ``<dynamics>``. The
     time step is ``config.timestep``. Contacts are disabled (``mjDSBL_CONTACT``): the DB
     simulation tracks joint trajectories and does not model self-collision; the collision
@@ -731,6 +732,9 @@ def mujoco_model(
         damping.flat[0] = dynamics[name].damping
         joint.damping = damping if damping.size > 1 else float(damping.flat[0])
         joint.frictionloss = dynamics[name].friction
+        # the joint's limits are hard stops: the stiffest limit constraint the step resolves
+        joint.solref_limit = [2.0 * config.timestep, 1.0]
+        joint.solimp_limit = [0.99, 0.999, 0.001, 0.5, 2.0]
         actuator = spec.add_actuator()
         actuator.name = name
         actuator.target = name

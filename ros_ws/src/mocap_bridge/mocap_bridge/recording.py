@@ -4,8 +4,9 @@ A ``start`` event opens ``<output_dir>/<trial>_iter<k>/`` and writes the latest 
 every latched topic (the URDFs) first, so each bag stands alone — except a description whose
 digest differs from the one the event names: that is another performer's, and the right one,
 still in flight, is written when it arrives. Messages go into the open
-bag; an ``end`` event is written and the bag is closed ``end_grace_s`` later (frames still in
-flight downstream of the source arrive after the end event), or at the next ``start``.
+bag; an ``end`` event is written and the bag is closed once ``end_grace_s`` pass without a
+message (frames still in flight downstream of the source arrive after the end event — a
+slow stage's long after it), or at the next ``start``.
 
 DDS orders messages per topic, not across topics: a trial's first frames can arrive before
 its ``start`` event. So messages that arrive outside any trial are held for ``preroll_s``;
@@ -39,7 +40,8 @@ class RecordOptions:
         output_dir: folder that receives one bag folder per trial.
         topics: topics to record, each ``name`` or ``name:pkg/msg/Type`` (a graph topic's type
             is known; others are found by discovery).
-        end_grace_s: how long after a trial's end event its bag stays open [s].
+        end_grace_s: a trial's bag closes after its end event once no message came for this
+            long [s].
         idle_timeout_s: a bag outside trials is closed after this long without messages [s].
         flush_period_s: longest time a received message waits before it is on disk [s]; a
             SIGKILLed recorder loses at most this tail (see :mod:`mocap_bridge.bag`).
@@ -184,6 +186,10 @@ class TrialRecorder:
             return
         self._write(topic, msgtype, cdr, now_ns)
         self.last_message_ns = now_ns
+        if self.close_at_ns is not None:  # the trial's frames are still coming
+            self.close_at_ns = max(
+                self.close_at_ns, now_ns + round(self.options.end_grace_s * 1e9)
+            )
 
     def tick(self, now_ns: int) -> None:
         """Called periodically: closes bags whose grace or idle time is over, flushes."""

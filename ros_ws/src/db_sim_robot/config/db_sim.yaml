@@ -1,0 +1,13 @@
+# `ros2 run db_sim_robot db_sim --ros-args --params-file db_sim.yaml`
+# limits/velocity/joint_states (+ feedforward/effort) -> db/joint_states, robot_description
+db_sim:
+  ros__parameters:
+    mode: lockstep               # lockstep: physics per command frame by stamp; live: own clock
+    robot_description_file: ''   # '' = the DB's URDF
+    robot_config_file: ''        # '' = db_sim_robot/config/db_robot.yaml (gains, lag, step)
+    rate_hz: 120.0               # [Hz] nominal command rate (a stream's first frame)
+    stale_timeout_s: 0.1         # [s] without a command for this long the robot holds
+    feedforward: optional        # off | optional | wait (lockstep: wait for each frame's)
+    feedforward_timeout_s: 1.0   # [s] longest wait for a command's feedforward
+    initial_position: []         # e.g. ['L_EB:0.5'] [rad]; others 0
+    hold_publish_hz: 50.0        # [Hz] live mode: state frames while holding (0 = none)

@@ -1,0 +1,292 @@
+"""``db_sim``: ``limits/velocity/joint_states`` (+ ``feedforward/effort``) → ``db/joint_states``.
+
+The simulated DB (``simulation``) driven by the command stream (``driver``), behind the
+command guard (``safety``). ``db/joint_states`` carries position [rad], velocity [rad/s] and
+effort = the torque applied [N·m]; the robot's URDF is published on ``robot_description``.
+
+- ``mode: lockstep`` — the physics advances per command frame by its stamp; each output
+  frame is the state reached at the command's stamp and carries it. A trial start event
+  starts a new stream (the time between trials is not simulated), so a run of trials is
+  deterministic whatever the replay speed.
+- ``mode: live`` — the physics runs on the node's clock at the physics rate with the latest
+  command held; an output frame (the command's stamp) follows the first physics step after
+  each command, and while the robot holds, one every ``1 / hold_publish_hz`` (stamped now).
+
+Feedforward frames are matched to commands by stamp (the learner stamps them in trial time).
+``feedforward: wait`` (lockstep) holds each command until its feedforward frame is there, at
+most ``feedforward_timeout_s`` (then the trial runs without: counted and logged);
+``optional`` uses what has arrived; ``off`` ignores the topic.
+
+Safety, always on: commands outside the position or speed limits are clamped (counted per
+reason and joint); NaN, malformed or out-of-order frames are dropped (counted); without a
+command for ``stale_timeout_s`` the robot holds its position (gravity fed forward).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import deque
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from mocap_bridge import ros_io
+from mocap_bridge.joint_stream import Dropped, JointFrameChecker
+from mocap_bridge.trial import TrialEvent
+
+from .description import description_path, load_robot_config
+from .driver import LiveDriver, LockstepDriver
+from .errors import DescriptionError
+from .safety import CommandGuard
+from .simulation import DBSimulation
+
+MODES = ('lockstep', 'live')
+FEEDFORWARD_MODES = ('off', 'optional', 'wait')
+
+
+@dataclass(frozen=True)
+class DBSimParams:
+    """Parameters of the ``db_sim`` node.
+
+    Attributes:
+        mode: ``lockstep`` (physics per command frame, by stamps) or ``live`` (own clock).
+        robot_description_file: the robot's URDF ('' = the DB's).
+        robot_config_file: gains, lag, time step ('' = the DB's ``db_robot.yaml``).
+        rate_hz: nominal command rate [Hz]: lockstep gives a stream's first frame 1/rate.
+        stale_timeout_s: without a command for this long the robot holds [s].
+        feedforward: ``off``, ``optional`` or ``wait`` (see the module docstring).
+        feedforward_timeout_s: longest wait for a command's feedforward [s].
+        initial_position: the robot's pose at start, entries ``JOINT:value`` [rad] (others 0).
+        hold_publish_hz: live mode: state frames per second while holding (0 = none).
+    """
+
+    mode: str = 'lockstep'
+    robot_description_file: str = ''
+    robot_config_file: str = ''
+    rate_hz: float = 120.0
+    stale_timeout_s: float = 0.1
+    feedforward: str = 'optional'
+    feedforward_timeout_s: float = 1.0
+    initial_position: tuple[str, ...] = ()
+    hold_publish_hz: float = 50.0
+
+    def __post_init__(self) -> None:
+        if self.mode not in MODES:
+            raise DescriptionError(f'mode: expected one of {MODES}, got {self.mode!r}')
+        if self.feedforward not in FEEDFORWARD_MODES:
+            raise DescriptionError(
+                f'feedforward: expected one of {FEEDFORWARD_MODES}, got {self.feedforward!r}'
+            )
+        for key in ('rate_hz', 'stale_timeout_s', 'feedforward_timeout_s'):
+            value = getattr(self, key)
+            if not (value > 0 and math.isfinite(value)):
+                raise DescriptionError(f'{key}: expected a number > 0, got {value}')
+        if not (self.hold_publish_hz >= 0 and math.isfinite(self.hold_publish_hz)):
+            raise DescriptionError(f'hold_publish_hz: expected >= 0, got {self.hold_publish_hz}')
+
+    def initial(self, names: tuple[str, ...]) -> np.ndarray:
+        """The initial pose in ``names`` order [rad]."""
+        q = np.zeros(len(names))
+        for entry in self.initial_position:
+            name, sep, value = entry.partition(':')
+            try:
+                q[names.index(name)] = float(value)
+            except ValueError:
+                raise DescriptionError(
+                    f"initial_position: expected 'JOINT:value' with a joint of the robot, "
+                    f'got {entry!r}'
+                ) from None
+            if not sep:
+                raise DescriptionError(f"initial_position: expected 'JOINT:value', got {entry!r}")
+        return q
+
+
+@dataclass
+class _Command:
+    stamp: int
+    q: np.ndarray
+    qd: np.ndarray
+    arrived: float
+
+
+class DBSimNode(ros_io.StageNode):
+    def __init__(self) -> None:
+        super().__init__('db_sim', 'limits/velocity/joint_states', 'db/joint_states')
+        p = ros_io.declare_options(self, DBSimParams)
+        ros_io.freeze_parameters(self)
+        self.params = p
+        urdf = p.robot_description_file or None
+        config = load_robot_config(p.robot_config_file or None, urdf)
+        self.sim = DBSimulation(urdf_path=urdf, config=config)
+        names = self.sim.names
+        self.names = names
+        initial = p.initial(names)
+        if not np.array_equal(self.sim.envelope.clip(initial), initial):
+            raise DescriptionError(f'initial_position: outside the position limits: {initial}')
+        self.sim.reset(initial)
+        self.guard = CommandGuard(self.sim.envelope, self.sim.q)
+        self.checker = JointFrameChecker(names, allow_extra=True)
+        self.ff_checker = JointFrameChecker(names, allow_extra=True)
+        self.feedforward: dict[int, np.ndarray] = {}
+        self.feedforward_missing = 0
+        self._ff_absent = False
+        self._pending: deque[_Command] = deque()
+        self._trial_t0: int | None = None
+        self._last_q: np.ndarray | None = None
+        if p.mode == 'lockstep':
+            self.lockstep = LockstepDriver(
+                self.sim, self.guard, 1.0 / p.rate_hz, p.stale_timeout_s
+            )
+            self.create_timer(0.02, self._process_pending)
+        else:
+            self.live = LiveDriver(self.sim, self.guard, p.stale_timeout_s)
+            self._live_stamps: deque[int] = deque()
+            self._last_hold_publish = 0.0
+            self.create_timer(self.sim.dt, self._tick)
+        if p.feedforward != 'off':
+            self.create_subscription(
+                JointState, 'feedforward/effort', self._feedforward_received, ros_io.STREAM_QOS
+            )
+        self.description = self.create_publisher(String, 'robot_description', ros_io.LATCHED_QOS)
+        path = p.robot_description_file or str(description_path())
+        with open(path, encoding='utf-8') as handle:
+            self.description.publish(String(data=handle.read()))
+        self.get_logger().info(
+            f'{p.mode} mode, {len(names)} joints, physics {1 / self.sim.dt:g} Hz, '
+            f'actuator lag {config.actuator_lag:g} s, feedforward {p.feedforward}'
+        )
+
+    # --- input ------------------------------------------------------------------------------
+    def _velocity(self, stamp: int, msg: Any, q: np.ndarray) -> np.ndarray | Dropped:
+        if len(msg.velocity) == 0:  # a position-only source: the backward difference
+            if self._last_q is None or self.checker.last_stamp_ns is None:
+                return np.zeros_like(q)
+            return (q - self._last_q) * self.params.rate_hz
+        if len(msg.velocity) != len(msg.name):
+            return Dropped(
+                'length_mismatch', f'{len(msg.name)} names, {len(msg.velocity)} velocities'
+            )
+        index = {name: i for i, name in enumerate(msg.name)}
+        qd = np.array([msg.velocity[index[n]] for n in self.names], dtype=np.float64)
+        if not np.isfinite(qd).all():
+            return Dropped('non_finite', 'non-finite velocity')
+        return qd
+
+    def on_frame(self, stamp: int, msg: Any) -> None:
+        previous_stamp = self.checker.last_stamp_ns
+        q = self.checker.check(stamp, msg.name, msg.position)
+        if isinstance(q, Dropped):
+            self.drop(q.reason, f'command {stamp} ns: {q.detail}')
+            return
+        qd = self._velocity(stamp, msg, q)
+        if isinstance(qd, Dropped):
+            self.checker.last_stamp_ns = previous_stamp
+            self.drop(qd.reason, f'command {stamp} ns: {qd.detail}')
+            return
+        self._last_q = q
+        self.frame_used(stamp)
+        if self.params.mode == 'live':
+            ff = self._take_feedforward(stamp)
+            self.live.command(time.monotonic(), stamp, q, qd, ff)
+            self._live_stamps.append(stamp)
+            return
+        self._pending.append(_Command(stamp, q, qd, time.monotonic()))
+        self._process_pending()
+
+    def _feedforward_received(self, msg: Any) -> None:
+        stamp = ros_io.stamp_ns(msg.header.stamp)
+        tau = self.ff_checker.check(stamp, msg.name, msg.effort)
+        if isinstance(tau, Dropped):
+            if tau.reason != 'stamp_out_of_order':
+                self.drop(f'feedforward_{tau.reason}', f'feedforward {stamp} ns: {tau.detail}')
+                return
+            self.ff_checker.reset()  # the next trial's feedforward restarts its stamps
+            tau = self.ff_checker.check(stamp, msg.name, msg.effort)
+            if isinstance(tau, Dropped):
+                self.drop(f'feedforward_{tau.reason}', f'feedforward {stamp} ns: {tau.detail}')
+                return
+        self.feedforward[stamp] = tau
+        self._ff_absent = False
+        if self.params.mode == 'lockstep':
+            self._process_pending()
+
+    def _take_feedforward(self, stamp: int) -> np.ndarray:
+        tau = self.feedforward.pop(stamp, None)
+        if tau is None:
+            if self.params.feedforward != 'off':
+                self.feedforward_missing += 1
+            return np.zeros(len(self.names))
+        return tau
+
+    def on_trial_start(self, event: TrialEvent, early: int) -> None:
+        self._trial_t0 = event.stamp_ns
+        self._ff_absent = False
+        # feedforward of trials that are over is never used
+        for stamp in [s for s in self.feedforward if s < event.stamp_ns]:
+            del self.feedforward[stamp]
+
+    # --- lockstep -------------------------------------------------------------------------
+    def _process_pending(self) -> None:
+        wait = self.params.feedforward == 'wait'
+        while self._pending:
+            command = self._pending[0]
+            if wait and not self._ff_absent and command.stamp not in self.feedforward:
+                if time.monotonic() - command.arrived < self.params.feedforward_timeout_s:
+                    return
+                self._ff_absent = True
+                self.get_logger().warning(
+                    f'no feedforward for command {command.stamp} ns after '
+                    f'{self.params.feedforward_timeout_s:g} s: running without'
+                )
+            self._pending.popleft()
+            self._execute(command)
+
+    def _execute(self, c: _Command) -> None:
+        driver = self.lockstep
+        t0 = self._trial_t0
+        if (
+            t0 is not None
+            and c.stamp >= t0
+            and (driver.last_stamp_ns is None or driver.last_stamp_ns < t0)
+        ):
+            driver.restart()  # a trial's first frame: the time between trials is not simulated
+        state = driver.command(c.stamp, c.q, c.qd, self._take_feedforward(c.stamp))
+        self.publish_frame(c.stamp, self.names, state.position, state.velocity, state.effort)
+
+    # --- live ------------------------------------------------------------------------------
+    def _tick(self) -> None:
+        now = time.monotonic()
+        if self.live.advance(now) == 0:
+            return
+        while self._live_stamps:
+            self._publish_state(self._live_stamps.popleft())
+        rate = self.params.hold_publish_hz
+        if self.live.holding and rate > 0 and now - self._last_hold_publish >= 1.0 / rate:
+            self._last_hold_publish = now
+            self._publish_state(self.get_clock().now().nanoseconds)
+
+    def _publish_state(self, stamp: int) -> None:
+        s = self.live.state()
+        self.publish_frame(stamp, self.names, s.position, s.velocity, s.effort)
+
+    # --- end ------------------------------------------------------------------------------
+    def close(self) -> None:
+        driver = self.lockstep if self.params.mode == 'lockstep' else self.live
+        self.get_logger().info(
+            f'safety: clamped {dict(self.guard.clamped)} '
+            f'(per joint {dict(self.guard.clamped_joints)}), holds {driver.holds}, '
+            f'feedforward missing {self.feedforward_missing}'
+        )
+        super().close()
+
+
+def main(args: list[str] | None = None) -> int:
+    return ros_io.run(DBSimNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

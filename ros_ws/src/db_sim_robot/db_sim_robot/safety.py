@@ -1,0 +1,102 @@
+"""The robot's last line of safety: no command outside its position or speed limits is executed.
+
+Whatever the graph upstream did, :class:`CommandGuard` makes each command frame lie inside
+the joint's position range, limits its velocity to the speed limit, and limits the step from
+the previous executed command to what the speed limit allows in the time between them (so a
+jump, a burst or the first command of a stream far from the robot's pose is approached at
+the speed limit, never taken at once). Every correction is counted per reason and joint. The
+tolerance only keeps rounding noise of an already limited stream from being counted.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from .description import JointLimits
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Relative slack of the checks: a limited stream's rounding is not a violation.
+TOLERANCE = 1e-9
+
+CLAMP_REASONS = ('position', 'velocity', 'step')
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """Position range [rad] and speed limit [rad/s] per joint, in one joint order."""
+
+    names: tuple[str, ...]
+    lower: FloatArray
+    upper: FloatArray
+    max_velocity: FloatArray
+
+    def clip(self, q: FloatArray) -> FloatArray:
+        """``q`` [rad] clipped into the position range (any leading shape)."""
+        return np.clip(q, self.lower, self.upper)
+
+    def clip_velocity(self, qd: FloatArray) -> FloatArray:
+        """``qd`` [rad/s] clipped to the speed limit (any leading shape)."""
+        return np.clip(qd, -self.max_velocity, self.max_velocity)
+
+    @classmethod
+    def from_limits(cls, limits: dict[str, JointLimits], names: Sequence[str]) -> Envelope:
+        """The envelope of ``names`` from the description's limits (unset limits: ±inf)."""
+        chosen = [limits[name] for name in names]
+        return cls(
+            tuple(names),
+            np.array([lim.min_position for lim in chosen]),
+            np.array([lim.max_position for lim in chosen]),
+            np.array([lim.max_velocity for lim in chosen]),
+        )
+
+
+class CommandGuard:
+    """Clamps command frames into an :class:`Envelope` and counts what it clamped.
+
+    Args:
+        envelope: The robot's limits.
+        start: Where the robot is [rad]: the first command's step is limited from here.
+    """
+
+    def __init__(self, envelope: Envelope, start: Sequence[float] | FloatArray) -> None:
+        self.envelope = envelope
+        self.clamped: Counter[str] = Counter()  # frames clamped, per reason
+        self.clamped_joints: Counter[str] = Counter()  # 'reason:joint' → frames
+        self.last = envelope.clip(np.asarray(start, dtype=np.float64))
+
+    def restart(self, q: Sequence[float] | FloatArray) -> None:
+        """The next command's step is limited from ``q`` [rad] (the robot after a hold)."""
+        self.last = self.envelope.clip(np.asarray(q, dtype=np.float64))
+
+    def apply(self, q: FloatArray, qd: FloatArray, dt: float) -> tuple[FloatArray, FloatArray]:
+        """The safe form of command ``(q, qd)`` arriving ``dt`` [s] after the last one.
+
+        Returns:
+            ``(q_safe, qd_safe)``: inside the position range, within the speed limit, and
+            at most ``max_velocity · dt`` from the last safe command.
+        """
+        env = self.envelope
+        slack = TOLERANCE * (1.0 + np.abs(q))
+        q_safe = env.clip(q)
+        self._count('position', np.abs(q_safe - q) > slack)
+        reach = env.max_velocity * max(dt, 0.0)
+        step = q_safe - self.last
+        limited = np.clip(step, -reach, reach)
+        self._count('step', np.abs(limited - step) > slack + TOLERANCE * reach)
+        q_safe = self.last + limited
+        qd_safe = env.clip_velocity(qd)
+        self._count('velocity', np.abs(qd_safe - qd) > TOLERANCE * (1.0 + env.max_velocity))
+        self.last = q_safe
+        return q_safe, qd_safe
+
+    def _count(self, reason: str, mask: npt.NDArray[np.bool_]) -> None:
+        if mask.any():
+            self.clamped[reason] += 1
+            for j in np.flatnonzero(mask):
+                self.clamped_joints[f'{reason}:{self.envelope.names[j]}'] += 1

@@ -1,0 +1,181 @@
+"""The simulated DB: MuJoCo physics with the SPEC §2.4 servo in the loop (no ROS here).
+
+Once per physics step (``timestep``, 1 ms by default) the servo computes, per joint,
+
+    τ = k_p (θ_d − θ) + k_v (θ̇_d − θ̇) + τ_ff
+
+and hands it to the joint's actuator, which is what makes the servo lag: the actuator's torque
+follows the command through a first-order lag (``actuator_lag``, the hydraulics) and is
+clamped to the joint's effort limit; the joint has the URDF's damping and Coulomb friction,
+gravity acts on every link, the pelvis is fixed (:func:`db_sim_robot.description.mujoco_model`).
+
+The desired trajectory arrives as frames (120 Hz); :meth:`DBSimulation.track` interpolates
+between two frames with the cubic Hermite curve of their positions and velocities (C¹, so
+the servo sees no velocity steps at frame boundaries) and the feedforward linearly; the
+interpolated desired state is clipped into the joints' position and speed limits.
+:class:`db_sim_robot.safety.CommandGuard` checks the frames themselves before they get here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import numpy.typing as npt
+
+from .description import (
+    RobotConfig,
+    load_limits,
+    load_robot_config,
+    mujoco_joint_addresses,
+    mujoco_model,
+)
+from .safety import Envelope
+
+FloatArray = npt.NDArray[np.float64]
+
+
+class DBSimulation:
+    """The DB in MuJoCo with a PD + feedforward servo at the physics rate.
+
+    Every vector in and out is in the joint order ``names`` (default: the URDF's actuated
+    joints). Units: [rad], [rad/s], [N·m], [s].
+
+    Args:
+        names: The joints, in the order of every vector of this object.
+        urdf_path: The robot URDF (default: the DB's).
+        config: Gains, actuator lag and time step (default: the robot YAML).
+    """
+
+    def __init__(
+        self,
+        names: Sequence[str] | None = None,
+        urdf_path: str | Path | None = None,
+        config: RobotConfig | None = None,
+    ) -> None:
+        if config is None:
+            config = load_robot_config(urdf_path=urdf_path)
+        self.config = config
+        self.model = mujoco_model(urdf_path, config)
+        self.data = mujoco.MjData(self.model)
+        self._gravity_data = mujoco.MjData(self.model)
+        limits = load_limits(urdf_path)
+        self.names = tuple(names) if names is not None else tuple(limits)
+        #: the limits every desired state is clipped into
+        self.envelope = Envelope.from_limits(limits, self.names)
+        self._qadr, self._dadr, self._act = mujoco_joint_addresses(self.model, self.names)
+        self.kp, self.kv = config.gain_vectors(self.names)
+        self.dt = float(self.model.opt.timestep)
+        self.steps = 0
+        #: the servo's torque command of the last step (before the actuator) [N·m]
+        self.commanded = np.zeros(len(self.names))
+
+    # --- state ----------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        """Simulated time since :meth:`reset` [s]."""
+        return self.steps * self.dt
+
+    @property
+    def q(self) -> FloatArray:
+        """Joint positions [rad] (a copy)."""
+        return np.array(self.data.qpos[self._qadr])
+
+    @property
+    def qd(self) -> FloatArray:
+        """Joint velocities [rad/s] (a copy)."""
+        return np.array(self.data.qvel[self._dadr])
+
+    @property
+    def applied(self) -> FloatArray:
+        """Torque the actuators apply, after lag and effort limit [N·m] (a copy)."""
+        return np.array(self.data.actuator_force[self._act])
+
+    def gravity_torque(self, q: npt.ArrayLike) -> FloatArray:
+        """Joint torques that hold the robot still at ``q`` against gravity [N·m]."""
+        data = self._gravity_data
+        data.qpos[:] = self.data.qpos
+        data.qpos[self._qadr] = np.asarray(q, dtype=np.float64)
+        data.qvel[:] = 0.0
+        mujoco.mj_forward(self.model, data)
+        return np.array(data.qfrc_bias[self._dadr])
+
+    def reset(self, q: npt.ArrayLike | None = None) -> None:
+        """Put the robot at rest at ``q`` (default: all joints 0), its actuators holding it
+        up against gravity (the servo's state as if it had been holding ``q`` for a while)."""
+        mujoco.mj_resetData(self.model, self.data)
+        q0 = np.zeros(len(self.names)) if q is None else np.asarray(q, dtype=np.float64)
+        self.data.qpos[self._qadr] = q0
+        if self.model.na:
+            self.data.act[self._act] = self.gravity_torque(q0)
+        mujoco.mj_forward(self.model, self.data)
+        self.steps = 0
+        self.commanded = np.zeros(len(self.names))
+
+    # --- servo ----------------------------------------------------------------------------
+    def step(self, q_des: FloatArray, qd_des: FloatArray, tau_ff: FloatArray) -> None:
+        """One servo tick and one physics step toward ``q_des``, ``qd_des`` with ``tau_ff``."""
+        data = self.data
+        tau = (
+            self.kp * (q_des - data.qpos[self._qadr])
+            + self.kv * (qd_des - data.qvel[self._dadr])
+            + tau_ff
+        )
+        data.ctrl[self._act] = tau
+        self.commanded = tau
+        mujoco.mj_step(self.model, data)
+        self.steps += 1
+
+    def track(
+        self,
+        start: tuple[FloatArray, FloatArray, FloatArray],
+        end: tuple[FloatArray, FloatArray, FloatArray],
+        duration: float,
+    ) -> int:
+        """Track from frame ``start`` to frame ``end`` over ``duration`` [s] of physics.
+
+        Each frame is ``(q, qd, tau_ff)``. The desired state at step ``k`` of ``n`` is the
+        cubic Hermite curve of the two frames' positions and velocities at ``k / n``; the
+        feedforward is interpolated linearly. The last step reaches ``end`` exactly.
+
+        Returns:
+            The number of physics steps taken, ``round(duration / timestep)`` (≥ 0).
+        """
+        n = int(round(duration / self.dt))
+        if n <= 0:
+            return 0
+        q0, v0, f0 = start
+        q1, v1, f1 = end
+        s = np.arange(1, n + 1, dtype=np.float64)[:, None] / n
+        s2, s3 = s * s, s * s * s
+        h = n * self.dt  # segment length [s]: velocities in rad/s scale by it
+        q_des = (
+            (2 * s3 - 3 * s2 + 1) * q0
+            + (s3 - 2 * s2 + s) * (h * v0)
+            + (-2 * s3 + 3 * s2) * q1
+            + (s3 - s2) * (h * v1)
+        )
+        qd_des = (
+            (6 * s2 - 6 * s) * q0
+            + (3 * s2 - 4 * s + 1) * (h * v0)
+            + (-6 * s2 + 6 * s) * q1
+            + (3 * s2 - 2 * s) * (h * v1)
+        ) / h
+        q_des = self.envelope.clip(q_des)
+        qd_des = self.envelope.clip_velocity(qd_des)
+        ff = (1 - s) * f0 + s * f1
+        for k in range(n):
+            self.step(q_des[k], qd_des[k], ff[k])
+        return n
+
+    def hold(self, q: FloatArray, duration: float) -> int:
+        """Hold the robot at ``q`` for ``duration`` [s]: the servo at ``q``, zero velocity, the
+        gravity torque at ``q`` as feedforward. Returns the number of physics steps."""
+        n = int(round(duration / self.dt))
+        zero = np.zeros(len(self.names))
+        tau_g = self.gravity_torque(q)
+        for _ in range(n):
+            self.step(q, zero, tau_g)
+        return max(n, 0)

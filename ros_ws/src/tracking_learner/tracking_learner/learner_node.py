@@ -1,0 +1,199 @@
+"""``learner``: ``db/joint_states`` (+ ``limits/velocity/joint_states``) → ``feedforward/effort``.
+
+During a trial (SPEC §3 events) it records the robot's applied torque and joint angles and
+the commands, by trial time; at the trial's end it learns the next feedforward for that
+trial label (``learning``, parameters in ``config/learner.yaml``); when the label starts
+again it publishes that feedforward, one frame per trial frame stamped in the new trial's
+time (zeros the first time), so the simulator matches each command with its torque.
+
+A trial is over at its end event once every frame it announced has been recorded, at the
+next trial's start, or ``idle_timeout_s`` after the last frame.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import rclpy.node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from db_sim_robot.description import load_limits
+from mocap_bridge import ros_io
+from mocap_bridge.errors import MocapBridgeError
+from mocap_bridge.joint_stream import Dropped, JointFrameChecker
+from mocap_bridge.trial import TrialEvent
+
+from .errors import LearningError
+from .learning import LearningOptions
+from .robot_model import RobotDynamics
+from .trial_memory import TrialMemory
+
+
+@dataclass(frozen=True)
+class LearnerParams:
+    """Parameters of the ``learner`` node (the first four: :class:`LearningOptions`).
+
+    Attributes:
+        robot_description_file: the robot's URDF ('' = the DB's).
+        save_dir: also save each learned feedforward there ('' = no files).
+        idle_timeout_s: a trial is over this long after its last frame [s].
+    """
+
+    gain: float = 1.0
+    lowpass_hz: float = 0.0
+    actuator_lag_s: float = 0.0
+    model_gain: float = 0.0
+    robot_description_file: str = ''
+    save_dir: str = ''
+    idle_timeout_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not (self.idle_timeout_s > 0 and math.isfinite(self.idle_timeout_s)):
+            raise LearningError(f'idle_timeout_s: expected > 0, got {self.idle_timeout_s}')
+
+    @property
+    def options(self) -> LearningOptions:
+        return LearningOptions(self.gain, self.lowpass_hz, self.actuator_lag_s, self.model_gain)
+
+
+class LearnerNode(rclpy.node.Node):
+    def __init__(self) -> None:
+        super().__init__('learner')
+        p = ros_io.declare_options(self, LearnerParams)
+        ros_io.freeze_parameters(self)
+        urdf = p.robot_description_file or None
+        names = tuple(load_limits(urdf))
+        options = p.options
+        dynamics = RobotDynamics(names, urdf) if options.uses_model else None
+        self.memory = TrialMemory(
+            names, options, dynamics, Path(p.save_dir) if p.save_dir else None
+        )
+        self.names = names
+        self.idle_timeout_s = p.idle_timeout_s
+        self.drops: dict[str, int] = {}
+        self._end_frames: int | None = None
+        self._last_frame = 0.0
+        self.robot_checker = JointFrameChecker(names, allow_extra=True)
+        self.command_checker = JointFrameChecker(names, allow_extra=True)
+        self.output = self.create_publisher(JointState, 'feedforward/effort', ros_io.STREAM_QOS)
+        self.create_subscription(JointState, 'db/joint_states', self._robot, ros_io.STREAM_QOS)
+        self.create_subscription(
+            JointState, 'limits/velocity/joint_states', self._command, ros_io.STREAM_QOS
+        )
+        self.create_subscription(String, ros_io.TRIAL_EVENTS, self._event, ros_io.EVENT_QOS)
+        self.create_timer(0.1, self._check_idle)
+        self.get_logger().info(f'{len(names)} joints, learning {options}')
+
+    def _drop(self, reason: str, detail: str) -> None:
+        count = self.drops[reason] = self.drops.get(reason, 0) + 1
+        if count == 1 or count % 100 == 0:
+            self.get_logger().warning(f'dropped ({reason}, {count} so far): {detail}')
+
+    def _event(self, msg: Any) -> None:
+        try:
+            event = TrialEvent.from_json(msg.data)
+        except MocapBridgeError as exc:
+            self._drop('bad_trial_event', str(exc))
+            return
+        current = self.memory.current
+        if event.kind == 'start':
+            self._finish('the next trial started')
+            trial = self.memory.start(
+                event.trial, event.iteration, event.stamp_ns, event.frames, event.rate_hz
+            )
+            self.robot_checker.reset()
+            self.command_checker.reset()
+            for i, stamp in enumerate(trial.stamps()):
+                msg_out = JointState()
+                msg_out.header.stamp = ros_io.stamp_msg(stamp)
+                msg_out.name = list(self.names)
+                msg_out.effort = [float(v) for v in trial.feedforward[i]]
+                self.output.publish(msg_out)
+            learned = event.trial in self.memory.learned
+            self.get_logger().info(
+                f'trial {event.trial} #{event.iteration}: {event.frames} frames of '
+                f'{"learned" if learned else "zero"} feedforward sent'
+            )
+        elif current is not None and event.trial == current.label:
+            self._end_frames = event.frames
+            if current.recorded >= event.frames:
+                self._finish('its end event')
+
+    def _store(self, msg: Any, checker: JointFrameChecker, into: str, field: str) -> None:
+        trial = self.memory.current
+        stamp = ros_io.stamp_ns(msg.header.stamp)
+        values = getattr(msg, field)
+        q = checker.check(stamp, msg.name, values)
+        if isinstance(q, Dropped):
+            self._drop(f'{into}_{q.reason}', f'{into} {stamp} ns: {q.detail}')
+            return
+        if trial is None or (i := trial.index(stamp)) is None:
+            return
+        getattr(trial, into)[i] = q
+        self._last_frame = time.monotonic()
+
+    def _robot(self, msg: Any) -> None:
+        self._store(msg, self.robot_checker, 'position', 'position')
+        trial = self.memory.current
+        if trial is None:
+            return
+        i = trial.index(ros_io.stamp_ns(msg.header.stamp))
+        if (
+            i is not None
+            and len(msg.effort) == len(msg.name)
+            and not math.isnan(trial.position[i, 0])
+        ):
+            index = {n: k for k, n in enumerate(msg.name)}
+            trial.effort[i] = [msg.effort[index[n]] for n in self.names]
+        if self._end_frames is not None and trial.recorded >= self._end_frames:
+            self._finish('its end event')
+
+    def _command(self, msg: Any) -> None:
+        self._store(msg, self.command_checker, 'desired', 'position')
+
+    def _check_idle(self) -> None:
+        if (
+            self.memory.current is not None
+            and self._last_frame
+            and (time.monotonic() - self._last_frame > self.idle_timeout_s)
+        ):
+            self._finish(f'no frame for {self.idle_timeout_s:g} s')
+
+    def _finish(self, why: str) -> None:
+        self._end_frames = None
+        self._last_frame = 0.0
+        try:
+            result = self.memory.finish()
+        except LearningError as exc:
+            self.get_logger().error(f'learning failed: {exc}')
+            return
+        if result is None:
+            return
+        trial, ff = result
+        if ff is None:
+            self.get_logger().warning(
+                f'trial {trial.label} #{trial.iteration} over ({why}): only {trial.recorded} of '
+                f'{trial.frames} frames recorded, nothing learned'
+            )
+        else:
+            self.get_logger().info(
+                f'trial {trial.label} #{trial.iteration} over ({why}): learned from '
+                f'{trial.recorded} of {trial.frames} frames'
+            )
+
+    def close(self) -> None:
+        self._finish('shutdown')
+        self.get_logger().info(f'dropped {self.drops}' if self.drops else 'no frame dropped')
+
+
+def main(args: list[str] | None = None) -> int:
+    return ros_io.run(LearnerNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

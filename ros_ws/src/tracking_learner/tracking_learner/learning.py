@@ -1,0 +1,156 @@
+"""Feedforward learning from one trial to the next (SPEC §2.4; no ROS here).
+
+Trial ``k`` is executed with feedforward ``τ_ff,k(t)``; the robot's applied torque ``a_k(t)``
+and joint angles ``q_k(t)`` are recorded, keyed by trial time (frame ``i`` at the trial's
+rate), with the tracking error ``e_k = q_des − q_k``. The next trial's feedforward is
+
+    u_k         = a_k + T·ȧ_k                                  (the servo's command)
+    c_k         = u_k − τ_ff,k + β·(1 + T·d/dt)(M(q_k)·ë_k + D·ė_k)
+    τ_ff,k+1    = τ_ff,k + γ·F(c_k)
+
+- ``T`` (``actuator_lag_s``): the actuator's first-order lag; ``u_k`` is then the torque
+  the servo commanded, recovered from the torque applied (0: use the applied torque).
+- ``β`` (``model_gain``): the torque the robot's own dynamics (mass matrix ``M``, joint
+  damping ``D``) would have needed for the acceleration it missed — the inverse of the
+  plant on the error, the usual model-based learning operator of iterative learning control.
+- ``γ`` (``gain``) and ``F`` (``lowpass_hz``, a zero-phase 2nd-order Butterworth; 0 = none):
+  the learning gain and the filter that keeps errors at frequencies the servo cannot follow
+  from being learned.
+
+With the defaults — ``γ = 1``, no filter, ``T = 0``, ``β = 0`` — this is the paper's rule,
+``τ_ff,k+1(t) = τ_k(t)``: the torque recorded on trial ``k`` (feedback-error learning).
+Measured on the HDM05 trials (README of this package): the paper's rule alone does not
+converge on our simulated DB (the fast, velocity-limited arm motions put most of the lag
+error near the servo's crossover, where feedback-error learning amplifies it); the shipped
+``config/learning.yaml`` turns on the lag and model terms and the filter.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+from scipy.signal import butter, sosfiltfilt
+
+from .errors import LearningError
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class LearningOptions:
+    """Parameters of the learning rule (defaults: the paper's rule).
+
+    Attributes:
+        gain: learning gain γ, in (0, 2) (1 = take the recorded torque as it is).
+        lowpass_hz: cutoff of the zero-phase low-pass filter F [Hz] (0 = no filter).
+        actuator_lag_s: the actuator's lag T [s] (0 = learn from the applied torque).
+        model_gain: weight β of the model term (0 = none).
+    """
+
+    gain: float = 1.0
+    lowpass_hz: float = 0.0
+    actuator_lag_s: float = 0.0
+    model_gain: float = 0.0
+
+    @property
+    def uses_model(self) -> bool:
+        return self.model_gain != 0.0
+
+    def __post_init__(self) -> None:
+        if not (0.0 < self.gain < 2.0):
+            raise LearningError(f'gain: expected 0 < gain < 2, got {self.gain}')
+        if not (self.lowpass_hz >= 0.0 and math.isfinite(self.lowpass_hz)):
+            raise LearningError(f'lowpass_hz: expected >= 0, got {self.lowpass_hz}')
+        for key in ('actuator_lag_s', 'model_gain'):
+            value = getattr(self, key)
+            if not (value >= 0.0 and math.isfinite(value)):
+                raise LearningError(f'{key}: expected a number >= 0, got {value}')
+
+
+def _rate(x: FloatArray, rate_hz: float) -> FloatArray:
+    """Time derivative per frame (central differences; one-sided at the ends)."""
+    if len(x) < 2:
+        return np.zeros_like(x)
+    result: FloatArray = np.gradient(x, 1.0 / rate_hz, axis=0)
+    return result
+
+
+def _with_lag(x: FloatArray, lag_s: float, rate_hz: float) -> FloatArray:
+    """``(1 + T d/dt) x``: what goes into a first-order lag of time constant T to give ``x``."""
+    return x + lag_s * _rate(x, rate_hz) if lag_s > 0 else x
+
+
+def next_feedforward(
+    feedforward: npt.ArrayLike,
+    recorded: npt.ArrayLike,
+    rate_hz: float,
+    options: LearningOptions | None = None,
+    error: npt.ArrayLike | None = None,
+    mass: npt.ArrayLike | None = None,
+    damping: npt.ArrayLike | None = None,
+) -> FloatArray:
+    """The feedforward of the next trial (the rule in the module docstring).
+
+    Args:
+        feedforward: ``(N, J)`` feedforward of this trial [N·m] per frame.
+        recorded: ``(N, J)`` torque applied during this trial [N·m] per frame.
+        rate_hz: the trial's frame rate [Hz].
+        options: the rule's parameters (default: the paper's rule).
+        error: ``(N, J)`` tracking error desired − executed [rad] (for the model term).
+        mass: ``(N, J, J)`` the robot's mass matrix at the executed poses [kg·m²] (model term).
+        damping: ``(J,)`` joint damping [N·m·s/rad] (model term; default none).
+
+    Returns:
+        ``(N, J)`` feedforward of the next trial [N·m].
+
+    Raises:
+        LearningError: shapes differ, a value is not finite, the model term lacks its inputs,
+            or the cutoff is not below the Nyquist frequency.
+    """
+    opts = options or LearningOptions()
+    ff = np.asarray(feedforward, dtype=np.float64)
+    tau = np.asarray(recorded, dtype=np.float64)
+    if ff.ndim != 2 or ff.shape != tau.shape:
+        raise LearningError(
+            f'feedforward {ff.shape} and recorded torque {tau.shape}: expected equal (N, J)'
+        )
+    _check_finite('feedforward', ff)
+    _check_finite('recorded torque', tau)
+    correction = _with_lag(tau, opts.actuator_lag_s, rate_hz) - ff
+    if opts.uses_model:
+        if error is None or mass is None:
+            raise LearningError('model_gain > 0: the tracking error and mass matrices are needed')
+        e = np.asarray(error, dtype=np.float64)
+        m = np.asarray(mass, dtype=np.float64)
+        if e.shape != ff.shape or m.shape != (*ff.shape, ff.shape[1]):
+            raise LearningError(
+                f'error {e.shape} and mass {m.shape}: expected {ff.shape} and '
+                f'{(*ff.shape, ff.shape[1])}'
+            )
+        _check_finite('tracking error', e)
+        e_rate = _rate(e, rate_hz)
+        missing = np.einsum('nij,nj->ni', m, _rate(e_rate, rate_hz))
+        if damping is not None:
+            missing = missing + np.asarray(damping, dtype=np.float64) * e_rate
+        correction = correction + opts.model_gain * _with_lag(
+            missing, opts.actuator_lag_s, rate_hz
+        )
+    if opts.lowpass_hz > 0 and len(ff) > 1:
+        if opts.lowpass_hz >= rate_hz / 2:
+            raise LearningError(
+                f'lowpass_hz: {opts.lowpass_hz} Hz is not below the Nyquist frequency '
+                f'{rate_hz / 2:g} Hz'
+            )
+        sos = butter(2, opts.lowpass_hz, fs=rate_hz, output='sos')
+        correction = sosfiltfilt(sos, correction, axis=0, padlen=min(9, len(ff) - 1))
+    result: FloatArray = ff + opts.gain * correction
+    return result
+
+
+def _check_finite(key: str, value: FloatArray) -> None:
+    if not np.isfinite(value).all():
+        frame = int(np.argwhere(~np.isfinite(value))[0][0])
+        raise LearningError(f'{key}: not finite at frame {frame}')

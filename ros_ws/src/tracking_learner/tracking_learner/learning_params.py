@@ -1,0 +1,64 @@
+"""The learning parameters from a ROS parameter file (``config/learner.yaml``), without ROS.
+
+The ``learn`` command and the ``learner`` node take their defaults from the same file.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+from ament_index_python.packages import get_package_share_directory
+
+from .errors import LearningError
+from .learning import LearningOptions
+
+PACKAGE = 'tracking_learner'
+LEARNING_KEYS = ('gain', 'lowpass_hz', 'actuator_lag_s', 'model_gain')
+
+
+def config_file(name: str) -> Path:
+    """A parameter file of this package: installed ``share/tracking_learner/config``, else
+    the source tree's ``config``."""
+    try:
+        share = Path(get_package_share_directory(PACKAGE)) / 'config' / name
+        if share.is_file():
+            return share
+    except (LookupError, OSError, ValueError):
+        pass
+    return Path(__file__).resolve().parents[1] / 'config' / name
+
+
+def learning_options(path: str | Path | None = None, node: str = 'learner') -> LearningOptions:
+    """The learning options in ``node.ros__parameters`` of a parameter file.
+
+    Raises:
+        LearningError: ``<file>: <key>: <what>`` for a missing file, key or a bad value.
+    """
+    file = Path(path) if path is not None else config_file('learner.yaml')
+    try:
+        document: Any = yaml.safe_load(file.read_text(encoding='utf-8'))
+    except OSError as err:
+        raise LearningError(f'{file}: cannot read it ({err.strerror})') from None
+    except yaml.YAMLError as err:
+        raise LearningError(f'{file}: not YAML ({err})') from None
+    params = (
+        (document or {}).get(node, {}).get('ros__parameters')
+        if isinstance(document, dict)
+        else None
+    )
+    if not isinstance(params, dict):
+        raise LearningError(f'{file}: expected {node}.ros__parameters')
+    values: dict[str, float] = {}
+    for key in LEARNING_KEYS:
+        if key not in params:
+            raise LearningError(f'{file}: {node}.ros__parameters.{key}: missing')
+        value = params[key]
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise LearningError(f'{file}: {key}: expected a number, got {value!r}')
+        values[key] = float(value)
+    try:
+        return LearningOptions(**values)
+    except LearningError as err:
+        raise LearningError(f'{file}: {err}') from None

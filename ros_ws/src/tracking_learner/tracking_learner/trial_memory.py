@@ -1,0 +1,140 @@
+"""What the learner node keeps per trial label, without ROS: the frames of the trial running
+now, by trial time, and the feedforward learned for each label's next iteration.
+
+Frame ``i`` of a trial is the one stamped ``t0 + round(i · 1e9 / rate)`` (the replay's
+stamps, ``mocap_bridge.replay.frame_stamp_ns``); frames whose stamps fall between are
+assigned to the nearest index, frames outside the trial are not used.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from mocap_bridge.replay import frame_stamp_ns
+
+from .learning import LearningOptions, next_feedforward
+from .robot_model import RobotDynamics
+
+FloatArray = npt.NDArray[np.float64]
+
+#: A trial with fewer of its frames recorded than this fraction is not learned from.
+MIN_RECORDED = 0.9
+
+
+@dataclass
+class TrialRecording:
+    """One trial in progress: its commands and the robot's response, by frame index."""
+
+    label: str
+    iteration: int
+    t0_ns: int
+    frames: int
+    rate_hz: float
+    feedforward: FloatArray
+    joints: int
+    desired: FloatArray = field(init=False)
+    position: FloatArray = field(init=False)
+    effort: FloatArray = field(init=False)
+
+    def __post_init__(self) -> None:
+        shape = (self.frames, self.joints)
+        self.desired = np.full(shape, np.nan)
+        self.position = np.full(shape, np.nan)
+        self.effort = np.full(shape, np.nan)
+
+    def index(self, stamp_ns: int) -> int | None:
+        """The frame index of a stamp, or None outside the trial."""
+        i = round((stamp_ns - self.t0_ns) * self.rate_hz / 1e9)
+        return i if 0 <= i < self.frames else None
+
+    def stamps(self) -> list[int]:
+        return [frame_stamp_ns(self.t0_ns, i, self.rate_hz) for i in range(self.frames)]
+
+    @property
+    def recorded(self) -> int:
+        """Frames with both the command and the robot's state."""
+        return int(np.sum(np.isfinite(self.position[:, 0]) & np.isfinite(self.desired[:, 0])))
+
+
+def _fill(values: FloatArray) -> FloatArray:
+    """Missing frames (NaN rows) linearly interpolated from the recorded ones."""
+    good = np.isfinite(values[:, 0])
+    if good.all():
+        return values
+    index = np.arange(len(values))
+    return np.stack(
+        [np.interp(index, index[good], values[good, j]) for j in range(values.shape[1])], axis=1
+    )
+
+
+class TrialMemory:
+    """Learned feedforward per trial label, and the recording of the trial running now.
+
+    Args:
+        names: the robot joints, the order of every array.
+        options: the learning rule.
+        dynamics: the robot's mass matrix and damping (needed when the rule's model term is on).
+        save_dir: if given, each learned feedforward is saved as ``<label>_<k>.npz`` there.
+    """
+
+    def __init__(
+        self,
+        names: tuple[str, ...],
+        options: LearningOptions,
+        dynamics: RobotDynamics | None = None,
+        save_dir: Path | None = None,
+    ) -> None:
+        self.names = names
+        self.options = options
+        self.dynamics = dynamics
+        self.save_dir = save_dir
+        self.learned: dict[str, FloatArray] = {}
+        self.current: TrialRecording | None = None
+
+    def start(
+        self, label: str, iteration: int, t0_ns: int, frames: int, rate_hz: float
+    ) -> TrialRecording:
+        """A trial starts: its feedforward is the one learned for ``label`` (zeros if none, or
+        if the trial has a different length)."""
+        ff = self.learned.get(label)
+        if ff is None or len(ff) != frames:
+            ff = np.zeros((frames, len(self.names)))
+        self.current = TrialRecording(
+            label, iteration, t0_ns, frames, rate_hz, ff, len(self.names)
+        )
+        return self.current
+
+    def finish(self) -> tuple[TrialRecording, FloatArray | None] | None:
+        """The running trial is over: learn from it; returns it and the learned feedforward
+        (None: too few frames recorded to learn from). None if no trial was running."""
+        trial, self.current = self.current, None
+        if trial is None:
+            return None
+        if trial.recorded < MIN_RECORDED * trial.frames:
+            return trial, None
+        position = _fill(trial.position)
+        desired = _fill(trial.desired)
+        model: dict[str, FloatArray] = {}
+        if self.options.uses_model and self.dynamics is not None:
+            model = {
+                'error': desired - position,
+                'mass': self.dynamics.mass(position),
+                'damping': self.dynamics.damping,
+            }
+        ff = next_feedforward(
+            trial.feedforward, _fill(trial.effort), trial.rate_hz, self.options, **model
+        )
+        self.learned[trial.label] = ff
+        if self.save_dir is not None:
+            self.save_dir.mkdir(parents=True, exist_ok=True)
+            np.savez_compressed(
+                self.save_dir / f'{trial.label}_{trial.iteration + 1}.npz',
+                names=np.array(self.names),
+                t=np.arange(trial.frames) / trial.rate_hz,
+                feedforward=ff,
+            )
+        return trial, ff
