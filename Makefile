@@ -22,7 +22,13 @@ help:
 
 setup: $(BUILT)
 
+# Offscreen rendering of the robot for the report (MuJoCo on OSMesa, CPU only).
+APT_PACKAGES = libosmesa6
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
 $(REQ_STAMP): requirements.txt
+	dpkg -s $(APT_PACKAGES) >/dev/null 2>&1 || \
+		{ $(SUDO) apt-get update -qq && $(SUDO) apt-get install -y -qq $(APT_PACKAGES); }
 	test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --disable-pip-version-check pip==26.3
 	$(PY) -m pip install -q --disable-pip-version-check -r requirements.txt

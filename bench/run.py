@@ -9,6 +9,7 @@ Figures:
         including forward kinematics / segment frames), one core.
     limits_batch_fps, limits_stream_ms_p99, lookahead_deviation_rad: bench/bench_limits.py.
     retarget_batch_fps, retarget_stream_ms_p99: retarget_core/bench_retarget.py.
+    sim_realtime_factor, learn_s_per_trial_iteration: bench/bench_robot.py.
     replay_timing_error_ms_p50, replay_timing_error_ms_p99: |arrival − schedule| of the
         ``replay`` node's frames at 1× (the schedule is the frame's stamp), seen by a
         subscriber in another process (so DDS transport is included), over the 10 HDM05
@@ -136,6 +137,9 @@ def main() -> int:
     from retarget_core.bench_retarget import bench_retarget
 
     results.update({k: round(v, 4) for k, v in bench_retarget().items()})
+    from bench_robot import bench_robot
+
+    results.update(bench_robot())
     with domain_id() as domain:
         os.environ['ROS_DOMAIN_ID'] = str(domain)
         trials = sorted((DATA / 'hdm05/amc/rotateArmsBothBackward1Reps').glob('*.amc'))

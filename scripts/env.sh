@@ -12,5 +12,7 @@ source "$_root/ros_ws/install/local_setup.bash"
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
 export ROS_LOG_DIR="${ROS_LOG_DIR:-$_root/log/ros}"
 export PUPPET_ROOT="$_root"
+# offscreen MuJoCo rendering on the CPU (the report's filmstrip)
+export MUJOCO_GL="${MUJOCO_GL:-osmesa}" PYOPENGL_PLATFORM="${PYOPENGL_PLATFORM:-osmesa}"
 mkdir -p "$ROS_LOG_DIR"
 unset _root _nounset

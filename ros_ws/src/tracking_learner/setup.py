@@ -24,6 +24,7 @@ setup(
         'console_scripts': [
             'learn = tracking_learner.learn_cli:main',
             'learner = tracking_learner.learner_node:main',
+            'run_trials = tracking_learner.ros_orchestrator:main',
         ]
     },
 )

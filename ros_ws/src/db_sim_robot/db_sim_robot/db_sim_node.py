@@ -5,9 +5,12 @@ command guard (``safety``). ``db/joint_states`` carries position [rad], velocity
 effort = the torque applied [N·m]; the robot's URDF is published on ``robot_description``.
 
 - ``mode: lockstep`` — the physics advances per command frame by its stamp; each output
-  frame is the state reached at the command's stamp and carries it. A trial start event
-  starts a new stream (the time between trials is not simulated), so a run of trials is
-  deterministic whatever the replay speed.
+  frame is the state reached at the command's stamp and carries it. At a trial's first
+  frame the robot first moves to it (at ``approach_speed`` times its speed limits) and
+  settles (``settle_s``) — simulated time before the trial, as a real robot is brought to
+  its start posture — so every iteration of a trial starts at rest at the same pose; the
+  wall time between trials is not simulated, so a run of trials is deterministic whatever
+  the replay speed.
 - ``mode: live`` — the physics runs on the node's clock at the physics rate with the latest
   command held; an output frame (the command's stamp) follows the first physics step after
   each command, and while the robot holds, one every ``1 / hold_publish_hz`` (stamped now).
@@ -62,6 +65,9 @@ class DBSimParams:
         feedforward_timeout_s: longest wait for a command's feedforward [s].
         initial_position: the robot's pose at start, entries ``JOINT:value`` [rad] (others 0).
         hold_publish_hz: live mode: state frames per second while holding (0 = none).
+        approach_speed: lockstep: speed of the move to a trial's first frame, as a fraction
+            of the speed limits, in (0, 1] (0 = no move: the guard's step limit approaches it).
+        settle_s: lockstep: rest at a trial's first frame before it starts [s].
     """
 
     mode: str = 'lockstep'
@@ -73,8 +79,14 @@ class DBSimParams:
     feedforward_timeout_s: float = 1.0
     initial_position: tuple[str, ...] = ()
     hold_publish_hz: float = 50.0
+    approach_speed: float = 0.5
+    settle_s: float = 0.5
 
     def __post_init__(self) -> None:
+        if not 0.0 <= self.approach_speed <= 1.0:
+            raise DescriptionError(f'approach_speed: expected 0 to 1, got {self.approach_speed}')
+        if not (self.settle_s >= 0 and math.isfinite(self.settle_s)):
+            raise DescriptionError(f'settle_s: expected >= 0, got {self.settle_s}')
         if self.mode not in MODES:
             raise DescriptionError(f'mode: expected one of {MODES}, got {self.mode!r}')
         if self.feedforward not in FEEDFORWARD_MODES:
@@ -253,7 +265,11 @@ class DBSimNode(ros_io.StageNode):
             and c.stamp >= t0
             and (driver.last_stamp_ns is None or driver.last_stamp_ns < t0)
         ):
-            driver.restart()  # a trial's first frame: the time between trials is not simulated
+            # a trial's first frame: the time between trials is not simulated
+            if self.params.approach_speed > 0:
+                driver.approach(c.q, self.params.approach_speed, self.params.settle_s)
+            else:
+                driver.restart()
         state = driver.command(c.stamp, c.q, c.qd, self._take_feedforward(c.stamp))
         self.publish_frame(c.stamp, self.names, state.position, state.velocity, state.effort)
 

@@ -63,11 +63,40 @@ class LockstepDriver:
         self.last_stamp_ns: int | None = None
         self.holds = 0  # silences held
         self._frame: tuple[FloatArray, FloatArray, FloatArray] | None = None
+        # physics time the stamps are ahead of the simulation [s]: the physics runs in whole
+        # steps, the remainder is carried to the next frame (no drift from the stamps)
+        self._owed_s = 0.0
 
     def restart(self) -> None:
         """The next frame starts a new stream (e.g. a new trial): it is approached from the
         robot's current state, within the speed limit."""
         self.last_stamp_ns = None
+        self._frame = None
+
+    def approach(self, q: FloatArray, speed: float, settle_s: float) -> int:
+        """Move the robot to ``q`` and let it settle there, before a stream starts.
+
+        The desired position moves in a straight line, every joint at most ``speed`` times its
+        speed limit (all arrive together), with gravity fed forward; then the robot holds at
+        ``q`` for ``settle_s`` [s]. So every trial starts at rest at its first command. The
+        time is simulated before the stream's first stamp. Returns the physics steps.
+        """
+        sim = self.sim
+        env = self.guard.envelope
+        target = env.clip(q)
+        start = env.clip(sim.q)
+        span = np.abs(target - start) / (speed * env.max_velocity)
+        n = int(np.ceil(float(np.max(span, initial=0.0)) / sim.dt))
+        zero = np.zeros(len(sim.names))
+        for k in range(1, n + 1):
+            q_des = start + (target - start) * (k / n)
+            qd_des = (target - start) / (n * sim.dt)
+            sim.step(q_des, qd_des, sim.gravity_torque(q_des))
+        steps = n + sim.hold(target, settle_s)
+        self.guard.restart(target)
+        self._frame = (target, zero, zero)
+        self.last_stamp_ns = None
+        return steps
 
     def command(
         self, stamp_ns: int, q: FloatArray, qd: FloatArray, tau_ff: FloatArray
@@ -81,14 +110,17 @@ class LockstepDriver:
                 dt = gap
             else:
                 self.holds += 1
-                sim.hold(sim.q, gap - self.period_s)
+                self._owed_s += gap - self.period_s
+                self._owed_s -= sim.hold(sim.q, self._owed_s) * sim.dt
                 self._frame = None
         if self._frame is None or self.last_stamp_ns is None:
-            self.guard.restart(sim.q)
+            if self._frame is None:  # not after approach(): from where the robot is
+                self.guard.restart(sim.q)
             self._frame = (self.guard.last, np.zeros_like(q), tau_ff)
         q_safe, qd_safe = self.guard.apply(q, qd, dt)
         frame = (q_safe, qd_safe, tau_ff)
-        sim.track(self._frame, frame, dt)
+        self._owed_s += dt
+        self._owed_s -= sim.track(self._frame, frame, self._owed_s) * sim.dt
         self._frame = frame
         self.last_stamp_ns = stamp_ns
         return robot_state(sim)

@@ -10,4 +10,6 @@ velocity_limiter:
     lookahead_s: 0.25            # [s] the latency this node adds
     rate_hz: 120.0               # [Hz] until a trial start event gives the rate
     idle_timeout_s: 0.5          # [s] flush the buffer after this long without input
+    continue_across_trials: true # rate-limit a trial's start from the last frame sent; false:
+                                 # each trial from its own first frame (the robot approaches it)
     # joint_limits.<joint>.max_velocity: tighten a velocity limit [rad/s]

@@ -50,6 +50,7 @@ class LimitFilterNode(StageNode):
         self.rate_hz = rate_hz
         self.idle_timeout_s = idle_timeout_s
         self.with_velocity = with_velocity
+        self.continue_across_trials = with_velocity
         self.checker = JointFrameChecker(limits.names, allow_extra=True)
         self.filter = make_filter(rate_hz)
 
@@ -80,7 +81,7 @@ class LimitFilterNode(StageNode):
             self.get_logger().info(f'trial {event.trial}: {event.rate_hz:g} Hz')
             self.rate_hz = event.rate_hz
         previous, self.filter = self.filter, self.make_filter(self.rate_hz)
-        if self.with_velocity:
+        if self.continue_across_trials:
             # the robot is where the last trial left it: the new trial's first frames are
             # rate-limited from there, so no step between trials exceeds the speed limit
             last = getattr(previous, 'last_output', None)

@@ -30,6 +30,10 @@ class VelocityParams:
         lookahead_s: lookahead [s] = the latency this node adds.
         rate_hz: frame rate until a trial start event gives it [Hz].
         idle_timeout_s: flush the buffer after this long without input [s].
+        continue_across_trials: rate-limit a trial's first frames from the last frame sent
+            (no step between trials exceeds the speed limit); false: each trial starts at its
+            own first frame (a repeatable command per iteration; the robot must approach it
+            itself, as ``db_sim`` does in lockstep mode).
     """
 
     default_k_s: float = 0.0
@@ -37,6 +41,7 @@ class VelocityParams:
     lookahead_s: float = 0.25
     rate_hz: float = 120.0
     idle_timeout_s: float = 0.5
+    continue_across_trials: bool = True
 
     def __post_init__(self) -> None:
         for entry in self.k_s:
@@ -75,6 +80,7 @@ class VelocityLimiterNode(LimitFilterNode):
             params.idle_timeout_s,
             with_velocity=True,
         )
+        self.continue_across_trials = params.continue_across_trials
         self.get_logger().info(f'{len(names)} joints, lookahead {params.lookahead_s:g} s')
 
 

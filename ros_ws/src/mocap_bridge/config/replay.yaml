@@ -6,6 +6,7 @@ replay:
     asf: ''                    # '' = find HDM_bd.asf by the file name
     rate_scale: 1.0            # replay speed; .inf = as fast as possible
     iterations: 1
+    first_iteration: 0         # iteration index of the first one (in events and bag names)
     loop: false
     start_delay: 0.0           # [s]
     iteration_pause: 0.5       # [s]

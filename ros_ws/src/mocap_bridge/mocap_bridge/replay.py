@@ -27,6 +27,8 @@ class ReplayOptions:
         asf: skeleton of an AMC file ('' = look it up by the file name).
         rate_scale: replay speed, 1.0 = the file's rate; ``.inf`` = as fast as possible.
         iterations: how many times to play the trial (each one a trial with its events).
+        first_iteration: the iteration index of the first one (an orchestrator that plays
+            each iteration with its own replay process counts on).
         loop: play forever (iterations ignored).
         start_delay: wait before the first frame [s].
         iteration_pause: pause between iterations [s].
@@ -47,6 +49,7 @@ class ReplayOptions:
     asf: str = ''
     rate_scale: float = 1.0
     iterations: int = 1
+    first_iteration: int = 0
     loop: bool = False
     start_delay: float = 0.0
     iteration_pause: float = 0.5
@@ -75,6 +78,8 @@ class ReplayOptions:
                 raise ReplayOptionsError(
                     f'parameter {name!r} must be finite and >= 0, got {value}'
                 )
+        if self.first_iteration < 0:
+            raise ReplayOptionsError("parameter 'first_iteration' must be >= 0")
         if self.wait_for_subscribers < 0:
             raise ReplayOptionsError("parameter 'wait_for_subscribers' must be >= 0")
         if self.wait_for_event_subscribers < -1:

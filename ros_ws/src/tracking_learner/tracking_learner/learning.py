@@ -131,6 +131,7 @@ def next_feedforward(
                 f'{(*ff.shape, ff.shape[1])}'
             )
         _check_finite('tracking error', e)
+        _check_finite('mass matrix', m)
         e_rate = _rate(e, rate_hz)
         missing = np.einsum('nij,nj->ni', m, _rate(e_rate, rate_hz))
         if damping is not None:

@@ -1,0 +1,53 @@
+"""Simulated DB and learning benchmarks (no ROS).
+
+- ``sim_realtime_factor``: simulated seconds per wall second of the DB at 1 kHz with the
+  Python servo in the loop (``DBSimulation.track`` via the lockstep driver, the guard
+  included), executing real limited HDM05 trials; median over repeats.
+- ``learn_s_per_trial_iteration``: wall time of ``offline.learn`` (5 iterations, shipped
+  learning parameters, model term included) divided by the iterations, per HDM05 trial
+  (retargeting and limits excluded); the median over the trials.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def bench_robot(repeats: int = 5) -> dict[str, float]:
+    import numpy as np
+
+    from db_sim_robot.simulation import DBSimulation
+    from tracking_learner.learning_params import learning_options
+    from tracking_learner.offline import execute, learn
+    from tracking_learner.trial_pipeline import limited_trial
+
+    amc = sorted((ROOT / 'data/mocap/hdm05/amc').rglob('*.amc'))
+    trials = [limited_trial(path) for path in amc[::4]]
+    sim = DBSimulation(trials[0].names)
+    factors = []
+    for _ in range(repeats):
+        simulated = 0.0
+        start = time.perf_counter()
+        for trial in trials:
+            execute(sim, trial, np.zeros_like(trial.q_desired))
+            simulated += sim.time
+        factors.append(simulated / (time.perf_counter() - start))
+    options = learning_options()
+    per_iteration = []
+    for trial in trials:
+        start = time.perf_counter()
+        learn(trial, 5, options, sim=sim)
+        per_iteration.append((time.perf_counter() - start) / 5)
+    return {
+        'sim_realtime_factor': round(statistics.median(factors), 1),
+        'learn_s_per_trial_iteration': round(statistics.median(per_iteration), 4),
+    }
+
+
+if __name__ == '__main__':
+    for key, value in bench_robot().items():
+        print(f'{key:32} {value}')

@@ -1,0 +1,335 @@
+"""``run_trials --trials FILES --iterations K --out DIR [--mode lockstep|live]``: the main job.
+
+Starts the graph — ``record``, ``ik_mapper``, ``joint_limit_scaler``, ``velocity_limiter``,
+``db_sim``, ``learner`` — as separate processes, each with its package's parameter file from
+``config/`` (plus the few overrides this run needs: the output folders, the simulator's
+mode, and in lockstep mode trials that start at their own first frame), waits until every
+topic has its publishers and subscribers, then plays each trial K + 1 times, each time in its own ``replay`` process (iteration index ``first_iteration``).
+After each play it waits until the trial's bag is closed and, before the next iteration,
+until the learner has saved the feedforward learned from it, and checks from the bag that
+every stage holds every frame. One bag per trial and iteration lands in ``DIR/bags/``, the
+learned feedforward in ``DIR/feedforward/``, node logs in ``DIR/logs/``, and ``DIR/run.json``
+lists the trials with their RMS tracking error per iteration.
+
+Every process is stopped with SIGINT at the end and must exit 0. A node that dies, or a
+stage that loses frames, ends the run with exit code 1, naming the node and showing its log
+tail. Bad arguments: one line and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import glob
+import json
+import math
+import os
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from ament_index_python.packages import get_package_share_directory
+from rosbags.typesys import Stores, get_typestore
+
+from mocap_bridge import ros_io
+from mocap_bridge.bag import read_bag
+from mocap_bridge.graph import NodeProcess, NodeProcessError, child_env
+
+from .assessment import rms_error
+from .errors import LearningError
+
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+
+#: (package, executable): the graph's nodes besides the replay, in start order.
+NODES = (
+    ('mocap_bridge', 'record'),
+    ('retarget_core', 'ik_mapper'),
+    ('limit_filters', 'joint_limit_scaler'),
+    ('limit_filters', 'velocity_limiter'),
+    ('db_sim_robot', 'db_sim'),
+    ('tracking_learner', 'learner'),
+)
+
+#: topic → (publishers, subscribers) before a trial may start (the replay adds its own).
+ENDPOINTS = {
+    'human/joint_states': (0, 2),  # → ik_mapper, record
+    'retarget/joint_states': (1, 2),  # ik_mapper → scaler, record
+    'limits/position/joint_states': (1, 2),  # scaler → limiter, record
+    'limits/velocity/joint_states': (1, 3),  # limiter → db_sim, learner, record
+    'db/joint_states': (1, 2),  # db_sim → learner, record
+    'feedforward/effort': (1, 2),  # learner → db_sim, record
+    ros_io.TRIAL_EVENTS: (0, 6),  # every node listens
+}
+
+#: Stages whose frames a trial's bag must hold in full (one per replayed frame).
+STAGE_TOPICS = (
+    '/human/joint_states',
+    '/retarget/joint_states',
+    '/limits/position/joint_states',
+    '/limits/velocity/joint_states',
+    '/db/joint_states',
+    '/feedforward/effort',
+)
+
+
+def config_file(package: str, node: str) -> Path:
+    """The installed parameter file ``share/<package>/config/<node>.yaml``."""
+    return Path(get_package_share_directory(package)) / 'config' / f'{node}.yaml'
+
+
+def trial_files(patterns: Sequence[str]) -> list[Path]:
+    """Files named or matched by ``patterns`` (globs), in order, without repeats.
+
+    Raises:
+        LearningError: a pattern that matches no file.
+    """
+    files: list[Path] = []
+    for pattern in patterns:
+        matched = sorted(glob.glob(pattern)) or ([pattern] if Path(pattern).is_file() else [])
+        if not matched:
+            raise LearningError(f'--trials: no file matches {pattern!r}')
+        files.extend(Path(m).resolve() for m in matched if Path(m).resolve() not in files)
+    return files
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """What ``run_trials`` was asked to do."""
+
+    trials: tuple[Path, ...]
+    iterations: int
+    out: Path
+    mode: str = 'lockstep'
+    rate_scale: float = 1.0
+    timeout_s: float = 120.0
+
+
+class GraphFailed(Exception):
+    """A node died, exited badly or a stage lost frames (the message says which)."""
+
+
+def frames_of(bag: Path, topics: Sequence[str]) -> dict[str, list[object]]:
+    """The deserialized messages per topic of a bag."""
+    out: dict[str, list[object]] = {topic: [] for topic in topics}
+    for message in read_bag(bag):
+        if message.topic in out:
+            out[message.topic].append(TYPESTORE.deserialize_cdr(message.data, message.msgtype))
+    return out
+
+
+def check_bag(bag: Path, frames: int) -> float:
+    """Check that every stage holds every frame of the trial; the RMS tracking error [rad].
+
+    Raises:
+        GraphFailed: naming the topic that is short of frames.
+    """
+    msgs = frames_of(bag, STAGE_TOPICS)
+    stamps = {ros_io.stamp_ns(m.header.stamp) for m in msgs['/human/joint_states']}  # type: ignore[attr-defined]
+    for topic in STAGE_TOPICS:
+        have = {ros_io.stamp_ns(m.header.stamp) for m in msgs[topic]}  # type: ignore[attr-defined]
+        if len(have & stamps) < frames:
+            raise GraphFailed(f'{bag.name}: {topic} holds {len(have & stamps)} of {frames} frames')
+    command = {
+        ros_io.stamp_ns(m.header.stamp): m.position for m in msgs['/limits/velocity/joint_states']
+    }  # type: ignore[attr-defined]
+    robot = [(ros_io.stamp_ns(m.header.stamp), m.position) for m in msgs['/db/joint_states']]  # type: ignore[attr-defined]
+    pairs = [(command[s], q) for s, q in robot if s in command]
+    return rms_error(np.array([c for c, _ in pairs]), np.array([q for _, q in pairs]))
+
+
+class Orchestrator:
+    """Starts the graph, plays the trials, stops the graph (see the module docstring)."""
+
+    def __init__(self, options: RunOptions, env: dict[str, str]) -> None:
+        self.options = options
+        self.env = env
+        out = options.out
+        self.bags, self.learned, self.logs = out / 'bags', out / 'feedforward', out / 'logs'
+        lockstep = options.mode == 'lockstep'
+        overrides: dict[str, dict[str, object]] = {
+            'record': {'output_dir': str(self.bags)},
+            # lockstep: each iteration's command starts at the trial's own first frame, and
+            # the simulator brings the robot there before it (a repeatable trial to learn on)
+            'velocity_limiter': {'continue_across_trials': not lockstep},
+            'db_sim': {'mode': options.mode, 'feedforward': 'wait' if lockstep else 'optional'},
+            'learner': {'save_dir': str(self.learned)},
+        }
+        self.nodes = [
+            NodeProcess(
+                package,
+                name,
+                log_dir=self.logs,
+                env=env,
+                params_files=[config_file(package, name)],
+                params=overrides.get(name),
+            )
+            for package, name in NODES
+        ]
+
+    def _check_alive(self) -> None:
+        for node in self.nodes:
+            if not node.running():
+                code = node.wait(0)
+                raise GraphFailed(f'node {node.name} exited (code {code}):\n{node.log_tail()}')
+
+    def _wait(self, condition: object, what: str) -> None:
+        deadline = time.monotonic() + self.options.timeout_s
+        while not condition():  # type: ignore[operator]
+            self._check_alive()
+            if time.monotonic() > deadline:
+                raise GraphFailed(
+                    f'timed out after {self.options.timeout_s:g} s waiting for {what}'
+                )
+            time.sleep(0.05)
+
+    def start(self) -> None:
+        import rclpy
+
+        for node in self.nodes:
+            node.start()
+        rclpy.init()
+        try:
+            probe = rclpy.create_node('run_trials_probe')
+            try:
+                ros_io.wait_for_graph(probe, ENDPOINTS, timeout=self.options.timeout_s)
+            except TimeoutError as err:
+                self._check_alive()
+                raise GraphFailed(str(err)) from None
+            finally:
+                probe.destroy_node()
+        finally:
+            rclpy.shutdown()
+
+    def play(self, trial: Path, iteration: int) -> tuple[int, float]:
+        """Play one iteration of a trial; (frames, RMS tracking error [rad])."""
+        label = trial.stem
+        replay = NodeProcess(
+            'mocap_bridge',
+            'replay',
+            log_dir=self.logs,
+            env=self.env,
+            params_files=[config_file('mocap_bridge', 'replay')],
+            params={
+                'file': str(trial),
+                'first_iteration': iteration,
+                'rate_scale': self.options.rate_scale,
+                'wait_for_subscribers': 2,
+                'wait_for_event_subscribers': 6,
+                'wait_timeout': self.options.timeout_s,
+            },
+            node_name='replay',
+        ).start()
+        self._wait(lambda: not replay.running(), f'the replay of {label}')
+        code = replay.stop()
+        if code != 0:
+            raise GraphFailed(f'node replay ({trial}) exited {code}:\n{replay.log_tail()}')
+        bag = self.bags / f'{label}_iter{iteration}'
+        learned = self.learned / f'{label}_{iteration + 1}.npz'
+        self._wait(lambda: (bag / 'metadata.yaml').exists(), f'the bag {bag.name} to close')
+        self._wait(learned.exists, f'the learner to learn from {bag.name}')
+        frames = sum(1 for m in read_bag(bag) if m.topic == '/human/joint_states')
+        return frames, check_bag(bag, frames)
+
+    def stop(self) -> dict[str, int]:
+        return {node.name: node.stop() for node in self.nodes}
+
+    def run(self) -> dict[str, list[float]]:
+        """Every trial, K + 1 times; RMS tracking error per trial label and iteration."""
+        results: dict[str, list[float]] = {}
+        trials = self.options.trials
+        for n, trial in enumerate(trials, 1):
+            rms = results.setdefault(trial.stem, [])
+            for k in range(self.options.iterations + 1):
+                start = time.monotonic()
+                frames, error = self.play(trial, k)
+                rms.append(error)
+                print(
+                    f'[{n}/{len(trials)}] {trial.stem} iteration {k}: {frames} frames, '
+                    f'rms {error:.4f} rad, {time.monotonic() - start:.1f} s',
+                    flush=True,
+                )
+        return results
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog='run_trials', description='Trials through the ROS graph with learning, recorded.'
+    )
+    parser.add_argument('--trials', nargs='+', required=True, help='motion files or globs')
+    parser.add_argument('--iterations', type=int, default=2, help='learning iterations (2)')
+    parser.add_argument('--out', type=Path, required=True, help='output directory')
+    parser.add_argument('--mode', choices=('lockstep', 'live'), default='lockstep')
+    parser.add_argument('--rate-scale', type=float, default=1.0, help='replay speed (1; inf)')
+    parser.add_argument('--timeout', type=float, default=120.0, help='longest wait [s] (120)')
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.iterations < 0:
+            raise LearningError(f'--iterations: expected >= 0, got {args.iterations}')
+        if not (args.rate_scale > 0):
+            raise LearningError(f'--rate-scale: expected > 0, got {args.rate_scale}')
+        options = RunOptions(
+            tuple(trial_files(args.trials)),
+            args.iterations,
+            args.out.resolve(),
+            args.mode,
+            args.rate_scale,
+            args.timeout,
+        )
+    except LearningError as err:
+        print(f'run_trials: {err}', file=sys.stderr)
+        return 2
+    options.out.mkdir(parents=True, exist_ok=True)
+    env = child_env(None, {'ROS_LOG_DIR': str(options.out / 'logs' / 'ros')})
+    orchestrator = Orchestrator(options, env)
+    start = time.monotonic()
+    code = 0
+    results: dict[str, list[float]] = {}
+    try:
+        orchestrator.start()
+        print(
+            f'graph up ({len(orchestrator.nodes)} nodes, {options.mode} mode, domain '
+            f'{os.environ.get("ROS_DOMAIN_ID", "0")}); {len(options.trials)} trials × '
+            f'{options.iterations + 1}',
+            flush=True,
+        )
+        results = orchestrator.run()
+    except (GraphFailed, NodeProcessError) as err:
+        print(f'run_trials: {err}', file=sys.stderr)
+        code = 1
+    except KeyboardInterrupt:
+        print('run_trials: interrupted', file=sys.stderr)
+        code = 130
+    finally:
+        codes = orchestrator.stop()
+    bad = {name: c for name, c in codes.items() if c != 0}
+    if bad:
+        for node in orchestrator.nodes:
+            if node.name in bad:
+                print(
+                    f'run_trials: node {node.name} exited {bad[node.name]}:\n{node.log_tail()}',
+                    file=sys.stderr,
+                )
+        code = code or 1
+    summary = {
+        'trials': [str(t) for t in options.trials],
+        'iterations': options.iterations,
+        'mode': options.mode,
+        'rate_scale': options.rate_scale if math.isfinite(options.rate_scale) else 'inf',
+        'rms_rad': results,
+        'exit_codes': codes,
+        'wall_s': round(time.monotonic() - start, 1),
+    }
+    (options.out / 'run.json').write_text(json.dumps(summary, indent=1) + '\n', encoding='utf-8')
+    if code == 0:
+        print(f'{sum(map(len, results.values()))} trial runs recorded in {orchestrator.bags}')
+    return code
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
