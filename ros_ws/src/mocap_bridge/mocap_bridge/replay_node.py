@@ -107,7 +107,8 @@ class ReplayNode(Node):
             t0_ns = self.get_clock().now().nanoseconds + round(START_LEAD_S * 1e9)
             t0_mono = time.monotonic() + START_LEAD_S
             sent_before = self.sent
-            self._event('start', opts.first_iteration + iteration, t0_ns, int(self.finite.sum()))
+            index = opts.first_iteration + iteration
+            self._event('start', index, t0_ns, int(self.finite.sum()))
             self.event_pub.wait_for_all_acked(timeout=Duration(seconds=START_LEAD_S))
             for i in range(motion.frames):
                 delay = (
@@ -126,9 +127,9 @@ class ReplayNode(Node):
                 self.joint_pub.publish(msg)
                 self.sent += 1
             last_ns = frame_stamp_ns(t0_ns, motion.frames - 1, motion.rate_hz)
-            self._event('end', opts.first_iteration + iteration, last_ns, self.sent - sent_before)
+            self._event('end', index, last_ns, self.sent - sent_before)
             self.get_logger().info(
-                f'trial {self.trial} iteration {opts.first_iteration + iteration}: sent {self.sent - sent_before} '
+                f'trial {self.trial} iteration {index}: sent {self.sent - sent_before} '
                 f'frames, dropped {self.dropped} non-finite frames so far'
             )
             iteration += 1

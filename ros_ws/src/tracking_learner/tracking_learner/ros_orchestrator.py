@@ -4,7 +4,8 @@ Starts the graph — ``record``, ``ik_mapper``, ``joint_limit_scaler``, ``veloci
 ``db_sim``, ``learner`` — as separate processes, each with its package's parameter file from
 ``config/`` (plus the few overrides this run needs: the output folders, the simulator's
 mode, and in lockstep mode trials that start at their own first frame), waits until every
-topic has its publishers and subscribers, then plays each trial K + 1 times, each time in its own ``replay`` process (iteration index ``first_iteration``).
+topic has its publishers and subscribers, then plays each trial K + 1 times, each time in
+its own ``replay`` process (iteration index ``first_iteration``).
 After each play it waits until the trial's bag is closed and, before the next iteration,
 until the learner has saved the feedforward learned from it, and checks from the bag that
 every stage holds every frame. One bag per trial and iteration lands in ``DIR/bags/``, the
