@@ -13,6 +13,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -25,6 +26,7 @@ setup(
             'learn = tracking_learner.learn_cli:main',
             'learner = tracking_learner.learner_node:main',
             'run_trials = tracking_learner.ros_orchestrator:main',
+            'report = tracking_learner.report_cli:main',
         ]
     },
 )

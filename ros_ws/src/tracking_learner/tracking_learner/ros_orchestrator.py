@@ -31,38 +31,17 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from ament_index_python.packages import get_package_share_directory
 from rosbags.typesys import Stores, get_typestore
 
 from mocap_bridge import ros_io
 from mocap_bridge.bag import read_bag
 from mocap_bridge.graph import NodeProcess, NodeProcessError, child_env
 
+from . import graph_spec
 from .assessment import rms_error
 from .errors import LearningError
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
-
-#: (package, executable): the graph's nodes besides the replay, in start order.
-NODES = (
-    ('mocap_bridge', 'record'),
-    ('retarget_core', 'ik_mapper'),
-    ('limit_filters', 'joint_limit_scaler'),
-    ('limit_filters', 'velocity_limiter'),
-    ('db_sim_robot', 'db_sim'),
-    ('tracking_learner', 'learner'),
-)
-
-#: topic → (publishers, subscribers) before a trial may start (the replay adds its own).
-ENDPOINTS = {
-    'human/joint_states': (0, 2),  # → ik_mapper, record
-    'retarget/joint_states': (1, 2),  # ik_mapper → scaler, record
-    'limits/position/joint_states': (1, 2),  # scaler → limiter, record
-    'limits/velocity/joint_states': (1, 3),  # limiter → db_sim, learner, record
-    'db/joint_states': (1, 2),  # db_sim → learner, record
-    'feedforward/effort': (1, 2),  # learner → db_sim, record
-    ros_io.TRIAL_EVENTS: (0, 6),  # every node listens
-}
 
 #: Stages whose frames a trial's bag must hold in full (one per replayed frame).
 STAGE_TOPICS = (
@@ -73,11 +52,6 @@ STAGE_TOPICS = (
     '/db/joint_states',
     '/feedforward/effort',
 )
-
-
-def config_file(package: str, node: str) -> Path:
-    """The installed parameter file ``share/<package>/config/<node>.yaml``."""
-    return Path(get_package_share_directory(package)) / 'config' / f'{node}.yaml'
 
 
 def trial_files(patterns: Sequence[str]) -> list[Path]:
@@ -159,14 +133,14 @@ class Orchestrator:
         }
         self.nodes = [
             NodeProcess(
-                package,
-                name,
+                node.package,
+                node.executable,
                 log_dir=self.logs,
                 env=env,
-                params_files=[config_file(package, name)],
-                params=overrides.get(name),
+                params_files=[node.config()],
+                params=overrides.get(node.executable),
             )
-            for package, name in NODES
+            for node in graph_spec.NODES
         ]
 
     def _check_alive(self) -> None:
@@ -194,7 +168,9 @@ class Orchestrator:
         try:
             probe = rclpy.create_node('run_trials_probe')
             try:
-                ros_io.wait_for_graph(probe, ENDPOINTS, timeout=self.options.timeout_s)
+                ros_io.wait_for_graph(
+                    probe, graph_spec.endpoints(), timeout=self.options.timeout_s
+                )
             except TimeoutError as err:
                 self._check_alive()
                 raise GraphFailed(str(err)) from None
@@ -211,13 +187,13 @@ class Orchestrator:
             'replay',
             log_dir=self.logs,
             env=self.env,
-            params_files=[config_file('mocap_bridge', 'replay')],
+            params_files=[graph_spec.REPLAY.config()],
             params={
                 'file': str(trial),
                 'first_iteration': iteration,
                 'rate_scale': self.options.rate_scale,
                 'wait_for_subscribers': 2,
-                'wait_for_event_subscribers': 6,
+                'wait_for_event_subscribers': graph_spec.endpoints()[graph_spec.TRIAL_EVENTS][1],
                 'wait_timeout': self.options.timeout_s,
             },
             node_name='replay',
