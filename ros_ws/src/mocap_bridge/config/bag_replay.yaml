@@ -7,5 +7,6 @@ bag_replay:
     start_delay: 0.0          # [s]
     wait_for_subscribers: 0   # wait for this many subscribers on each wait_topics entry
     wait_topics: [human/joint_states, trial/events]
+    wait_for_event_subscribers: -1  # trial/events: wait for this many instead; -1 = as above
     wait_timeout: 10.0        # [s]
     exit_when_done: true

@@ -35,6 +35,8 @@ class BagReplayOptions:
         start_delay: wait before the first message [s].
         wait_for_subscribers: wait until this many subscriptions match each ``wait_topics``.
         wait_topics: the topics whose subscribers are awaited (graph topics).
+        wait_for_event_subscribers: for ``trial/events`` among them, wait for this many
+            instead (every buffering stage listens to events; -1 = ``wait_for_subscribers``).
         wait_timeout: give up waiting after this long [s] (then start, with a warning).
         exit_when_done: end the process after the last message.
     """
@@ -45,6 +47,7 @@ class BagReplayOptions:
     start_delay: float = 0.0
     wait_for_subscribers: int = 0
     wait_topics: tuple[str, ...] = (ros_io.HUMAN_JOINT_STATES, ros_io.TRIAL_EVENTS)
+    wait_for_event_subscribers: int = -1
     wait_timeout: float = 10.0
     exit_when_done: bool = True
 
@@ -61,6 +64,8 @@ class BagReplayOptions:
                 raise BagReplayOptionsError(f'parameter {name!r} must be finite and >= 0')
         if self.wait_for_subscribers < 0:
             raise BagReplayOptionsError("parameter 'wait_for_subscribers' must be >= 0")
+        if self.wait_for_event_subscribers < -1:
+            raise BagReplayOptionsError("parameter 'wait_for_event_subscribers' must be >= -1")
         unknown = [t for t in self.wait_topics if t not in ros_io.GRAPH_TOPICS]
         if unknown:
             raise BagReplayOptionsError(
@@ -102,17 +107,18 @@ class BagReplayNode(Node):
 
     def _play(self) -> None:
         opts = self.options
-        if opts.wait_for_subscribers:
-            publishers = [
-                self.publishers_by_topic.get(self.resolve_topic_name(topic))
-                or self.create_publisher(
-                    ros_io.message_class(ros_io.GRAPH_TOPICS[topic]), topic, ros_io.qos_for(topic)
-                )
-                for topic in opts.wait_topics
-            ]
-            ros_io.wait_for_subscribers(
-                self, publishers, opts.wait_for_subscribers, opts.wait_timeout, self._stop
+        events = opts.wait_for_event_subscribers
+        for topic in opts.wait_topics:
+            count = events if topic == ros_io.TRIAL_EVENTS and events >= 0 else None
+            count = opts.wait_for_subscribers if count is None else count
+            if not count:
+                continue
+            publisher = self.publishers_by_topic.get(
+                self.resolve_topic_name(topic)
+            ) or self.create_publisher(
+                ros_io.message_class(ros_io.GRAPH_TOPICS[topic]), topic, ros_io.qos_for(topic)
             )
+            ros_io.wait_for_subscribers(self, [publisher], count, opts.wait_timeout, self._stop)
         if self._stop.wait(opts.start_delay):
             return
         t0_log = self.messages[0].log_time_ns

@@ -22,7 +22,7 @@ With the defaults — ``γ = 1``, no filter, ``T = 0``, ``β = 0`` — this is t
 Measured on the HDM05 trials (README of this package): the paper's rule alone does not
 converge on our simulated DB (the fast, velocity-limited arm motions put most of the lag
 error near the servo's crossover, where feedback-error learning amplifies it); the shipped
-``config/learning.yaml`` turns on the lag and model terms and the filter.
+``config/learner.yaml`` turns on the lag and model terms and the filter.
 """
 
 from __future__ import annotations

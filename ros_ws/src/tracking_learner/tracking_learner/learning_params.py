@@ -41,16 +41,15 @@ def learning_options(path: str | Path | None = None, node: str = 'learner') -> L
         document: Any = yaml.safe_load(file.read_text(encoding='utf-8'))
     except OSError as err:
         raise LearningError(f'{file}: cannot read it ({err.strerror})') from None
+    except UnicodeDecodeError:
+        raise LearningError(f'{file}: not a text file (UTF-8 expected)') from None
     except yaml.YAMLError as err:  # one line: where, and what the parser found
         mark = getattr(err, 'problem_mark', None)
         where = f':{mark.line + 1}' if mark is not None else ''
         problem = ' '.join(str(getattr(err, 'problem', None) or err).split())
         raise LearningError(f'{file}{where}: not YAML ({problem})') from None
-    params = (
-        (document or {}).get(node, {}).get('ros__parameters')
-        if isinstance(document, dict)
-        else None
-    )
+    section = document.get(node) if isinstance(document, dict) else None
+    params = section.get('ros__parameters') if isinstance(section, dict) else None
     if not isinstance(params, dict):
         raise LearningError(f'{file}: expected {node}.ros__parameters')
     values: dict[str, float] = {}

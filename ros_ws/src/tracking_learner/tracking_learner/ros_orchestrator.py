@@ -36,6 +36,7 @@ from rosbags.typesys import Stores, get_typestore
 from mocap_bridge import ros_io
 from mocap_bridge.bag import read_bag
 from mocap_bridge.graph import NodeProcess, NodeProcessError, child_env
+from mocap_bridge.trial import TrialEvent
 
 from . import graph_spec
 from .assessment import rms_error
@@ -62,7 +63,7 @@ def trial_files(patterns: Sequence[str]) -> list[Path]:
     """
     files: list[Path] = []
     for pattern in patterns:
-        matched = sorted(glob.glob(pattern)) or ([pattern] if Path(pattern).is_file() else [])
+        matched = sorted(glob.glob(pattern)) or ([pattern] if Path(pattern).exists() else [])
         if not matched:
             raise LearningError(f'--trials: no file matches {pattern!r}')
         files.extend(Path(m).resolve() for m in matched if Path(m).resolve() not in files)
@@ -179,29 +180,43 @@ class Orchestrator:
         finally:
             rclpy.shutdown()
 
-    def play(self, trial: Path, iteration: int) -> tuple[int, float]:
-        """Play one iteration of a trial; (frames, RMS tracking error [rad])."""
-        label = trial.stem
-        replay = NodeProcess(
-            'mocap_bridge',
-            'replay',
-            log_dir=self.logs,
-            env=self.env,
-            params_files=[graph_spec.REPLAY.config()],
-            params={
+    def _source(self, trial: Path, iteration: int) -> NodeProcess:
+        """The process that plays one iteration: ``replay`` of a motion file, or
+        ``bag_replay`` of a recorded trial bag's human topics (its own events included)."""
+        events = graph_spec.endpoints()[graph_spec.TRIAL_EVENTS][1]
+        common = {'rate_scale': self.options.rate_scale, 'wait_timeout': self.options.timeout_s}
+        if trial.is_dir():
+            node, params = graph_spec.BAG_REPLAY, {
+                'bag': str(trial),
+                'topics': [f'/{t}' for t in graph_spec.BAG_REPLAY.publishes],
+                'wait_for_subscribers': 2,
+                'wait_for_event_subscribers': events,
+                **common,
+            }
+        else:
+            node, params = graph_spec.REPLAY, {
                 'file': str(trial),
                 'first_iteration': iteration,
-                'rate_scale': self.options.rate_scale,
                 'wait_for_subscribers': 2,
-                'wait_for_event_subscribers': graph_spec.endpoints()[graph_spec.TRIAL_EVENTS][1],
-                'wait_timeout': self.options.timeout_s,
-            },
-            node_name='replay',
-        ).start()
-        self._wait(lambda: not replay.running(), f'the replay of {label}')
-        code = replay.stop()
+                'wait_for_event_subscribers': events,
+                **common,
+            }
+        return NodeProcess(
+            node.package,
+            node.executable,
+            log_dir=self.logs,
+            env=self.env,
+            params_files=[node.config()],
+            params=params,
+        )
+
+    def play(self, trial: Path, label: str, iteration: int) -> tuple[int, float]:
+        """Play one iteration of a trial; (frames, RMS tracking error [rad])."""
+        source = self._source(trial, iteration).start()
+        self._wait(lambda: not source.running(), f'{source.name} of {trial.name}')
+        code = source.stop()
         if code != 0:
-            raise GraphFailed(f'node replay ({trial}) exited {code}:\n{replay.log_tail()}')
+            raise GraphFailed(f'node {source.name} ({trial}) exited {code}:\n{source.log_tail()}')
         bag = self.bags / f'{label}_iter{iteration}'
         learned = self.learned / f'{label}_{iteration + 1}.npz'
         self._wait(lambda: (bag / 'metadata.yaml').exists(), f'the bag {bag.name} to close')
@@ -212,29 +227,59 @@ class Orchestrator:
     def stop(self) -> dict[str, int]:
         return {node.name: node.stop() for node in self.nodes}
 
+    def plays(self) -> list[tuple[Path, str, int]]:
+        """(source, trial label, iteration) in playing order: each motion file K + 1 times,
+        each recorded bag once (its label and iteration are its trial's)."""
+        out: list[tuple[Path, str, int]] = []
+        for trial in self.options.trials:
+            if trial.is_dir():
+                event = bag_trial(trial)
+                out.append((trial, event.trial, event.iteration))
+            else:
+                out.extend((trial, trial.stem, k) for k in range(self.options.iterations + 1))
+        return out
+
     def run(self) -> dict[str, list[float]]:
-        """Every trial, K + 1 times; RMS tracking error per trial label and iteration."""
+        """Every play; RMS tracking error per trial label, in iteration order."""
         results: dict[str, list[float]] = {}
-        trials = self.options.trials
-        for n, trial in enumerate(trials, 1):
-            rms = results.setdefault(trial.stem, [])
-            for k in range(self.options.iterations + 1):
-                start = time.monotonic()
-                frames, error = self.play(trial, k)
-                rms.append(error)
-                print(
-                    f'[{n}/{len(trials)}] {trial.stem} iteration {k}: {frames} frames, '
-                    f'rms {error:.4f} rad, {time.monotonic() - start:.1f} s',
-                    flush=True,
-                )
+        plays = self.plays()
+        for n, (trial, label, k) in enumerate(plays, 1):
+            start = time.monotonic()
+            frames, error = self.play(trial, label, k)
+            results.setdefault(label, []).append(error)
+            print(
+                f'[{n}/{len(plays)}] {label} iteration {k}: {frames} frames, '
+                f'rms {error:.4f} rad, {time.monotonic() - start:.1f} s',
+                flush=True,
+            )
         return results
+
+
+def bag_trial(bag: Path) -> TrialEvent:
+    """The start event of a recorded trial bag.
+
+    Raises:
+        LearningError: the bag holds no trial start event.
+    """
+    for message in read_bag(bag):
+        if message.topic == f'/{graph_spec.TRIAL_EVENTS}':
+            event = TrialEvent.from_json(TYPESTORE.deserialize_cdr(message.data, message.msgtype).data)
+            if event.kind == 'start':
+                return event
+    raise LearningError(f'{bag}: no trial start event on /{graph_spec.TRIAL_EVENTS}')
 
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='run_trials', description='Trials through the ROS graph with learning, recorded.'
     )
-    parser.add_argument('--trials', nargs='+', required=True, help='motion files or globs')
+    parser.add_argument(
+        '--trials',
+        nargs='+',
+        required=True,
+        help='motion files (each played K + 1 times) or recorded trial bags (each played once: '
+        'its human topics and events), or globs of them',
+    )
     parser.add_argument('--iterations', type=int, default=2, help='learning iterations (2)')
     parser.add_argument('--out', type=Path, required=True, help='output directory')
     parser.add_argument('--mode', choices=('lockstep', 'live'), default='lockstep')

@@ -1,0 +1,18 @@
+"""Test set-up: the package and the packages it builds on importable from a source checkout."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+SRC = HERE.parents[1]
+for _path in (
+    SRC / 'retarget_core',
+    SRC / 'limit_filters',
+    SRC / 'mocap_bridge',
+    SRC / 'db_sim_robot',
+    HERE.parent,  # tracking_learner, first
+):
+    if str(_path) not in sys.path:
+        sys.path.insert(0, str(_path))
