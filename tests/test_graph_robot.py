@@ -1,5 +1,5 @@
 """The whole graph as separate processes: replay → ik_mapper → joint_limit_scaler →
-velocity_limiter → db_sim ⇄ learner, all recorded.
+velocity_limiter → db_sim ⇄ learner, all recorded, started by ``run_trials``.
 
 launch_testing style (real executables on a private DDS domain, readiness polled, exit codes
 checked). Lockstep mode is driven by the frames' stamps alone, so the same trial replayed at
@@ -10,21 +10,19 @@ first (and must track better).
 
 from __future__ import annotations
 
+import json
 import math
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 from rosbags.typesys import Stores, get_typestore
-from test_graph_pipeline import probe_graph  # noqa: I001  (tests/ is on the path)
 
 from db_sim_robot.description import load_limits, load_robot_config
 from mocap_bridge.bag import read_bag
-from mocap_bridge.graph import NodeProcess, child_env, wait_until
 from mocap_bridge.readers import read_motion
 from tracking_learner.assessment import rms_error
-from tracking_learner.learning_params import config_file
+from tracking_learner.ros_orchestrator import main as run_trials
 
 ROOT = Path(__file__).resolve().parents[1]
 TRIALS = ROOT / 'data/mocap/hdm05/amc/rotateArmsBothBackward1Reps'
@@ -33,73 +31,18 @@ TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 ITERATIONS = 2
 
 
-def run_robot_graph(tmp_path: Path, domain: int, rate_scale: float) -> list[Path]:
-    env = child_env(domain, {'ROS_LOG_DIR': str(tmp_path / 'ros_log')})
-    logs = tmp_path / 'logs'
-    nodes = [
-        NodeProcess(
-            'mocap_bridge',
-            'record',
-            log_dir=logs,
-            env=env,
-            params={'output_dir': str(tmp_path / 'bags')},
-        ),
-        NodeProcess('retarget_core', 'ik_mapper', log_dir=logs, env=env),
-        NodeProcess('limit_filters', 'joint_limit_scaler', log_dir=logs, env=env),
-        NodeProcess('limit_filters', 'velocity_limiter', log_dir=logs, env=env),
-        NodeProcess(
-            'db_sim_robot',
-            'db_sim',
-            log_dir=logs,
-            env=env,
-            params={'mode': 'lockstep', 'feedforward': 'wait'},
-        ),
-        NodeProcess(
-            'tracking_learner',
-            'learner',
-            log_dir=logs,
-            env=env,
-            params_files=[config_file('learner.yaml')],
-            params={'save_dir': str(tmp_path / 'learned')},
-        ),
-    ]
-    for node in nodes:
-        node.start()
-    probe_graph(
-        domain,
-        {
-            'retarget/joint_states': (1, 2),
-            'limits/position/joint_states': (1, 2),
-            'limits/velocity/joint_states': (1, 3),  # → db_sim, learner, recorder
-            'db/joint_states': (1, 2),  # → learner, recorder
-            'feedforward/effort': (1, 2),  # → db_sim, recorder
-            'human/joint_states': (0, 2),
-        },
-    )
-    replay = NodeProcess(
-        'mocap_bridge',
-        'replay',
-        log_dir=logs,
-        env=env,
-        params={
-            'file': str(AMC),
-            'rate_scale': rate_scale,
-            'iterations': ITERATIONS,
-            'iteration_pause': 1.5,
-            'wait_for_subscribers': 2,
-            'wait_for_event_subscribers': 6,
-            'wait_timeout': 30.0,
-        },
-    ).start()
-    bags = [tmp_path / 'bags' / f'{AMC.stem}_iter{k}' for k in range(ITERATIONS)]
-    try:
-        assert replay.wait(120) == 0, replay.log_tail()
-        wait_until(lambda: (bags[-1] / 'metadata.yaml').exists(), 15, 'the last trial bag')
-        time.sleep(1.0)
-    finally:
-        codes = {node.name: node.stop() for node in nodes}
-    assert codes == {node.name: 0 for node in nodes}, '\n'.join(n.log_tail() for n in nodes)
-    return bags
+def run_robot_graph(out: Path, domain: int, rate_scale: float) -> list[Path]:
+    """``run_trials`` of the trial, ITERATIONS times, at ``rate_scale``; the bags."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv('ROS_DOMAIN_ID', str(domain))
+        code = run_trials(
+            ['--trials', str(AMC), '--iterations', str(ITERATIONS - 1), '--out', str(out)]
+            + ['--rate-scale', str(rate_scale)]
+        )
+    assert code == 0, '\n'.join(p.read_text()[-2000:] for p in (out / 'logs').glob('*.log'))
+    run = json.loads((out / 'run.json').read_text())
+    assert set(run['exit_codes'].values()) == {0}, run['exit_codes']
+    return [out / 'bags' / f'{AMC.stem}_iter{k}' for k in range(ITERATIONS)]
 
 
 def frames(bag: Path, topic: str) -> dict[str, np.ndarray]:
@@ -153,4 +96,4 @@ def test_the_robot_stays_inside_and_learns(runs: dict[str, list[Path]]) -> None:
         # the joint stops give by a few mrad (MuJoCo limit constraint, 2-step time constant)
         assert np.all(robot['position'] >= lo - 5e-3) and np.all(robot['position'] <= hi + 5e-3)
         rms.append(rms_error(command['position'], robot['position'], eight))
-    assert rms[1] < 0.6 * rms[0], rms  # the learned feedforward helps on the next iteration
+    assert rms[1] <= rms[0] / 3, rms  # the learned feedforward, one iteration later

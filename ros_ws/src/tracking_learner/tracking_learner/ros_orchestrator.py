@@ -186,21 +186,27 @@ class Orchestrator:
         events = graph_spec.endpoints()[graph_spec.TRIAL_EVENTS][1]
         common = {'rate_scale': self.options.rate_scale, 'wait_timeout': self.options.timeout_s}
         if trial.is_dir():
-            node, params = graph_spec.BAG_REPLAY, {
-                'bag': str(trial),
-                'topics': [f'/{t}' for t in graph_spec.BAG_REPLAY.publishes],
-                'wait_for_subscribers': 2,
-                'wait_for_event_subscribers': events,
-                **common,
-            }
+            node, params = (
+                graph_spec.BAG_REPLAY,
+                {
+                    'bag': str(trial),
+                    'topics': [f'/{t}' for t in graph_spec.BAG_REPLAY.publishes],
+                    'wait_for_subscribers': 2,
+                    'wait_for_event_subscribers': events,
+                    **common,
+                },
+            )
         else:
-            node, params = graph_spec.REPLAY, {
-                'file': str(trial),
-                'first_iteration': iteration,
-                'wait_for_subscribers': 2,
-                'wait_for_event_subscribers': events,
-                **common,
-            }
+            node, params = (
+                graph_spec.REPLAY,
+                {
+                    'file': str(trial),
+                    'first_iteration': iteration,
+                    'wait_for_subscribers': 2,
+                    'wait_for_event_subscribers': events,
+                    **common,
+                },
+            )
         return NodeProcess(
             node.package,
             node.executable,
@@ -263,7 +269,9 @@ def bag_trial(bag: Path) -> TrialEvent:
     """
     for message in read_bag(bag):
         if message.topic == f'/{graph_spec.TRIAL_EVENTS}':
-            event = TrialEvent.from_json(TYPESTORE.deserialize_cdr(message.data, message.msgtype).data)
+            event = TrialEvent.from_json(
+                TYPESTORE.deserialize_cdr(message.data, message.msgtype).data
+            )
             if event.kind == 'start':
                 return event
     raise LearningError(f'{bag}: no trial start event on /{graph_spec.TRIAL_EVENTS}')
