@@ -35,6 +35,9 @@ DEPENDENCY_KEYS = {
     'pinocchio': 'python3-pinocchio',
     'mujoco': 'python3-mujoco-pip',
     'matplotlib': 'python3-matplotlib',
+    'launch': 'launch',
+    'launch_ros': 'launch_ros',
+    'OpenGL': 'python3-opengl',
 }
 
 

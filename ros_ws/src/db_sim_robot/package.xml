@@ -14,6 +14,10 @@
   <!-- Not in rosdep's base keys: installed from PyPI (mujoco-core) at the version in
        requirements.txt. -->
   <exec_depend>python3-mujoco-pip</exec_depend>
+  <exec_depend>mocap_bridge</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

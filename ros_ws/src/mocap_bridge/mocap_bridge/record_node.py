@@ -17,7 +17,7 @@ from std_msgs.msg import String
 from . import ros_io
 from .bag import BagWriter
 from .errors import MocapBridgeError
-from .recording import RecordOptions, TrialRecorder
+from .recording import JOINT_STATE, RecordOptions, TrialRecorder
 from .trial import TrialEvent, description_digest
 
 
@@ -95,7 +95,12 @@ class RecordNode(Node):
                     f'({self.bad_events} so far): {exc}'
                 )
             else:
-                self.recorder.on_event(event, topic, msgtype, data, now)
+                streams = frozenset(
+                    self.resolve_topic_name(t)
+                    for t, kind in self.wanted.items()
+                    if kind == JOINT_STATE and self.count_publishers(t) > 0
+                )
+                self.recorder.on_event(event, topic, msgtype, data, now, streams)
                 return
         digest = ''
         if topic == self.human_description_topic:  # the trial's start event names it

@@ -4,9 +4,11 @@ A ``start`` event opens ``<output_dir>/<trial>_iter<k>/`` and writes the latest 
 every latched topic (the URDFs) first, so each bag stands alone — except a description whose
 digest differs from the one the event names: that is another performer's, and the right one,
 still in flight, is written when it arrives. Messages go into the open
-bag; an ``end`` event is written and the bag is closed once ``end_grace_s`` pass without a
-message (frames still in flight downstream of the source arrive after the end event — a
-slow stage's long after it), or at the next ``start``.
+bag; an ``end`` event is written, and the bag is closed once every JointState stream that
+has a publisher in the graph (``streams``, given with the event) holds the trial's frames —
+counted by header stamp within the trial, since frames downstream of the source arrive after
+the end event, a slow stage's long after it — or once ``end_grace_s`` pass without a message
+(a stream that lost frames), or at the next ``start``.
 
 DDS orders messages per topic, not across topics: a trial's first frames can arrive before
 its ``start`` event. So messages that arrive outside any trial are held for ``preroll_s``;
@@ -22,7 +24,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, Literal, Protocol
 
 from .errors import MocapBridgeError
 from .trial import TrialEvent
@@ -40,8 +42,8 @@ class RecordOptions:
         output_dir: folder that receives one bag folder per trial.
         topics: topics to record, each ``name`` or ``name:pkg/msg/Type`` (a graph topic's type
             is known; others are found by discovery).
-        end_grace_s: a trial's bag closes after its end event once no message came for this
-            long [s].
+        end_grace_s: a trial's bag whose streams are not all complete closes after its end
+            event once no message came for this long [s].
         idle_timeout_s: a bag outside trials is closed after this long without messages [s].
         flush_period_s: longest time a received message waits before it is on disk [s]; a
             SIGKILLed recorder loses at most this tail (see :mod:`mocap_bridge.bag`).
@@ -50,7 +52,7 @@ class RecordOptions:
 
     output_dir: str = 'bags'
     topics: tuple[str, ...] = ()
-    end_grace_s: float = 0.5
+    end_grace_s: float = 2.0
     idle_timeout_s: float = 2.0
     flush_period_s: float = 0.25
     preroll_s: float = 1.0
@@ -75,6 +77,19 @@ class Writer(Protocol):
     def write(self, topic: str, log_time_ns: int, cdr: bytes) -> None: ...
     def flush_if_due(self) -> bool: ...
     def close(self) -> None: ...
+
+
+JOINT_STATE = 'sensor_msgs/msg/JointState'
+
+
+def header_stamp_ns(cdr: bytes) -> int | None:
+    """The ``header.stamp`` [ns] of a serialized message that starts with a std_msgs/Header
+    (CDR: 4-byte encapsulation, then int32 sec and uint32 nanosec), without deserializing it."""
+    if len(cdr) < 12 or cdr[1] not in (0, 1):
+        return None
+    order: Literal['little', 'big'] = 'little' if cdr[1] == 1 else 'big'
+    sec = int.from_bytes(cdr[4:8], order, signed=True)
+    return sec * 1_000_000_000 + int.from_bytes(cdr[8:12], order)
 
 
 class TrialRecorder:
@@ -109,6 +124,9 @@ class TrialRecorder:
         self.latest: dict[str, tuple[str, bytes, str]] = {}
         self.held: list[tuple[str, str, bytes, int]] = []
         self.messages = 0
+        self.window: tuple[int, int] | None = None  # the open trial's stamps [ns]
+        self.counts: dict[str, int] = {}  # frames per stream within the window
+        self.awaited: tuple[int, frozenset[str]] | None = None  # after the end: frames, streams
 
     def _open(self, name: str) -> None:
         self._close()
@@ -123,6 +141,8 @@ class TrialRecorder:
         self.bags.append(path)
         self.topics_in_bag = set()
         self.close_at_ns = None
+        self.counts = {}
+        self.awaited = None
 
     def _close(self) -> None:
         if self.writer is not None:
@@ -138,14 +158,27 @@ class TrialRecorder:
             self.writer.add_topic(topic, msgtype, qos_profiles=self.qos_of(topic))
             self.topics_in_bag.add(topic)
         self.writer.write(topic, now_ns, cdr)
+        if self.window is not None and msgtype == JOINT_STATE:
+            stamp = header_stamp_ns(cdr)
+            if stamp is not None and self.window[0] <= stamp <= self.window[1]:
+                self.counts[topic] = self.counts.get(topic, 0) + 1
         self.messages += 1
 
     def on_event(
-        self, event: TrialEvent, topic: str, msgtype: str, cdr: bytes, now_ns: int
+        self,
+        event: TrialEvent,
+        topic: str,
+        msgtype: str,
+        cdr: bytes,
+        now_ns: int,
+        streams: frozenset[str] = frozenset(),
     ) -> None:
-        """A trial event arrived (its raw bytes are recorded too)."""
+        """A trial event arrived (its raw bytes are recorded too); ``streams``: the recorded
+        JointState topics that have a publisher now (an end event's bag waits for them)."""
         if event.kind == 'start':
             self._open(event.bag_name)
+            period = 1e9 / event.rate_hz
+            self.window = (event.stamp_ns, event.stamp_ns + round((event.frames - 0.5) * period))
             for latched_topic, (latched_type, data, digest) in self.latest.items():
                 if not (digest and event.description and digest != event.description):
                     self._write(latched_topic, latched_type, data, now_ns)
@@ -157,7 +190,16 @@ class TrialRecorder:
             self._write(topic, msgtype, cdr, now_ns)
         if event.kind == 'end':
             self.close_at_ns = now_ns + round(self.options.end_grace_s * 1e9)
+            self.awaited = (event.frames, streams) if streams else None
         self.last_message_ns = now_ns
+        self._close_if_complete()
+
+    def _close_if_complete(self) -> None:
+        if self.writer is None or self.awaited is None:
+            return
+        frames, streams = self.awaited
+        if all(self.counts.get(topic, 0) >= frames for topic in streams):
+            self._close()
 
     def _open_live(self) -> None:
         self._open('live_' + time.strftime('%Y%m%d-%H%M%S'))
@@ -190,6 +232,7 @@ class TrialRecorder:
             self.close_at_ns = max(
                 self.close_at_ns, now_ns + round(self.options.end_grace_s * 1e9)
             )
+            self._close_if_complete()
 
     def tick(self, now_ns: int) -> None:
         """Called periodically: closes bags whose grace or idle time is over, flushes."""

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from mocap_bridge.errors import MocapBridgeError
-from mocap_bridge.recording import RecordOptions, TrialRecorder
+from mocap_bridge.recording import JOINT_STATE, RecordOptions, TrialRecorder, header_stamp_ns
 from mocap_bridge.replay import ReplayOptions, frame_stamp_ns, send_offset_s
 from mocap_bridge.trial import TrialEvent, TrialEventError
 
@@ -160,3 +160,37 @@ def test_replay_schedule() -> None:
     assert frame_stamp_ns(1_000, 120, 120.0) == 1_000 + 1_000_000_000
     assert send_offset_s(120, 120.0, 4.0) == pytest.approx(0.25)
     assert send_offset_s(120, 120.0, math.inf) == 0.0
+
+
+def frame_cdr(stamp_ns: int) -> bytes:
+    """A little-endian CDR message that starts with a Header stamp (what header_stamp_ns reads)."""
+    sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+    return b'\x00\x01\x00\x00' + sec.to_bytes(4, 'little') + nanosec.to_bytes(4, 'little') + b'x'
+
+
+def test_header_stamp_is_read_from_cdr() -> None:
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import JointState
+
+    msg = JointState()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = 1_797_000_000, 123_456_789
+    assert header_stamp_ns(serialize_message(msg)) == 1_797_000_000_123_456_789
+    assert header_stamp_ns(b'\x00') is None
+
+
+def test_a_bag_closes_once_every_stream_holds_the_trial(tmp_path: Path) -> None:
+    recorder, writers = make_recorder(tmp_path)
+    start = TrialEvent('start', 'take', 0, 10**9, 3, 100.0)  # stamps 1.00, 1.01, 1.02 s
+    end = TrialEvent('end', 'take', 0, 10**9 + 20_000_000, 3, 100.0)
+    recorder.on_event(start, 'ev', 'std_msgs/msg/String', b's', 0)
+    streams = frozenset({'/a', '/b'})
+    for i in range(3):
+        recorder.on_message('/a', JOINT_STATE, frame_cdr(10**9 + i * 10_000_000), 1 + i)
+    recorder.on_event(end, 'ev', 'std_msgs/msg/String', b'e', 10, streams)
+    recorder.on_message('/b', JOINT_STATE, frame_cdr(5 * 10**9), 11)  # outside the trial
+    for i in range(2):
+        recorder.on_message('/b', JOINT_STATE, frame_cdr(10**9 + i * 10_000_000), 12 + i)
+        assert not writers[0].closed  # /b still short of the trial's frames
+    recorder.on_message('/b', JOINT_STATE, frame_cdr(10**9 + 20_000_000), 20)
+    assert writers[0].closed  # no grace period waited for
+    assert len(writers[0].messages) == 1 + 3 + 1 + 1 + 3

@@ -1,0 +1,422 @@
+"""The launch files' logic (``launch/*.launch.py``): the graph of SPEC §3 for ``ros2 launch``.
+
+The node list is :mod:`graph_spec`'s, each node with its package's installed parameter file
+and the overrides ``run_trials`` (:mod:`ros_orchestrator`) gives it, so a launched graph and
+an orchestrated one are the same graph. Launch arguments are resolved in an
+``OpaqueFunction``: which nodes start depends on them (``source``, ``robot_driver``), and a
+parameter argument is converted to the type of its parameter (a ROS parameter declared as a
+double refuses an integer: ``rate_scale:=2`` must reach the node as ``2.0``).
+
+``launch`` and ``launch_ros`` are imported inside the functions that build launch actions:
+they come with a ROS 2 install, not with this project's venv. Everything else here is plain
+data (:func:`puppet_nodes`, :func:`stage_nodes`), checked by ``tests/test_launch_files.py``.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from . import graph_spec
+from .graph_spec import GraphNode
+
+SOURCES = ('replay', 'bag', 'none')
+MODES = ('lockstep', 'live')
+ROBOT_DRIVERS = ('sim', 'none')
+
+#: A launched source waits this long [s] for the graph's subscribers (every node starts at
+#: once under ``ros2 launch``; the parameter files' 10 s can be short for a first start).
+WAIT_TIMEOUT_S = 60.0
+
+#: The robot's state, published by the robot driver (``db_sim``, or the user's own).
+ROBOT_STATE = 'db/joint_states'
+
+#: Launch arguments that remap a graph topic, and the topic (their default: no remapping).
+TOPIC_ARGUMENTS: dict[str, str] = {
+    'human_joint_states': 'human/joint_states',
+    'human_robot_description': 'human/robot_description',
+    'robot_command': 'limits/velocity/joint_states',
+    'robot_state': ROBOT_STATE,
+}
+
+#: Per node, the parameters a launch argument of the same name sets ('' = the file's value).
+PARAMETER_ARGUMENTS: dict[str, tuple[str, ...]] = {
+    'replay': ('file', 'iterations', 'rate_scale'),
+    'bag_replay': ('bag', 'rate_scale'),
+    'record': ('output_dir',),
+    'db_sim': ('mode',),
+    'learner': ('save_dir',),
+}
+
+
+@dataclass(frozen=True)
+class Argument:
+    """A launch argument (``DeclareLaunchArgument``)."""
+
+    name: str
+    default: str
+    description: str
+    choices: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class NodeLaunch:
+    """One node as a launch file starts it.
+
+    Attributes:
+        node: the graph node (package, executable = node name, topics).
+        params_file: its parameter file (``--params-file``).
+        overrides: parameters set after the file, typed as the node declares them.
+        remappings: ``(from, to)`` topic remappings.
+        namespace: the node's namespace ('' = none).
+    """
+
+    node: GraphNode
+    params_file: str
+    overrides: dict[str, Any] = field(default_factory=dict)
+    remappings: tuple[tuple[str, str], ...] = ()
+    namespace: str = ''
+
+
+def sources() -> dict[str, GraphNode]:
+    """``source`` argument → the source node."""
+    return {'replay': graph_spec.REPLAY, 'bag': graph_spec.BAG_REPLAY}
+
+
+def stages() -> dict[str, GraphNode]:
+    """Executable → the node of its own launch file (every node but ``bag_replay``)."""
+    return {node.executable: node for node in (*graph_spec.NODES, graph_spec.REPLAY)}
+
+
+def params_section(path: str | Path, name: str) -> dict[str, Any]:
+    """The ``<name>: ros__parameters:`` mapping of a parameter file ({} if it has none)."""
+    data = yaml.safe_load(Path(path).read_text(encoding='utf-8')) or {}
+    for key in (name, '/' + name):
+        section = data.get(key)
+        if isinstance(section, dict):
+            return dict(section.get('ros__parameters') or {})
+    return {}
+
+
+def file_defaults(node: GraphNode) -> dict[str, Any]:
+    """The parameters of a node's installed parameter file."""
+    return params_section(node.config(), node.executable)
+
+
+def typed(value: str, like: Any, what: str) -> Any:
+    """A launch argument's text as a parameter of the type of ``like`` (its file value).
+
+    Raises:
+        ValueError: the text is not of that type (the message names the argument).
+    """
+    if isinstance(like, str):
+        return value  # verbatim: a file named '1' stays a string
+    parsed = yaml.safe_load(value)
+    if isinstance(like, bool):
+        if isinstance(parsed, bool):
+            return parsed
+    elif isinstance(like, int):
+        if isinstance(parsed, int) and not isinstance(parsed, bool):
+            return parsed
+    elif isinstance(like, float):
+        if not isinstance(parsed, bool):
+            try:
+                return float(parsed)  # 2 → 2.0; 'inf' and '.inf' → inf
+            except (TypeError, ValueError):
+                pass
+    elif isinstance(like, list):
+        if isinstance(parsed, list):
+            return [str(v) for v in parsed]
+    else:
+        return parsed
+    raise ValueError(f'launch argument {what}:={value!r}: expected a {type(like).__name__}')
+
+
+def _parameter_overrides(node: GraphNode, args: Mapping[str, str]) -> dict[str, Any]:
+    """The parameters set by launch arguments named after them (empty ones: the file's)."""
+    names = [n for n in PARAMETER_ARGUMENTS.get(node.executable, ()) if args.get(n, '')]
+    if not names:
+        return {}
+    defaults = file_defaults(node)
+    return {name: typed(args[name], defaults.get(name, ''), name) for name in names}
+
+
+def graph_overrides(
+    executable: str, mode: str, output_dir: str = '', save_dir: str = ''
+) -> dict[str, Any]:
+    """What ``run_trials`` changes in a graph node's parameter file for a run in ``mode``.
+
+    lockstep: each iteration's command starts at the trial's own first frame (the simulator
+    brings the robot there) and the simulator waits for each command's feedforward.
+    """
+    lockstep = mode == 'lockstep'
+    overrides: dict[str, dict[str, Any]] = {
+        'record': {'output_dir': output_dir} if output_dir else {},
+        'velocity_limiter': {'continue_across_trials': not lockstep},
+        'db_sim': {'mode': mode, 'feedforward': 'wait' if lockstep else 'optional'},
+        'learner': {'save_dir': save_dir} if save_dir else {},
+    }
+    return dict(overrides.get(executable, {}))
+
+
+def _subscribers(nodes: Sequence[GraphNode], topic: str) -> int:
+    return sum(topic in node.subscribes for node in nodes)
+
+
+def source_overrides(source: GraphNode, graph: Sequence[GraphNode]) -> dict[str, Any]:
+    """A source's waits for the graph it feeds (every node starts at once), and for
+    ``bag_replay`` its topics: a recorded bag holds every stage's output, and only the
+    source's own topics may be played into a running graph."""
+    overrides: dict[str, Any] = {
+        'wait_for_subscribers': min(
+            _subscribers(graph, 'human/joint_states'),
+            _subscribers(graph, 'human/robot_description'),
+        ),
+        'wait_for_event_subscribers': _subscribers(graph, graph_spec.TRIAL_EVENTS),
+        'wait_timeout': WAIT_TIMEOUT_S,
+    }
+    if source.executable == graph_spec.BAG_REPLAY.executable:
+        overrides['topics'] = [f'/{topic}' for topic in source.publishes]
+    return overrides
+
+
+def _remappings(node: GraphNode, args: Mapping[str, str]) -> tuple[tuple[str, str], ...]:
+    uses = set(node.subscribes) | set(node.publishes)
+    return tuple(
+        (topic, args[name])
+        for name, topic in TOPIC_ARGUMENTS.items()
+        if topic in uses and args.get(name, topic) not in ('', topic)
+    )
+
+
+def _choice(args: Mapping[str, str], name: str, choices: Sequence[str]) -> str:
+    value = args.get(name, choices[0])
+    if value not in choices:
+        raise ValueError(f'launch argument {name}:={value!r}: expected one of {list(choices)}')
+    return value
+
+
+def puppet_arguments() -> list[Argument]:
+    """The arguments of ``puppet.launch.py``."""
+    replay, bag = file_defaults(graph_spec.REPLAY), file_defaults(graph_spec.BAG_REPLAY)
+    record, learner = file_defaults(graph_spec.RECORD), file_defaults(graph_spec.LEARNER)
+    out = [
+        Argument(
+            'source',
+            'replay',
+            "replay: a motion file (file, iterations, rate_scale); bag: a recorded bag's human "
+            'topics and trial events (bag, rate_scale); none: your own source publishes '
+            'human/joint_states and human/robot_description',
+            SOURCES,
+        ),
+        Argument('file', '', f"source:=replay: the motion file ('' = {replay.get('file')!r})"),
+        Argument(
+            'iterations',
+            '',
+            f"source:=replay: plays of the file ('' = {replay.get('iterations')!r})",
+        ),
+        Argument(
+            'rate_scale',
+            '',
+            f"replay speed, inf = as fast as possible ('' = {replay.get('rate_scale')!r})",
+        ),
+        Argument('bag', '', f"source:=bag: the bag folder ('' = {bag.get('bag')!r})"),
+        Argument(
+            'mode',
+            'lockstep',
+            'lockstep: physics per command frame, repeatable trials to learn on; live: the '
+            "simulator's own clock (a live source)",
+            MODES,
+        ),
+        Argument(
+            'output_dir',
+            '',
+            f"record: one bag per trial here ('' = {record.get('output_dir')!r})",
+        ),
+        Argument(
+            'save_dir',
+            '',
+            f"learner: save each learned feedforward here ('' = {learner.get('save_dir')!r})",
+        ),
+        Argument(
+            'robot_driver',
+            'sim',
+            'sim: the simulated DB (db_sim); none: your own driver subscribes '
+            'limits/velocity/joint_states and publishes db/joint_states',
+            ROBOT_DRIVERS,
+        ),
+    ]
+    out += [
+        Argument(name, topic, f'remap {topic} to this topic in every node that uses it')
+        for name, topic in TOPIC_ARGUMENTS.items()
+    ]
+    return out
+
+
+def puppet_nodes(args: Mapping[str, str]) -> list[NodeLaunch]:
+    """The nodes ``puppet.launch.py`` starts for resolved arguments: the graph (without the
+    robot driver for ``robot_driver:=none``), then the source.
+
+    Raises:
+        ValueError: a bad or misplaced argument (named).
+    """
+    source = _choice(args, 'source', SOURCES)
+    mode = _choice(args, 'mode', MODES)
+    driver = _choice(args, 'robot_driver', ROBOT_DRIVERS)
+    graph = [
+        node
+        for node in graph_spec.NODES
+        if not (driver == 'none' and ROBOT_STATE in node.publishes)
+    ]
+    source_node = sources().get(source)
+    for name in ('file', 'iterations', 'rate_scale', 'bag'):
+        wanted = source_node is not None and name in PARAMETER_ARGUMENTS[source_node.executable]
+        if args.get(name, '') and not wanted:
+            raise ValueError(f'launch argument {name}:= does not apply to source:={source}')
+    out = [
+        NodeLaunch(
+            node,
+            str(node.config()),
+            graph_overrides(
+                node.executable, mode, args.get('output_dir', ''), args.get('save_dir', '')
+            ),
+            _remappings(node, args),
+        )
+        for node in graph
+    ]
+    if source_node is not None:
+        overrides = source_overrides(source_node, graph)
+        overrides.update(_parameter_overrides(source_node, args))
+        out.append(
+            NodeLaunch(
+                source_node, str(source_node.config()), overrides, _remappings(source_node, args)
+            )
+        )
+    return out
+
+
+def stage_arguments(node: GraphNode) -> list[Argument]:
+    """The arguments of a stage's own launch file."""
+    defaults = file_defaults(node)
+    out = [
+        Argument('params_file', str(node.config()), f'the parameter file of {node.executable}'),
+        Argument('namespace', '', "the node's namespace ('' = none)"),
+    ]
+    out += [
+        Argument(
+            name,
+            '',
+            f"parameter {name} ('' = the parameter file's; shipped: {defaults.get(name)!r})",
+        )
+        for name in PARAMETER_ARGUMENTS.get(node.executable, ())
+    ]
+    return out
+
+
+def stage_nodes(executable: str, args: Mapping[str, str]) -> list[NodeLaunch]:
+    """The one node of a stage's launch file, for resolved arguments."""
+    node = stages()[executable]
+    return [
+        NodeLaunch(
+            node,
+            args.get('params_file') or str(node.config()),
+            _parameter_overrides(node, args),
+            namespace=args.get('namespace', ''),
+        )
+    ]
+
+
+def _join_namespace(base: str, namespace: str) -> str:
+    if namespace.startswith('/'):
+        return namespace.rstrip('/')
+    parts = [p for p in (base.strip('/'), namespace.strip('/')) if p]
+    return '/' + '/'.join(parts) if parts else ''
+
+
+def namespaced_params_file(path: str, name: str, namespace: str) -> str:
+    """``path``, or for a node in a namespace a copy whose ``<name>:`` section is keyed by
+    the node's full name: a parameter file's ``db_sim:`` names ``/db_sim`` only, so under
+    ``/robot1`` the node would start with none of the file's values."""
+    if not namespace:
+        return path
+    data = yaml.safe_load(Path(path).read_text(encoding='utf-8')) or {}
+    full = f'{namespace}/{name}'
+    rewritten = {full if key in (name, '/' + name) else key: value for key, value in data.items()}
+    handle, copy = tempfile.mkstemp(prefix=f'{name}_params_', suffix='.yaml')
+    with os.fdopen(handle, 'w', encoding='utf-8') as out:
+        yaml.safe_dump(rewritten, out, sort_keys=False)
+    return copy
+
+
+def node_action(spec: NodeLaunch, context: Any) -> Any:
+    """The ``launch_ros`` Node action of one node."""
+    from launch_ros.actions import Node
+
+    name = spec.node.executable
+    base = str(context.launch_configurations.get('ros_namespace', '') or '')
+    full_namespace = _join_namespace(base, spec.namespace)
+    parameters: list[Any] = [namespaced_params_file(spec.params_file, name, full_namespace)]
+    if spec.overrides:
+        parameters.append(dict(spec.overrides))
+    kwargs: dict[str, Any] = {}
+    if spec.namespace:
+        kwargs['namespace'] = spec.namespace
+    return Node(
+        package=spec.node.package,
+        executable=spec.node.executable,
+        name=name,
+        parameters=parameters,
+        remappings=list(spec.remappings),
+        output='screen',
+        **kwargs,
+    )
+
+
+def _resolved(context: Any, arguments: Sequence[Argument]) -> dict[str, str]:
+    from launch.substitutions import LaunchConfiguration
+
+    return {a.name: str(LaunchConfiguration(a.name).perform(context)) for a in arguments}
+
+
+def _launch_description(arguments: Sequence[Argument], function: Any) -> Any:
+    from launch import LaunchDescription
+    from launch.actions import DeclareLaunchArgument, OpaqueFunction
+
+    declared = [
+        DeclareLaunchArgument(
+            a.name,
+            default_value=a.default,
+            description=a.description,
+            **({'choices': list(a.choices)} if a.choices else {}),
+        )
+        for a in arguments
+    ]
+    return LaunchDescription([*declared, OpaqueFunction(function=function)])
+
+
+def puppet_launch_description() -> Any:
+    """``puppet.launch.py``: the whole graph and a source."""
+    arguments = puppet_arguments()
+
+    def launch_nodes(context: Any) -> list[Any]:
+        nodes = puppet_nodes(_resolved(context, arguments))
+        return [node_action(spec, context) for spec in nodes]
+
+    return _launch_description(arguments, launch_nodes)
+
+
+def stage_launch_description(executable: str) -> Any:
+    """``<executable>.launch.py``: one node with its parameter file, in a namespace."""
+    arguments = stage_arguments(stages()[executable])
+
+    def launch_nodes(context: Any) -> list[Any]:
+        nodes = stage_nodes(executable, _resolved(context, arguments))
+        return [node_action(spec, context) for spec in nodes]
+
+    return _launch_description(arguments, launch_nodes)
