@@ -6,9 +6,9 @@
 # DB it does not converge (README), these values do.
 learner:
   ros__parameters:
-    gain: 0.9                    # learning gain (0, 2)
-    lowpass_hz: 5.0              # [Hz] zero-phase low-pass of the update, 0 = none
+    gain: 1.0                    # learning gain (0, 2)
+    lowpass_hz: 9.0              # [Hz] zero-phase low-pass of the next feedforward, 0 = none
     actuator_lag_s: 0.02         # [s] the actuators' lag, 0 = learn from the applied torque
-    model_gain: 1.0              # weight of the model term (mass matrix on the error), 0 = none
+    model_gain: 0.8              # weight of the model term (mass matrix on the error), 0 = none
     robot_description_file: ''   # '' = the DB's URDF (mass matrix, damping)
     save_dir: ''                 # also save each learned feedforward as <trial>_<k>.npz here

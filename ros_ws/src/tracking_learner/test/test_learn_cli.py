@@ -10,6 +10,7 @@ import pytest
 
 from limit_filters.sample_input import hdm05_trials
 from tracking_learner.learn_cli import main
+from tracking_learner.learning_params import learning_options
 
 ARRAYS_PER_FRAME = (
     'q_ik',
@@ -82,12 +83,7 @@ def test_summary(run: Path, trial_file: Path, capsys: pytest.CaptureFixture[str]
     for lags in summary['lag_ms']:
         assert len(lags) == 20
         assert all(v is None or isinstance(v, float) for v in lags)
-    assert summary['options'] == {
-        'gain': 0.9,
-        'lowpass_hz': 5.0,
-        'actuator_lag_s': 0.02,
-        'model_gain': 1.0,
-    }
+    assert summary['options'] == learning_options().__dict__  # the shipped learner.yaml
     assert summary['wall_s'] > 0
     # the rms agrees with the arrays it was computed from
     with np.load(run / 'iteration_1.npz') as data:

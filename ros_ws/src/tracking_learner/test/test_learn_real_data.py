@@ -6,10 +6,11 @@ times in lockstep (``offline.learn``), the first time without feedforward. Measu
 40 trials (rms over all 20 joints, [rad]):
 
 - without feedforward rms 0.037-0.063 (median 0.052);
-- rms[2] / rms[0] 0.096-0.293 (median 0.138; the worst is dg_rotateArmsBothBackward1Reps_010),
-  rms[4] / rms[0] 0.069-0.239 (median 0.104);
-- after iteration 1 the error only falls: the largest rms[k + 1] / rms[k], k >= 1, is 0.984
-  (mm_elbowToKnee1RepsLelbowStart_019), so max(rms[2:]) == rms[2] on every trial;
+- rms[1] / rms[0] 0.189-0.389 (median 0.258), rms[2] / rms[0] 0.083-0.244 (median 0.146;
+  the worst is dg_rotateArmsBothBackward1Reps_010), rms[4] / rms[0] 0.059-0.202 (median
+  0.102);
+- after iteration 1 the error only falls: the largest rms[k + 1] / rms[k], k >= 1, is 0.978,
+  so max(rms[2:]) == rms[2] on every trial;
 - the lag of iteration 0 (median over the eight assessment joints, ``assessment.lag_ms``):
   3.0-35.2 ms, median 17.3 ms; above 10 ms on 39 trials, the lowest of them 10.6 ms
   (bk_grabHighR_006). The exception, dg_elbowToKnee1RepsLelbowStart_014 (1 s long), lags

@@ -67,6 +67,17 @@ def test_lowpass_removes_50_hz_and_keeps_1_hz() -> None:
     assert lag_ms(slow, got, RATE)[0] == pytest.approx(0.0, abs=1.0)
 
 
+def test_lowpass_filters_the_whole_next_feedforward() -> None:
+    # what the servo cannot follow does not build up over iterations: 50 Hz content already
+    # in the feedforward is filtered out too, not only the update's
+    n = 480
+    slow = sines(n, RATE, 1.0, 1.0)
+    fast = 0.5 * sines(n, RATE, 50.0, 50.0)
+    got = next_feedforward(slow + fast, slow + fast, RATE, LearningOptions(lowpass_hz=5.0))
+    inner = slice(60, n - 60)
+    np.testing.assert_allclose(got[inner], slow[inner], atol=0.01)
+
+
 def test_lowpass_must_be_below_nyquist() -> None:
     with pytest.raises(LearningError, match='lowpass_hz.*Nyquist'):
         next_feedforward(np.zeros((10, 1)), np.ones((10, 1)), RATE, LearningOptions(lowpass_hz=60))
@@ -204,8 +215,8 @@ def test_valid_options() -> None:
 
 
 def test_shipped_options_are_the_yaml() -> None:
-    # config/learner.yaml: the lag and model terms and a 5 Hz filter on, gain 0.9
-    assert learning_options() == LearningOptions(0.9, 5.0, 0.02, 1.0)
+    # config/learner.yaml: gain 1, a 9 Hz Q filter, the lag term and the model term at 0.8
+    assert learning_options() == LearningOptions(1.0, 9.0, 0.02, 0.8)
 
 
 # --- assessment -----------------------------------------------------------------------------

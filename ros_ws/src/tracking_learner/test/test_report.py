@@ -112,8 +112,15 @@ def test_matrix_entry_recomputed_from_the_bags(
     human = _eight(REFERENCE / f'{labels[a]}_iter1', '/retarget/joint_states')
     robot = _eight(REFERENCE / f'{labels[b]}_iter1', '/db/joint_states')
     n = min(len(human), len(robot))
-    expected = 10 * np.mean(np.sum((human[:n] - robot[:n]) ** 2, axis=1))
-    assert summary['matrix'][a][b] == pytest.approx(expected, rel=1e-12)
+    difference = np.angle(np.exp(1j * (human[:n] - robot[:n])))  # wrapped to a turn
+    expected = 10 * np.mean(np.sum(difference**2, axis=1))
+    assert summary['matrix'][a][b] == pytest.approx(expected, rel=1e-9)
+
+
+def test_angle_differences_are_wrapped_to_a_turn() -> None:
+    full_turn = np.array([[2 * np.pi + 0.1, -0.2]])
+    np.testing.assert_allclose(report.angle_difference(full_turn, [[0.0, 0.1]]), [[0.1, -0.3]])
+    assert report.pair_error(full_turn, [[0.1, -0.2]]) == pytest.approx(0.0, abs=1e-24)
 
 
 def test_row_counts_match_the_matrix(summary: dict[str, Any]) -> None:

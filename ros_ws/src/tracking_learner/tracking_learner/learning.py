@@ -6,7 +6,7 @@ rate), with the tracking error ``e_k = q_des − q_k``. The next trial's feedfor
 
     u_k         = a_k + T·ȧ_k                                  (the servo's command)
     c_k         = u_k − τ_ff,k + β·(1 + T·d/dt)(M(q_k)·ë_k + D·ė_k)
-    τ_ff,k+1    = τ_ff,k + γ·F(c_k)
+    τ_ff,k+1    = F(τ_ff,k + γ·c_k)
 
 - ``T`` (``actuator_lag_s``): the actuator's first-order lag; ``u_k`` is then the torque
   the servo commanded, recovered from the torque applied (0: use the applied torque).
@@ -14,8 +14,9 @@ rate), with the tracking error ``e_k = q_des − q_k``. The next trial's feedfor
   damping ``D``) would have needed for the acceleration it missed — the inverse of the
   plant on the error, the usual model-based learning operator of iterative learning control.
 - ``γ`` (``gain``) and ``F`` (``lowpass_hz``, a zero-phase 2nd-order Butterworth; 0 = none):
-  the learning gain and the filter that keeps errors at frequencies the servo cannot follow
-  from being learned.
+  the learning gain and the "Q filter" of iterative learning control. Filtering the whole
+  next feedforward, not only the update, keeps what the servo cannot follow (above the
+  cutoff) from building up over iterations: the error then converges instead of growing.
 
 With the defaults — ``γ = 1``, no filter, ``T = 0``, ``β = 0`` — this is the paper's rule,
 ``τ_ff,k+1(t) = τ_k(t)``: the torque recorded on trial ``k`` (feedback-error learning).
@@ -139,15 +140,16 @@ def next_feedforward(
         correction = correction + opts.model_gain * _with_lag(
             missing, opts.actuator_lag_s, rate_hz
         )
-    if opts.lowpass_hz > 0 and len(ff) > 1:
+    if opts.lowpass_hz > 0:
         if opts.lowpass_hz >= rate_hz / 2:
             raise LearningError(
                 f'lowpass_hz: {opts.lowpass_hz} Hz is not below the Nyquist frequency '
                 f'{rate_hz / 2:g} Hz'
             )
-        sos = butter(2, opts.lowpass_hz, fs=rate_hz, output='sos')
-        correction = sosfiltfilt(sos, correction, axis=0, padlen=min(9, len(ff) - 1))
     result: FloatArray = ff + opts.gain * correction
+    if opts.lowpass_hz > 0 and len(ff) > 1:
+        sos = butter(2, opts.lowpass_hz, fs=rate_hz, output='sos')
+        result = sosfiltfilt(sos, result, axis=0, padlen=min(9, len(ff) - 1))
     return result
 
 

@@ -377,12 +377,22 @@ def load_run(directory: str | os.PathLike[str]) -> Run:
 
 
 # --- the error matrix -------------------------------------------------------------------------
+def angle_difference(a: npt.ArrayLike, b: npt.ArrayLike) -> FloatArray:
+    """``a − b`` wrapped to [−π, π) [rad]: joint angles are compared modulo a turn (the IK
+    output is unwrapped for continuity, so an arm circling the shoulder is several turns
+    from the robot's angle for the same pose)."""
+    d = np.asarray(a, dtype=np.float64) - np.asarray(b, dtype=np.float64)
+    wrapped: FloatArray = (d + np.pi) % (2 * np.pi) - np.pi
+    return wrapped
+
+
 def _squared_distances(a: FloatArray, b: FloatArray) -> FloatArray:
-    """``(len(a), len(b))`` sums over columns of squared differences (exact, by row blocks)."""
+    """``(len(a), len(b))`` sums over columns of squared angle differences (by row blocks)."""
     out = np.empty((len(a), len(b)), dtype=np.float64)
     block = max(1, 4_000_000 // max(1, len(b) * a.shape[1]))
     for i in range(0, len(a), block):
-        out[i : i + block] = np.sum((a[i : i + block, None, :] - b[None, :, :]) ** 2, axis=2)
+        d = angle_difference(a[i : i + block, None, :], b[None, :, :])
+        out[i : i + block] = np.sum(d**2, axis=2)
     return out
 
 
@@ -423,7 +433,8 @@ def _frames(values: npt.ArrayLike) -> FloatArray:
 
 
 def pair_error(human: npt.ArrayLike, robot: npt.ArrayLike, align: Align = 'common') -> float:
-    """Mean over frames of the sum over columns of (human − robot)² [rad²].
+    """Mean over frames of the sum over columns of (human − robot)² [rad²], differences
+    wrapped to a turn (:func:`angle_difference`).
 
     ``align='common'`` compares frame ``i`` with frame ``i`` over the first
     ``min(Na, Nb)`` frames; ``'dtw'`` along the warping path (:func:`dtw_mean_cost`).
@@ -433,7 +444,7 @@ def pair_error(human: npt.ArrayLike, robot: npt.ArrayLike, align: Align = 'commo
         raise ReportError(f'human has {h.shape[1]} columns, robot {r.shape[1]}')
     if align == 'common':
         n = min(len(h), len(r))
-        return float(np.mean(np.sum((h[:n] - r[:n]) ** 2, axis=1)))
+        return float(np.mean(np.sum(angle_difference(h[:n], r[:n]) ** 2, axis=1)))
     if align == 'dtw':
         return dtw_mean_cost(h, r)
     raise ReportError(f'align: expected one of {ALIGNS}, got {align!r}')
@@ -537,6 +548,18 @@ def take_of(label: str, regex: str = DEFAULT_PERFORMER_REGEX) -> str:
     return str(digits[0]) if digits else rest
 
 
+def motion_of(label: str, regex: str = DEFAULT_PERFORMER_REGEX) -> str:
+    """The motion a trial performs: what is between the performer match and the take
+    (HDM05: ``HDM_bd_rotateArmsBothBackward1Reps_001_120`` → ``rotateArmsBothBackward1Reps``),
+    else ''."""
+    match = _performer_match(label, regex)
+    if match is None:
+        return ''
+    rest = label[match.end() :]
+    take = take_of(label, regex)
+    return rest.split(f'_{take}')[0].strip('_') if take else rest
+
+
 def short_label(label: str, regex: str = DEFAULT_PERFORMER_REGEX) -> str:
     """``performer/take`` when the regex matches the label, else the label."""
     if _performer_match(label, regex) is None:
@@ -581,7 +604,8 @@ def summarize(
     ``align``, ``matrix_unit``, ``matrix`` (rows: human = ``/retarget`` of trial a's last
     iteration; columns: robot = ``/db`` of trial b's last iteration), ``diagonal_smallest``,
     ``same_performer_nearest``, ``nearest_other`` (per row), ``diagonal_smallest_rows``,
-    ``same_performer_nearest_rows``, ``rows_with_other_take``, ``iterations`` (per label,
+    ``same_performer_nearest_rows``, ``rows_with_other_take``, ``motions`` (per row) and
+    ``by_motion`` (the counts within each motion's block of the matrix), ``iterations`` (per label,
     the iteration indices), ``frames`` (per label, frames per iteration), ``rate_hz``,
     ``rms_rad``, ``rms_rad_eight`` (per label, per iteration), ``lag_ms`` (per label, per
     iteration, joint → ms or null), ``bags``.
@@ -595,6 +619,17 @@ def summarize(
     matrix = error_matrix(humans, robots, align)
     performers = [performer_of(a, performer_regex) for a in labels]
     counts = row_counts(matrix, performers)
+    motions = [motion_of(a, performer_regex) for a in labels]
+    by_motion: dict[str, dict[str, int]] = {}
+    for motion in sorted(set(motions)):
+        rows = [i for i, m in enumerate(motions) if m == motion]
+        part = row_counts(matrix[np.ix_(rows, rows)], [performers[i] for i in rows])
+        by_motion[motion] = {
+            'rows': len(rows),
+            'diagonal_smallest_rows': part.diagonal_smallest_rows,
+            'same_performer_nearest_rows': part.same_performer_nearest_rows,
+            'rows_with_other_take': part.rows_with_other_take,
+        }
     rms: dict[str, list[float]] = {}
     rms_eight: dict[str, list[float]] = {}
     lags: dict[str, list[dict[str, float | None]]] = {}
@@ -623,6 +658,8 @@ def summarize(
         'same_performer_nearest_rows': counts.same_performer_nearest_rows,
         'rows_with_other_take': counts.rows_with_other_take,
         'rows': len(labels),
+        'motions': motions,
+        'by_motion': by_motion,
         'iterations': {a: [t.iteration for t in run.trials[a]] for a in labels},
         'frames': {a: [t.frames for t in run.trials[a]] for a in labels},
         'rate_hz': {a: run.last(a).rate_hz for a in labels},
@@ -634,12 +671,21 @@ def summarize(
 
 
 def counts_sentence(summary: Mapping[str, Any]) -> str:
-    """E.g. 'diagonal smallest in 4 of 4 rows; same performer's other take nearest in 4 of 4'."""
-    return (
-        f'diagonal smallest in {summary["diagonal_smallest_rows"]} of {summary["rows"]} rows; '
-        f"same performer's other take nearest in {summary['same_performer_nearest_rows']} of "
-        f'{summary["rows_with_other_take"]}'
-    )
+    """E.g. 'diagonal smallest in 4 of 4 rows; same performer's other take nearest in 4 of 4',
+    then the same per motion when the run has several."""
+
+    def sentence(counts: Mapping[str, Any]) -> str:
+        return (
+            f'diagonal smallest in {counts["diagonal_smallest_rows"]} of {counts["rows"]} rows; '
+            f"same performer's other take nearest in {counts['same_performer_nearest_rows']} of "
+            f'{counts["rows_with_other_take"]}'
+        )
+
+    text = sentence(summary)
+    by_motion = summary.get('by_motion', {})
+    if len(by_motion) > 1:
+        text += ''.join(f' | {m or "other"}: {sentence(c)}' for m, c in by_motion.items())
+    return text
 
 
 # --- figures ----------------------------------------------------------------------------------
