@@ -23,6 +23,9 @@ FloatArray = npt.NDArray[np.float64]
 
 #: Relative slack of the checks: a limited stream's rounding is not a violation.
 TOLERANCE = 1e-9
+#: Relative slack of the step check: stamps are whole nanoseconds, so the time between two
+#: frames — and the step it allows — is off by up to 1 ns in 8.3 ms at 120 Hz (1.2e-7).
+STEP_TOLERANCE = 1e-6
 
 CLAMP_REASONS = ('position', 'velocity', 'step')
 
@@ -88,7 +91,7 @@ class CommandGuard:
         reach = env.max_velocity * max(dt, 0.0)
         step = q_safe - self.last
         limited = np.clip(step, -reach, reach)
-        self._count('step', np.abs(limited - step) > slack + TOLERANCE * reach)
+        self._count('step', np.abs(limited - step) > slack + STEP_TOLERANCE * reach)
         q_safe = self.last + limited
         qd_safe = env.clip_velocity(qd)
         self._count('velocity', np.abs(qd_safe - qd) > TOLERANCE * (1.0 + env.max_velocity))

@@ -3,6 +3,7 @@
 replay:
   ros__parameters:
     file: data/mocap/hdm05/amc/rotateArmsBothBackward1Reps/HDM_bd_rotateArmsBothBackward1Reps_001_120.amc
+    serve: false               # true: play each request on trial/requests instead of file
     asf: ''                    # '' = find HDM_bd.asf by the file name
     rate_scale: 1.0            # replay speed; .inf = as fast as possible
     iterations: 1

@@ -40,12 +40,26 @@ def executable(package: str, name: str) -> Path:
     return path
 
 
+def dds_profiles() -> Path:
+    """The project's Fast DDS profiles (``config/fastdds_profiles.xml``: faster discovery
+    announcements and heartbeats), installed or in the source tree."""
+    try:
+        from ament_index_python.packages import get_package_share_directory
+
+        path = Path(get_package_share_directory('mocap_bridge')) / 'config'
+    except (LookupError, ValueError, ImportError):
+        path = Path(__file__).resolve().parents[1] / 'config'
+    return path / 'fastdds_profiles.xml'
+
+
 def child_env(
     domain_id: int | None = None, extra: Mapping[str, str] | None = None
 ) -> dict[str, str]:
-    """The environment of a node process: ours, localhost-only DDS, an optional domain."""
+    """The environment of a node process: ours, localhost-only DDS, the project's Fast DDS
+    profiles (unless one is set already), an optional domain."""
     env = dict(os.environ)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    env.setdefault('FASTRTPS_DEFAULT_PROFILES_FILE', str(dds_profiles()))
     if domain_id is not None:
         env['ROS_DOMAIN_ID'] = str(domain_id)
     env['PYTHONUNBUFFERED'] = '1'

@@ -3,7 +3,8 @@
 Frame ``i`` of iteration ``k`` is stamped ``t0_k + i / rate_hz`` (trial time: the same
 whatever the replay speed, so stamp-driven nodes downstream give the same result at any
 speed) and sent at wall time ``t0_k + (i / rate_hz) / rate_scale``. ``rate_scale = inf``
-sends as fast as the transport takes it.
+sends as fast as the transport takes it. ``t0_k`` is the wall clock at the start, but never
+before the previous trial's last stamp (stamps increase across trials at any speed).
 """
 
 from __future__ import annotations
@@ -23,7 +24,11 @@ class ReplayOptions:
     """Parameters of the ``replay`` node (units: seconds, Hz ratios).
 
     Attributes:
-        file: the motion file (.bvh, .amc, .c3d).
+        file: the motion file (.bvh, .amc, .c3d); '' with ``serve``.
+        serve: instead of ``file``, play each request that arrives on ``trial/requests``
+            (one iteration of a file, :class:`mocap_bridge.trial.TrialRequest`) and answer on
+            ``trial/request_status``; run until stopped (an orchestrator keeps one replay for
+            all its trials, so no new process has to be discovered per trial).
         asf: skeleton of an AMC file ('' = look it up by the file name).
         rate_scale: replay speed, 1.0 = the file's rate; ``.inf`` = as fast as possible.
         iterations: how many times to play the trial (each one a trial with its events).
@@ -46,6 +51,7 @@ class ReplayOptions:
     """
 
     file: str = ''
+    serve: bool = False
     asf: str = ''
     rate_scale: float = 1.0
     iterations: int = 1
@@ -63,7 +69,7 @@ class ReplayOptions:
     max_gap_s: float = 0.1
 
     def __post_init__(self) -> None:
-        if not self.file:
+        if not self.file and not self.serve:
             raise ReplayOptionsError("parameter 'file' is required: the motion file to replay")
         if not self.rate_scale > 0:
             raise ReplayOptionsError(

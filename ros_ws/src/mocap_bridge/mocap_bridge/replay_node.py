@@ -4,10 +4,15 @@ Publishes the performer's URDF once (transient local), then for each iteration a
 event, every frame at the file's rate (scaled by ``rate_scale``) stamped in trial time, and an
 ``end`` event (:mod:`mocap_bridge.replay`, :mod:`mocap_bridge.trial`). Frames that hold NaN
 (a marker gap too long to fill) are not sent; they are counted and logged.
+
+With ``serve: true`` it plays requests instead (``trial/requests``: a file and an iteration
+index), one after the other, each with its performer's URDF, and answers each on
+``trial/request_status`` (ok, or the error that names the file).
 """
 
 from __future__ import annotations
 
+import queue
 import threading
 import time
 from pathlib import Path
@@ -19,9 +24,10 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from . import ros_io
+from .errors import MocapBridgeError
 from .readers import read_motion
 from .replay import ReplayOptions, frame_stamp_ns, send_offset_s
-from .trial import TrialEvent, description_digest
+from .trial import TrialEvent, TrialRequest, description_digest
 from .urdf import skeleton_to_urdf
 
 START_LEAD_S = 0.1
@@ -35,15 +41,6 @@ class ReplayNode(Node):
         self.options = ros_io.declare_options(self, ReplayOptions)
         ros_io.freeze_parameters(self)
         opts = self.options
-        self.motion = read_motion(
-            opts.file,
-            asf=opts.asf or None,
-            length_unit=opts.length_unit or None,
-            max_gap_s=opts.max_gap_s,
-        )
-        self.trial = opts.trial or Path(opts.file).stem
-        self.names = self.motion.skeleton.channel_names
-        self.finite = np.isfinite(self.motion.values).all(axis=1)
         self.joint_pub = self.create_publisher(
             JointState, ros_io.HUMAN_JOINT_STATES, ros_io.STREAM_QOS
         )
@@ -51,19 +48,51 @@ class ReplayNode(Node):
         self.description_pub = self.create_publisher(
             String, ros_io.HUMAN_DESCRIPTION, ros_io.LATCHED_QOS
         )
-        urdf = skeleton_to_urdf(self.motion.skeleton)
-        self.description = description_digest(urdf)
-        self.description_pub.publish(String(data=urdf))
         self.sent = 0
         self.dropped = 0
         self.finished = False
         self._stop = threading.Event()
-        self.get_logger().info(
-            f'{opts.file}: {self.motion.frames} frames at {self.motion.rate_hz:g} Hz, '
-            f'{len(self.names)} joints; rate_scale {opts.rate_scale:g}'
-        )
+        self._requests: queue.Queue[TrialRequest] = queue.Queue()
+        self._next_stamp_ns = 0  # the earliest stamp the next trial may start at
+        if opts.serve:
+            self.status_pub = self.create_publisher(
+                String, ros_io.TRIAL_REQUEST_STATUS, ros_io.EVENT_QOS
+            )
+            self.create_subscription(
+                String, ros_io.TRIAL_REQUESTS, self._request_received, ros_io.EVENT_QOS
+            )
+            self.get_logger().info(f'serving {ros_io.TRIAL_REQUESTS}')
+        else:
+            self._load(opts.file, opts.asf, opts.trial)
         self._thread = threading.Thread(target=self._play, daemon=True)
         self._thread.start()
+
+    def _load(self, file: str, asf: str, trial: str) -> None:
+        """Read a motion file and publish its performer's URDF (raises on a bad file)."""
+        opts = self.options
+        self.motion = read_motion(
+            file,
+            asf=asf or None,
+            length_unit=opts.length_unit or None,
+            max_gap_s=opts.max_gap_s,
+        )
+        self.source = file
+        self.trial = trial or Path(file).stem
+        self.names = self.motion.skeleton.channel_names
+        self.finite = np.isfinite(self.motion.values).all(axis=1)
+        urdf = skeleton_to_urdf(self.motion.skeleton)
+        self.description = description_digest(urdf)
+        self.description_pub.publish(String(data=urdf))
+        self.get_logger().info(
+            f'{file}: {self.motion.frames} frames at {self.motion.rate_hz:g} Hz, '
+            f'{len(self.names)} joints; rate_scale {opts.rate_scale:g}'
+        )
+
+    def _request_received(self, msg: String) -> None:
+        try:
+            self._requests.put(TrialRequest.from_json(msg.data))
+        except MocapBridgeError as exc:
+            self.get_logger().error(f'{ros_io.TRIAL_REQUESTS}: ignored: {exc}')
 
     def _event(self, kind: str, iteration: int, stamp_ns: int, frames: int) -> None:
         event = TrialEvent(
@@ -73,14 +102,13 @@ class ReplayNode(Node):
             stamp_ns=stamp_ns,
             frames=frames,
             rate_hz=self.motion.rate_hz,
-            source=self.options.file,
+            source=self.source,
             description=self.description,
         )
         self.event_pub.publish(String(data=event.to_json()))
 
     def _play(self) -> None:
         opts = self.options
-        motion = self.motion
         events = opts.wait_for_event_subscribers
         if events < 0:
             events = opts.wait_for_subscribers
@@ -91,51 +119,89 @@ class ReplayNode(Node):
         for count, publishers in waits:
             if count:
                 ros_io.wait_for_subscribers(self, publishers, count, opts.wait_timeout, self._stop)
-        # the performer's URDF is delivered before the trial starts, so that no subscriber
-        # (a recorder's cache, the IK mapper) still holds another performer's at the start
-        self.description_pub.wait_for_all_acked(timeout=Duration(seconds=opts.wait_timeout))
+        if opts.serve:
+            self._serve()
+            return
+        self._deliver_description()
         if self._stop.wait(opts.start_delay):
             return
         iteration = 0
         while not self._stop.is_set() and (opts.loop or iteration < opts.iterations):
             if iteration > 0 and self._stop.wait(opts.iteration_pause):
                 break
-            # The first frame is due START_LEAD_S after the start event, which is sent first
-            # and acknowledged: a subscriber that has acknowledged it has matched this
-            # process's writers (publisher-side matching alone can precede that, and frames
-            # sent meanwhile would arrive in a late burst).
-            t0_ns = self.get_clock().now().nanoseconds + round(START_LEAD_S * 1e9)
-            t0_mono = time.monotonic() + START_LEAD_S
-            sent_before = self.sent
-            index = opts.first_iteration + iteration
-            self._event('start', index, t0_ns, int(self.finite.sum()))
-            self.event_pub.wait_for_all_acked(timeout=Duration(seconds=START_LEAD_S))
-            for i in range(motion.frames):
-                delay = (
-                    t0_mono + send_offset_s(i, motion.rate_hz, opts.rate_scale) - time.monotonic()
-                )
-                if delay > 0 and self._stop.wait(delay):
-                    return
-                if not self.finite[i]:
-                    self.dropped += 1
-                    continue
-                msg = JointState()
-                msg.header.stamp = ros_io.stamp_msg(frame_stamp_ns(t0_ns, i, motion.rate_hz))
-                msg.header.frame_id = opts.frame_id
-                msg.name = self.names
-                msg.position = motion.values[i].tolist()
-                self.joint_pub.publish(msg)
-                self.sent += 1
-            last_ns = frame_stamp_ns(t0_ns, motion.frames - 1, motion.rate_hz)
-            self._event('end', index, last_ns, self.sent - sent_before)
-            self.get_logger().info(
-                f'trial {self.trial} iteration {index}: sent {self.sent - sent_before} '
-                f'frames, dropped {self.dropped} non-finite frames so far'
-            )
+            if not self._play_iteration(opts.first_iteration + iteration):
+                return
             iteration += 1
+        self._deliver_all()
+        self.finished = opts.exit_when_done
+
+    def _serve(self) -> None:
+        while not self._stop.is_set():
+            try:
+                request = self._requests.get(timeout=0.1)
+            except queue.Empty:
+                continue
+            error = ''
+            try:
+                self._load(request.file, request.asf, request.trial)
+            except (MocapBridgeError, OSError) as exc:
+                error = str(exc)
+                self.get_logger().error(f'request for {request.file} failed: {error}')
+            else:
+                self._deliver_description()
+                if not self._play_iteration(request.iteration):
+                    return
+            # (no wait for acknowledgements: this process stays, DDS delivers the rest)
+            self.status_pub.publish(String(data=request.answer(error).to_json()))
+
+    def _deliver_description(self) -> None:
+        # the performer's URDF is delivered before the trial starts, so that no subscriber
+        # (a recorder's cache, the IK mapper) still holds another performer's at the start
+        timeout = Duration(seconds=self.options.wait_timeout)
+        self.description_pub.wait_for_all_acked(timeout=timeout)
+
+    def _deliver_all(self) -> None:
         for pub in (self.joint_pub, self.event_pub):
             pub.wait_for_all_acked(timeout=Duration(seconds=5))
-        self.finished = opts.exit_when_done
+
+    def _play_iteration(self, index: int) -> bool:
+        """Send one iteration's events and frames; False if stopped meanwhile."""
+        opts = self.options
+        motion = self.motion
+        # The first frame is due START_LEAD_S after the start event, which is sent first and
+        # acknowledged: a subscriber that has acknowledged it has matched this process's
+        # writers (publisher-side matching alone can precede that, and frames sent meanwhile
+        # would arrive in a late burst).
+        t0_ns = self.get_clock().now().nanoseconds + round(START_LEAD_S * 1e9)
+        # stamps increase across trials too, however fast they follow one another (a trial
+        # played faster than real time ends, in stamps, after the next one would start)
+        t0_ns = max(t0_ns, self._next_stamp_ns)
+        t0_mono = time.monotonic() + START_LEAD_S
+        sent_before = self.sent
+        self._event('start', index, t0_ns, int(self.finite.sum()))
+        self.event_pub.wait_for_all_acked(timeout=Duration(seconds=START_LEAD_S))
+        for i in range(motion.frames):
+            delay = t0_mono + send_offset_s(i, motion.rate_hz, opts.rate_scale) - time.monotonic()
+            if delay > 0 and self._stop.wait(delay):
+                return False
+            if not self.finite[i]:
+                self.dropped += 1
+                continue
+            msg = JointState()
+            msg.header.stamp = ros_io.stamp_msg(frame_stamp_ns(t0_ns, i, motion.rate_hz))
+            msg.header.frame_id = opts.frame_id
+            msg.name = self.names
+            msg.position = motion.values[i].tolist()
+            self.joint_pub.publish(msg)
+            self.sent += 1
+        last_ns = frame_stamp_ns(t0_ns, motion.frames - 1, motion.rate_hz)
+        self._next_stamp_ns = frame_stamp_ns(t0_ns, motion.frames, motion.rate_hz)
+        self._event('end', index, last_ns, self.sent - sent_before)
+        self.get_logger().info(
+            f'trial {self.trial} iteration {index}: sent {self.sent - sent_before} '
+            f'frames, dropped {self.dropped} non-finite frames so far'
+        )
+        return True
 
     def close(self) -> None:
         self._stop.set()

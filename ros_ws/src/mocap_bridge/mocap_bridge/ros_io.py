@@ -48,6 +48,8 @@ EVENT_QOS = STREAM_QOS
 HUMAN_JOINT_STATES = 'human/joint_states'
 HUMAN_DESCRIPTION = 'human/robot_description'
 TRIAL_EVENTS = 'trial/events'
+TRIAL_REQUESTS = 'trial/requests'  # to a serving replay: play this (not recorded)
+TRIAL_REQUEST_STATUS = 'trial/request_status'  # its answer once played
 
 #: The graph's topics and their types (SPEC §3), recorded by default.
 GRAPH_TOPICS: dict[str, str] = {

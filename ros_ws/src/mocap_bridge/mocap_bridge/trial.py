@@ -96,6 +96,54 @@ class TrialEvent:
         )
 
 
+@dataclass(frozen=True)
+class TrialRequest:
+    """A request to a serving ``replay`` to play one iteration of a motion file (JSON in a
+    ``std_msgs/String`` on ``trial/requests``), and, with ``ok``/``error`` set, the replay's
+    answer on ``trial/request_status`` once the iteration is sent (or could not be).
+
+    Attributes:
+        file: the motion file; asf: its skeleton ('' = found by name).
+        iteration: the iteration index its events carry.
+        trial: the trial label ('' = the file's stem).
+        ok: (status) whether it was played; error: why not.
+    """
+
+    file: str
+    iteration: int = 0
+    asf: str = ''
+    trial: str = ''
+    ok: bool = True
+    error: str = ''
+
+    def to_json(self) -> str:
+        return json.dumps(asdict(self), sort_keys=True)
+
+    def answer(self, error: str = '') -> TrialRequest:
+        """The status message for this request."""
+        return TrialRequest(self.file, self.iteration, self.asf, self.trial, not error, error)
+
+    @classmethod
+    def from_json(cls, text: str) -> TrialRequest:
+        """Parse a request; raises :class:`TrialEventError` saying what is wrong."""
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise TrialEventError(f'trial request is not JSON ({exc}): {text[:80]!r}') from None
+        if not isinstance(data, dict):
+            raise TrialEventError(f'trial request must be a JSON object, got {text[:80]!r}')
+        kinds = {'file': str, 'iteration': int, 'asf': str, 'trial': str, 'ok': bool, 'error': str}
+        for key, kind in kinds.items():
+            value = data.get(key, cls.__dataclass_fields__[key].default)
+            if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
+                raise TrialEventError(f'trial request field {key!r} must be {kind.__name__}')
+        if not data.get('file'):
+            raise TrialEventError("trial request field 'file' is required")
+        if data.get('iteration', 0) < 0:
+            raise TrialEventError("trial request field 'iteration' must be >= 0")
+        return cls(**{key: data[key] for key in kinds if key in data})
+
+
 def description_digest(urdf: str) -> str:
     """A short digest (16 hex digits of SHA-256) naming a description text."""
     return hashlib.sha256(urdf.encode()).hexdigest()[:16]

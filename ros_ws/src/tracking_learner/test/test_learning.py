@@ -366,9 +366,10 @@ def test_stamps_are_the_replays() -> None:
     stamps = trial.stamps()
     assert stamps == [frame_stamp_ns(T0, i, RATE) for i in range(500)]
     assert [trial.index(s) for s in stamps] == list(range(500))
-    # a stamp a little off still finds its frame; outside the trial there is none
-    assert trial.index(stamps[7] + 3_000_000) == 7
-    assert trial.index(stamps[7] - 3_000_000) == 7
+    # only a trial frame's own stamp: not one a little off (a robot driver's own frames,
+    # e.g. db_sim's hold frames stamped with its clock), nor one outside the trial
+    assert trial.index(stamps[7] + 3_000_000) is None
+    assert trial.index(stamps[7] - 1) is None
     assert trial.index(T0 - 5_000_000) is None
     assert trial.index(frame_stamp_ns(T0, 500, RATE)) is None
 

@@ -76,6 +76,7 @@ class LearnerNode(rclpy.node.Node):
         self.names = names
         self.idle_timeout_s = p.idle_timeout_s
         self.drops: dict[str, int] = {}
+        self.outside = 0  # frames outside any running trial (not learned from)
         self._end_frames: int | None = None
         self._last_frame = 0.0
         self.robot_checker = JointFrameChecker(names, allow_extra=True)
@@ -127,12 +128,18 @@ class LearnerNode(rclpy.node.Node):
     def _store(self, msg: Any, checker: JointFrameChecker, into: str, field: str) -> None:
         trial = self.memory.current
         stamp = ros_io.stamp_ns(msg.header.stamp)
-        values = getattr(msg, field)
-        q = checker.check(stamp, msg.name, values)
+        i = trial.index(stamp) if trial is not None else None
+        if trial is None or i is None:  # not a frame of the running trial: not checked
+            self.outside += 1
+            if self.outside == 1 or self.outside % 100 == 0:
+                self.get_logger().info(
+                    f'{into} frame {stamp} ns is not a frame of a running trial '
+                    f'({self.outside} so far; not learned from)'
+                )
+            return
+        q = checker.check(stamp, msg.name, getattr(msg, field))
         if isinstance(q, Dropped):
             self._drop(f'{into}_{q.reason}', f'{into} {stamp} ns: {q.detail}')
-            return
-        if trial is None or (i := trial.index(stamp)) is None:
             return
         getattr(trial, into)[i] = q
         self._last_frame = time.monotonic()

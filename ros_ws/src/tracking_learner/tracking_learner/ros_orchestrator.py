@@ -4,8 +4,9 @@ Starts the graph — ``record``, ``ik_mapper``, ``joint_limit_scaler``, ``veloci
 ``db_sim``, ``learner`` — as separate processes, each with its package's parameter file from
 ``config/`` (plus the few overrides this run needs: the output folders, the simulator's
 mode, and in lockstep mode trials that start at their own first frame), waits until every
-topic has its publishers and subscribers, then plays each trial K + 1 times, each time in
-its own ``replay`` process (iteration index ``first_iteration``).
+topic has its publishers and subscribers, then plays each trial K + 1 times: one ``replay``
+process serves every motion file, an iteration per request (``trial/requests``), so the
+graph need not discover a new process per iteration.
 After each play it waits until the trial's bag is closed and, before the next iteration,
 until the learner has saved the feedforward learned from it, and checks from the bag that
 every stage holds every frame. One bag per trial and iteration lands in ``DIR/bags/``, the
@@ -29,6 +30,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from rosbags.typesys import Stores, get_typestore
@@ -36,7 +38,7 @@ from rosbags.typesys import Stores, get_typestore
 from mocap_bridge import ros_io
 from mocap_bridge.bag import read_bag
 from mocap_bridge.graph import NodeProcess, NodeProcessError, child_env
-from mocap_bridge.trial import TrialEvent
+from mocap_bridge.trial import TrialEvent, TrialRequest
 
 from . import graph_spec
 from .assessment import rms_error
@@ -143,6 +145,12 @@ class Orchestrator:
             )
             for node in graph_spec.NODES
         ]
+        if any(not trial.is_dir() for trial in options.trials):
+            # one replay for every motion file: it plays each iteration on request, so no
+            # new process has to be discovered by the graph per iteration
+            self.nodes.append(self._source(None))
+        self.probe: Any = None
+        self._status: list[TrialRequest] = []
 
     def _check_alive(self) -> None:
         for node in self.nodes:
@@ -151,6 +159,8 @@ class Orchestrator:
                 raise GraphFailed(f'node {node.name} exited (code {code}):\n{node.log_tail()}')
 
     def _wait(self, condition: object, what: str) -> None:
+        import rclpy
+
         deadline = time.monotonic() + self.options.timeout_s
         while not condition():  # type: ignore[operator]
             self._check_alive()
@@ -158,55 +168,57 @@ class Orchestrator:
                 raise GraphFailed(
                     f'timed out after {self.options.timeout_s:g} s waiting for {what}'
                 )
-            time.sleep(0.05)
+            rclpy.spin_once(self.probe, timeout_sec=0.02)
 
     def start(self) -> None:
         import rclpy
+        from std_msgs.msg import String
 
         for node in self.nodes:
             node.start()
         rclpy.init()
+        self.probe = rclpy.create_node('run_trials')
+        self.requests = self.probe.create_publisher(
+            String, ros_io.TRIAL_REQUESTS, ros_io.EVENT_QOS
+        )
+        self.probe.create_subscription(
+            String,
+            ros_io.TRIAL_REQUEST_STATUS,
+            lambda msg: self._status.append(TrialRequest.from_json(msg.data)),
+            ros_io.EVENT_QOS,
+        )
+        endpoints = graph_spec.endpoints()
+        if any(node.name == 'replay' for node in self.nodes):
+            endpoints[ros_io.TRIAL_REQUESTS] = (1, 1)  # this node → replay
+            endpoints[ros_io.TRIAL_REQUEST_STATUS] = (1, 1)  # and back
         try:
-            probe = rclpy.create_node('run_trials_probe')
-            try:
-                ros_io.wait_for_graph(
-                    probe, graph_spec.endpoints(), timeout=self.options.timeout_s
-                )
-            except TimeoutError as err:
-                self._check_alive()
-                raise GraphFailed(str(err)) from None
-            finally:
-                probe.destroy_node()
-        finally:
-            rclpy.shutdown()
+            # the probe sees every endpoint; the nodes' own writers and readers match each
+            # other pairwise, a little later (a frame sent before that is lost to a volatile
+            # reader): 2 s more, once (discovery takes 0.1-0.3 s per pair, more when loaded)
+            ros_io.wait_for_graph(
+                self.probe, endpoints, timeout=self.options.timeout_s, settle=2.0
+            )
+        except TimeoutError as err:
+            self._check_alive()
+            raise GraphFailed(str(err)) from None
 
-    def _source(self, trial: Path, iteration: int) -> NodeProcess:
-        """The process that plays one iteration: ``replay`` of a motion file, or
-        ``bag_replay`` of a recorded trial bag's human topics (its own events included)."""
+    def _source(self, bag: Path | None) -> NodeProcess:
+        """The serving ``replay`` of motion files (``bag`` None), or ``bag_replay`` of a
+        recorded trial bag's human topics (its own events included)."""
         events = graph_spec.endpoints()[graph_spec.TRIAL_EVENTS][1]
-        common = {'rate_scale': self.options.rate_scale, 'wait_timeout': self.options.timeout_s}
-        if trial.is_dir():
-            node, params = (
-                graph_spec.BAG_REPLAY,
-                {
-                    'bag': str(trial),
-                    'topics': [f'/{t}' for t in graph_spec.BAG_REPLAY.publishes],
-                    'wait_for_subscribers': 2,
-                    'wait_for_event_subscribers': events,
-                    **common,
-                },
-            )
+        params: dict[str, object] = {
+            'rate_scale': self.options.rate_scale,
+            'wait_timeout': self.options.timeout_s,
+            'wait_for_subscribers': 2,
+            'wait_for_event_subscribers': events,
+        }
+        if bag is None:
+            node = graph_spec.REPLAY
+            params['serve'] = True
         else:
-            node, params = (
-                graph_spec.REPLAY,
-                {
-                    'file': str(trial),
-                    'first_iteration': iteration,
-                    'wait_for_subscribers': 2,
-                    'wait_for_event_subscribers': events,
-                    **common,
-                },
-            )
+            node = graph_spec.BAG_REPLAY
+            params['bag'] = str(bag)
+            params['topics'] = [f'/{t}' for t in graph_spec.BAG_REPLAY.publishes]
         return NodeProcess(
             node.package,
             node.executable,
@@ -216,13 +228,30 @@ class Orchestrator:
             params=params,
         )
 
+    def _request(self, trial: Path, iteration: int) -> None:
+        """Ask the serving replay to play one iteration; wait until it has."""
+        from std_msgs.msg import String
+
+        request = TrialRequest(str(trial), iteration)
+        self._status.clear()
+        self.requests.publish(String(data=request.to_json()))
+        self._wait(lambda: bool(self._status), f'the replay of {trial.name}')
+        answer = self._status[0]
+        if not answer.ok:
+            raise GraphFailed(f'replay of {trial}: {answer.error}')
+
     def play(self, trial: Path, label: str, iteration: int) -> tuple[int, float]:
         """Play one iteration of a trial; (frames, RMS tracking error [rad])."""
-        source = self._source(trial, iteration).start()
-        self._wait(lambda: not source.running(), f'{source.name} of {trial.name}')
-        code = source.stop()
-        if code != 0:
-            raise GraphFailed(f'node {source.name} ({trial}) exited {code}:\n{source.log_tail()}')
+        if trial.is_dir():
+            source = self._source(trial).start()
+            self._wait(lambda: not source.running(), f'{source.name} of {trial.name}')
+            code = source.stop()
+            if code != 0:
+                raise GraphFailed(
+                    f'node {source.name} ({trial}) exited {code}:\n{source.log_tail()}'
+                )
+        else:
+            self._request(trial, iteration)
         bag = self.bags / f'{label}_iter{iteration}'
         learned = self.learned / f'{label}_{iteration + 1}.npz'
         self._wait(lambda: (bag / 'metadata.yaml').exists(), f'the bag {bag.name} to close')
@@ -231,7 +260,14 @@ class Orchestrator:
         return frames, check_bag(bag, frames)
 
     def stop(self) -> dict[str, int]:
-        return {node.name: node.stop() for node in self.nodes}
+        import rclpy
+
+        codes = {node.name: node.stop() for node in self.nodes}
+        if self.probe is not None:
+            self.probe.destroy_node()
+            self.probe = None
+        rclpy.try_shutdown()
+        return codes
 
     def plays(self) -> list[tuple[Path, str, int]]:
         """(source, trial label, iteration) in playing order: each motion file K + 1 times,

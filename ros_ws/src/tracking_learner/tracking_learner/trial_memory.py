@@ -1,9 +1,10 @@
 """What the learner node keeps per trial label, without ROS: the frames of the trial running
 now, by trial time, and the feedforward learned for each label's next iteration.
 
-Frame ``i`` of a trial is the one stamped ``t0 + round(i · 1e9 / rate)`` (the replay's
-stamps, ``mocap_bridge.replay.frame_stamp_ns``); frames whose stamps fall between are
-assigned to the nearest index, frames outside the trial are not used.
+Frame ``i`` of a trial is the one stamped exactly ``t0 + round(i · 1e9 / rate)`` (the
+replay's stamps, ``mocap_bridge.replay.frame_stamp_ns``, which every stage keeps); frames
+with other stamps — outside the trial, or a robot driver's own, like ``db_sim``'s hold
+frames stamped with its clock — are not used.
 """
 
 from __future__ import annotations
@@ -47,9 +48,11 @@ class TrialRecording:
         self.effort = np.full(shape, np.nan)
 
     def index(self, stamp_ns: int) -> int | None:
-        """The frame index of a stamp, or None outside the trial."""
+        """The frame index of a trial frame's stamp, or None for any other stamp."""
         i = round((stamp_ns - self.t0_ns) * self.rate_hz / 1e9)
-        return i if 0 <= i < self.frames else None
+        if 0 <= i < self.frames and frame_stamp_ns(self.t0_ns, i, self.rate_hz) == stamp_ns:
+            return i
+        return None
 
     def stamps(self) -> list[int]:
         return [frame_stamp_ns(self.t0_ns, i, self.rate_hz) for i in range(self.frames)]
