@@ -10,6 +10,9 @@ Figures:
     limits_batch_fps, limits_stream_ms_p99, lookahead_deviation_rad: bench/bench_limits.py.
     retarget_batch_fps, retarget_stream_ms_p99: retarget_core/bench_retarget.py.
     sim_realtime_factor, learn_s_per_trial_iteration: bench/bench_robot.py.
+    graph_latency_ms_p50/_p99/_max, graph_hop_latency_ms_p99, graph_robot_latency_ms_p99,
+        relay_chain_latency_ms_p99, graph_latency_ratio_p99, frames_lost_120hz,
+        frames_lost_1khz: bench/bench_graph.py (the live graph against a relay chain).
     replay_timing_error_ms_p50, replay_timing_error_ms_p99: |arrival − schedule| of the
         ``replay`` node's frames at 1× (the schedule is the frame's stamp), seen by a
         subscriber in another process (so DDS transport is included), over the 10 HDM05
@@ -32,6 +35,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / 'data' / 'mocap'
 SHARED = ROOT.parent / 'shared' / 'mocap'
+BENCHES = ('readers', 'limits', 'retarget', 'robot', 'replay', 'graph')
 
 
 def machine() -> str:
@@ -115,7 +119,15 @@ def replay_timing(files: list[Path], repeats: int = 5) -> tuple[float, float]:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--out', type=Path, default=ROOT / 'bench' / 'results.json')
+    parser.add_argument(
+        '--only',
+        nargs='+',
+        choices=BENCHES,
+        default=list(BENCHES),
+        help='run only these benchmarks (the other figures in the file are kept)',
+    )
     args = parser.parse_args()
+    only = set(args.only)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     from domain_coordinator import domain_id
 
@@ -128,24 +140,33 @@ def main() -> int:
     if args.out.exists():
         results.update(json.loads(args.out.read_text()))
     results['machine'] = machine()
-    results['reader_fps_bvh'] = round(reader_fps(bvh), 1)
-    results['reader_fps_amc'] = round(reader_fps(amc), 1)
-    results['reader_fps_c3d'] = round(reader_fps(c3d), 1)
-    from bench_limits import bench_limits
+    if 'readers' in only:
+        results['reader_fps_bvh'] = round(reader_fps(bvh), 1)
+        results['reader_fps_amc'] = round(reader_fps(amc), 1)
+        results['reader_fps_c3d'] = round(reader_fps(c3d), 1)
+    if 'limits' in only:
+        from bench_limits import bench_limits
 
-    results.update(bench_limits())
-    from retarget_core.bench_retarget import bench_retarget
+        results.update(bench_limits())
+    if 'retarget' in only:
+        from retarget_core.bench_retarget import bench_retarget
 
-    results.update({k: round(v, 4) for k, v in bench_retarget().items()})
-    from bench_robot import bench_robot
+        results.update({k: round(v, 4) for k, v in bench_retarget().items()})
+    if 'robot' in only:
+        from bench_robot import bench_robot
 
-    results.update(bench_robot())
-    with domain_id() as domain:
-        os.environ['ROS_DOMAIN_ID'] = str(domain)
-        trials = sorted((DATA / 'hdm05/amc/rotateArmsBothBackward1Reps').glob('*.amc'))
-        p50, p99 = replay_timing(trials)
-    results['replay_timing_error_ms_p50'] = round(p50, 3)
-    results['replay_timing_error_ms_p99'] = round(p99, 3)
+        results.update(bench_robot())
+    if 'replay' in only:
+        with domain_id() as domain:
+            os.environ['ROS_DOMAIN_ID'] = str(domain)
+            trials = sorted((DATA / 'hdm05/amc/rotateArmsBothBackward1Reps').glob('*.amc'))
+            p50, p99 = replay_timing(trials)
+        results['replay_timing_error_ms_p50'] = round(p50, 3)
+        results['replay_timing_error_ms_p99'] = round(p99, 3)
+    if 'graph' in only:
+        from bench_graph import bench_graph
+
+        results.update(bench_graph())
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2, sort_keys=True) + '\n')
     for key in sorted(results):

@@ -131,6 +131,13 @@ def test_bad_frames_are_dropped_and_limits_hold(tmp_path: Path, ros_domain: int)
         ('limit_filters', 'joint_limit_scaler', 'modes:=[L_EB]', "modes: expected 'JOINT:mode'"),
         ('limit_filters', 'velocity_limiter', 'lookahead_s:=fast', 'lookahead_s'),
         ('retarget_core', 'ik_mapper', 'hold_s:=-1.0', 'hold_s'),
+        ('db_sim_robot', 'db_sim', 'stale_timeout:=0.2', 'unknown parameter(s) stale_timeout'),
+        ('db_sim_robot', 'db_sim', 'mode:=fast', 'mode: expected one of'),
+        ('db_sim_robot', 'db_sim', 'stale_timeout_s:=soon', 'stale_timeout_s'),
+        ('tracking_learner', 'learner', 'gain:=2.5', 'gain: expected 0 < gain < 2'),
+        ('tracking_learner', 'learner', 'lowpas_hz:=5.0', 'unknown parameter(s) lowpas_hz'),
+        ('limit_filters', 'velocity_limiter', 'lookahead:=0.1', 'unknown parameter(s) lookahead'),
+        ('mocap_bridge', 'record', 'output:=x', 'unknown parameter(s) output'),
     ],
 )
 def test_bad_parameters_are_refused_at_start(

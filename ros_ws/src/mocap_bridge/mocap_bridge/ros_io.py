@@ -15,10 +15,12 @@ from collections.abc import Callable, Sequence
 from dataclasses import fields
 from typing import Any, TypeVar
 
+import numpy as np
 import rclpy
 from builtin_interfaces.msg import Time
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -116,10 +118,25 @@ def declare_options(node: Node, cls: type[T]) -> T:
 
 
 def freeze_parameters(node: Node) -> None:
-    """Refuse parameter changes at run time: the graph's nodes read them at start-up only.
+    """Refuse unknown parameters, and parameter changes at run time: the graph's nodes read
+    them at start-up only.
 
-    Call it after the node has declared all its parameters.
+    Call it after the node has declared all its parameters: a parameter file or command line
+    that sets one the node does not have (a typo, a key of another node) is an error that
+    names it, not a setting silently ignored.
+
+    Raises:
+        MocapBridgeError: naming the unknown parameters and the node's own.
     """
+    # rclpy keeps the --ros-args overrides for this node here (no public accessor)
+    given = set(getattr(node, '_parameter_overrides', {}))
+    declared = {name for name in node._parameters}
+    unknown = sorted(given - declared)
+    if unknown:
+        raise MocapBridgeError(
+            f'{node.get_name()}: unknown parameter(s) {", ".join(unknown)}; '
+            f'its parameters: {", ".join(sorted(declared - {"use_sim_time"}))}'
+        )
 
     def refuse(params: list[Parameter]) -> SetParametersResult:
         return SetParametersResult(
@@ -178,8 +195,13 @@ def run(make_node: Callable[[], Node], args: Sequence[str] | None = None) -> int
         except Exception as exc:  # any package's configuration error, a file, a parameter
             print(f'[FATAL] {exc}', file=sys.stderr)
             return 2
+        # rclpy's EventsExecutor: about 2.5x less CPU per callback than the default executor,
+        # which matters for a chain of Python nodes on 2 cores (its spin() would ignore
+        # SIGINT, so spin_once in our own loop)
+        executor = EventsExecutor()
+        executor.add_node(node)
         while rclpy.ok() and not getattr(node, 'finished', False):
-            rclpy.spin_once(node, timeout_sec=0.1)
+            executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
@@ -200,6 +222,15 @@ def stamp_ns(stamp: Any) -> int:
 def stamp_msg(ns: int) -> Time:
     """Integer nanoseconds as a ``builtin_interfaces/Time``."""
     return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def count_drop(node: Node, drops: Counter[str], reason: str, detail: str) -> None:
+    """Count a frame (or event) a node does not use, and log the first of each reason and
+    then every 100th — a bad stream is reported, never raised, and does not flood the log."""
+    drops[reason] += 1
+    count = drops[reason]
+    if count == 1 or count % 100 == 0:
+        node.get_logger().warning(f'dropped ({reason}, {count} so far): {detail}')
 
 
 class StageNode(Node):
@@ -283,10 +314,7 @@ class StageNode(Node):
 
     def drop(self, reason: str, detail: str) -> None:
         """Count and log a frame (or event) that is not used."""
-        self.drops[reason] += 1
-        count = self.drops[reason]
-        if count == 1 or count % 100 == 0:
-            self.get_logger().warning(f'dropped ({reason}, {count} so far): {detail}')
+        count_drop(self, self.drops, reason, detail)
 
     def publish_frame(
         self,
@@ -300,11 +328,11 @@ class StageNode(Node):
         msg = JointState()
         msg.header.stamp = stamp_msg(stamp)
         msg.name = list(names)
-        msg.position = [float(v) for v in position]
+        msg.position = _floats(position)
         if velocity is not None:
-            msg.velocity = [float(v) for v in velocity]
+            msg.velocity = _floats(velocity)
         if effort is not None:
-            msg.effort = [float(v) for v in effort]
+            msg.effort = _floats(effort)
         self.output.publish(msg)
         self.frames_out += 1
 
@@ -327,6 +355,11 @@ class StageNode(Node):
             f'{self.frames_in} frames in, {self.frames_out} out, {total} dropped'
             + (f' {dict(self.drops)}' if total else '')
         )
+
+
+def _floats(values: Sequence[float]) -> list[float]:
+    """Python floats for a message field (numpy's tolist is the fast way from an array)."""
+    return values.tolist() if isinstance(values, np.ndarray) else [float(v) for v in values]
 
 
 def wait_for_graph(

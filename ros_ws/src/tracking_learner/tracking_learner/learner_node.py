@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -75,7 +76,7 @@ class LearnerNode(rclpy.node.Node):
         )
         self.names = names
         self.idle_timeout_s = p.idle_timeout_s
-        self.drops: dict[str, int] = {}
+        self.drops: Counter[str] = Counter()
         self.outside = 0  # frames outside any running trial (not learned from)
         self._end_frames: int | None = None
         self._last_frame = 0.0
@@ -91,9 +92,7 @@ class LearnerNode(rclpy.node.Node):
         self.get_logger().info(f'{len(names)} joints, learning {options}')
 
     def _drop(self, reason: str, detail: str) -> None:
-        count = self.drops[reason] = self.drops.get(reason, 0) + 1
-        if count == 1 or count % 100 == 0:
-            self.get_logger().warning(f'dropped ({reason}, {count} so far): {detail}')
+        ros_io.count_drop(self, self.drops, reason, detail)
 
     def _event(self, msg: Any) -> None:
         try:
@@ -195,7 +194,7 @@ class LearnerNode(rclpy.node.Node):
 
     def close(self) -> None:
         self._finish('shutdown')
-        self.get_logger().info(f'dropped {self.drops}' if self.drops else 'no frame dropped')
+        self.get_logger().info(f'dropped {dict(self.drops)}' if self.drops else 'no frame dropped')
 
 
 def main(args: list[str] | None = None) -> int:
