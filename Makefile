@@ -13,11 +13,12 @@ CORE_MODULES = $(shell find ros_ws/src/*/* -maxdepth 1 -name '*.py' ! -name '*_n
 PYTEST_ARGS ?=
 ENV := source scripts/env.sh &&
 
-.PHONY: help setup test lint typecheck pytest demo bench clean
+.PHONY: help setup test lint typecheck pytest demo bench stress clean
 help:
 	@echo "make demo   - set up, then run the main job on the data the project carries"
 	@echo "make test   - set up, then ruff, mypy and every test"
 	@echo "make bench  - set up, then the benchmarks (writes bench/results.json)"
+	@echo "make stress - set up, then the long fault and load tests (pytest -m stress)"
 	@echo "make setup  - create .venv from requirements.txt and colcon build the workspace"
 
 setup: $(BUILT)
@@ -51,6 +52,9 @@ pytest: setup
 	$(ENV) python -m pytest $(PYTEST_ARGS)
 
 test: lint typecheck pytest
+
+stress: setup
+	$(ENV) python -m pytest -m stress $(PYTEST_ARGS)
 
 demo: setup
 	$(ENV) python scripts/demo.py --out out/demo

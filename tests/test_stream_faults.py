@@ -1,0 +1,221 @@
+"""Stream faults into the live graph: nothing unsafe reaches the robot, every drop is counted.
+
+``ik_mapper`` → ``joint_limit_scaler`` → ``velocity_limiter`` → ``db_sim`` (live mode) run as
+separate processes with their shipped parameter files. This test is the source: a real HDM05
+performer (played forth and back), with the faults a live capture has — NaN frames, missing
+and unknown joints, reordered names, duplicated and out-of-order stamps, 10 % of the frames
+dropped at random, bursts of frames sent at once — and then it stops mid-trial (no end
+event). Checked: every command that reaches the simulator (``limits/velocity/joint_states``)
+is inside the position limits and within the speed limit of the command before it; the
+simulator clamped no position and no velocity (only, at the stream's start, steps from its
+resting pose); every bad frame is counted by reason in the ``ik_mapper``'s log; after the
+source stops, the buffers are flushed by the idle timeout (every frame the ``ik_mapper``
+used comes out as a command); then the robot holds still.
+
+``FRAMES`` frames here; ``make stress`` runs the same with ``STRESS_FRAMES`` (≥ 100,000, at
+1 kHz, bursts of 1000).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rclpy
+from graph_helpers import joint_state
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from db_sim_robot.description import load_limits
+from mocap_bridge import ros_io
+from mocap_bridge.graph import NodeProcess, child_env
+from mocap_bridge.readers import read_motion
+from mocap_bridge.trial import TrialEvent, description_digest
+from mocap_bridge.urdf import skeleton_to_urdf
+from tracking_learner import graph_spec
+
+ROOT = Path(__file__).resolve().parents[1]
+AMC = ROOT / 'data/mocap/hdm05/amc/throwBasketball/HDM_tr_throwBasketball_012_120.amc'
+FRAMES, STRESS_FRAMES = 2400, 100_000
+
+
+def faulty_stream(
+    names: list[str], values: np.ndarray, frames: int, rate: float, burst: int, seed: int = 3
+) -> tuple[list[tuple[float, JointState]], dict[str, int]]:
+    """(send offset [s], frame) in sending order, and how many of each fault it holds."""
+    rng = np.random.default_rng(seed)
+    n = len(values)
+    cycle = np.concatenate([np.arange(n), np.arange(n - 2, 0, -1)])  # forth and back
+    out: list[tuple[float, JointState]] = []
+    faults = dict.fromkeys(
+        ('dropped', 'non_finite', 'missing_joints', 'unknown_extra', 'reordered',
+         'duplicate_stamp', 'stamp_out_of_order'), 0
+    )  # fmt: skip
+    period_ns = 1e9 / rate
+    for i in range(frames):
+        stamp = round(i * period_ns)
+        send = i / rate
+        if (i // burst) % 5 == 4:  # every fifth block of `burst` frames goes out at once
+            send = (i // burst) * burst / rate
+        q = values[cycle[i % len(cycle)]]
+        if rng.random() < 0.10:
+            faults['dropped'] += 1
+            continue
+        order = np.arange(len(names))
+        if rng.random() < 0.05:
+            order = rng.permutation(len(names))
+            faults['reordered'] += 1
+        extra: list[str] = []
+        if rng.random() < 0.03:
+            extra = ['X_UNKNOWN_rx']  # a joint the graph does not know: ignored
+            faults['unknown_extra'] += 1
+        msg = joint_state(
+            stamp, [names[k] for k in order] + extra, [*q[order], *[0.0] * len(extra)]
+        )
+        out.append((send, msg))
+        roll = rng.random()
+        if roll < 0.02:
+            bad = q.copy()
+            bad[rng.integers(len(q))] = np.nan
+            out.append((send, joint_state(stamp + 1, names, bad)))
+            faults['non_finite'] += 1
+        elif roll < 0.04:
+            out.append((send, joint_state(stamp + 2, names[:-3], q[:-3])))
+            faults['missing_joints'] += 1
+        elif roll < 0.06:
+            out.append((send, joint_state(stamp, names, q)))
+            faults['duplicate_stamp'] += 1
+        elif roll < 0.08 and i > 10:
+            out.append((send, joint_state(stamp - 5 * round(period_ns), names, q)))
+            faults['stamp_out_of_order'] += 1
+    return out, faults
+
+
+def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int) -> None:
+    limits = load_limits()
+    robot = list(limits)
+    lo = np.array([limits[j].min_position for j in robot])
+    hi = np.array([limits[j].max_position for j in robot])
+    vmax = np.array([limits[j].max_velocity for j in robot])
+    motion = read_motion(AMC)
+    names = list(motion.skeleton.channel_names)
+    urdf = skeleton_to_urdf(motion.skeleton)
+    stream, faults = faulty_stream(names, motion.values, frames, rate, burst)
+    env = child_env(domain, {'ROS_LOG_DIR': str(tmp_path / 'ros_log')})
+    stages = [graph_spec.IK_MAPPER, graph_spec.JOINT_LIMIT_SCALER, graph_spec.VELOCITY_LIMITER]
+    nodes = [
+        NodeProcess(n.package, n.executable, log_dir=tmp_path, env=env, params_files=[n.config()])
+        for n in stages
+    ]
+    nodes.append(
+        NodeProcess(
+            'db_sim_robot',
+            'db_sim',
+            log_dir=tmp_path,
+            env=env,
+            params_files=[graph_spec.DB_SIM.config()],
+            params={'mode': 'live', 'feedforward': 'off'},
+        )
+    )
+    for node in nodes:
+        node.start()
+    os.environ['ROS_DOMAIN_ID'] = str(domain)
+    rclpy.init()
+    commands: list[JointState] = []
+    states: list[tuple[float, JointState]] = []
+    try:
+        src = rclpy.create_node('fault_source')
+        joints = src.create_publisher(JointState, ros_io.HUMAN_JOINT_STATES, ros_io.STREAM_QOS)
+        events = src.create_publisher(String, ros_io.TRIAL_EVENTS, ros_io.EVENT_QOS)
+        description = src.create_publisher(String, ros_io.HUMAN_DESCRIPTION, ros_io.LATCHED_QOS)
+        src.create_subscription(
+            JointState, 'limits/velocity/joint_states', commands.append, ros_io.STREAM_QOS
+        )
+        src.create_subscription(
+            JointState,
+            'db/joint_states',
+            lambda m: states.append((time.monotonic(), m)),
+            ros_io.STREAM_QOS,
+        )
+        description.publish(String(data=urdf))
+        ros_io.wait_for_graph(
+            src,
+            {
+                ros_io.HUMAN_JOINT_STATES: (1, 1),
+                'retarget/joint_states': (1, 1),
+                'limits/position/joint_states': (1, 1),
+                'limits/velocity/joint_states': (1, 2),
+                'db/joint_states': (1, 1),
+                ros_io.TRIAL_EVENTS: (1, 4),
+            },
+            timeout=30.0,
+            settle=2.0,
+        )
+        t0 = src.get_clock().now().nanoseconds + 200_000_000
+        for _, msg in stream:  # trial time: the stamps start at the start event's
+            stamp = t0 + ros_io.stamp_ns(msg.header.stamp)
+            msg.header.stamp = ros_io.stamp_msg(stamp)
+        event = TrialEvent(
+            'start', 'faults', 0, t0, frames, rate, str(AMC), description_digest(urdf)
+        )
+        events.publish(String(data=event.to_json()))
+        time.sleep(0.2)
+        start = time.monotonic()
+        for send, msg in stream:
+            while time.monotonic() - start < send:
+                rclpy.spin_once(src, timeout_sec=0.0005)
+            joints.publish(msg)
+        stopped = time.monotonic()  # the source stops mid-trial: no end event
+        while time.monotonic() - stopped < 4.0 + frames / 5000:
+            rclpy.spin_once(src, timeout_sec=0.05)
+        src.destroy_node()
+    finally:
+        rclpy.shutdown()
+        codes = {node.name: node.stop() for node in nodes}
+    logs = {node.name: node.log_path.read_text() for node in nodes}
+    assert codes == dict.fromkeys(codes, 0), logs
+    # every command reaching the simulator is inside the limits, every step within the speed
+    q = np.array([m.position for m in commands])
+    order = [list(commands[0].name).index(j) for j in robot]
+    q = q[:, order]
+    assert np.all(q >= lo - 1e-12) and np.all(q <= hi + 1e-12)
+    stamps = np.array([ros_io.stamp_ns(m.header.stamp) for m in commands])
+    assert np.all(np.diff(stamps) > 0)
+    assert np.all(np.abs(np.diff(q, axis=0)) <= vmax / rate + 1e-9)
+    clamped = re.search(r'safety: clamped (\{[^}]*\})', logs['db_sim'])
+    assert (
+        clamped and "'position'" not in clamped.group(1) and "'velocity'" not in clamped.group(1)
+    )
+    # every bad frame is counted, by reason, at the first stage
+    ik = logs['ik_mapper']
+    for reason in ('non_finite', 'missing_joints', 'duplicate_stamp', 'stamp_out_of_order'):
+        if faults[reason]:
+            assert f'dropped ({reason}' in ik, (reason, faults)
+    counts = re.search(r'(\d+) frames in, (\d+) out, (\d+) dropped', ik)
+    assert counts, ik
+    frames_in, frames_out, dropped = map(int, counts.groups())
+    assert frames_in == len(stream)
+    bad = sum(faults[r] for r in ('non_finite', 'missing_joints', 'duplicate_stamp'))
+    assert dropped >= bad  # out-of-order ones may land behind a dropped frame and still count
+    # the source stopped without an end event: the idle timeout flushed every buffer
+    assert len(commands) == frames_out
+    # and then the robot holds (live mode: hold frames stamped with its clock)
+    command_stamps = set(stamps.tolist())
+    last_command = max(t for t, m in states if ros_io.stamp_ns(m.header.stamp) in command_stamps)
+    # (the stream goes stale 0.1 s after the last command; the servo settles in ~0.3 s)
+    hold = np.array([m.position for t, m in states if t > last_command + 0.6])
+    assert len(hold) >= 20
+    assert np.ptp(hold, axis=0).max() < 0.01
+
+
+def test_stream_faults_into_the_live_graph(tmp_path: Path, ros_domain: int) -> None:
+    run_faults(tmp_path, ros_domain, FRAMES, rate=120.0, burst=100)
+
+
+@pytest.mark.stress
+def test_stream_faults_100k_frames(tmp_path: Path, ros_domain: int) -> None:
+    run_faults(tmp_path, ros_domain, STRESS_FRAMES, rate=1000.0, burst=1000)
