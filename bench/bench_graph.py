@@ -748,6 +748,39 @@ def bench_graph(
     return results
 
 
+def bench_load(seconds: float = 60.0) -> dict[str, Any]:
+    """The graph at 1 kHz input for ``seconds`` (SPEC §6, issue 7): frames lost, latency to
+    the robot command (lookahead subtracted) and per hop — the hop whose latency grows most is
+    what degrades first. (A 1 s run at 120 Hz comes first, as in :func:`bench_graph`.)"""
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    import rclpy
+    from domain_coordinator import domain_id
+
+    log_dir = ROOT / 'log' / 'bench' / 'load'
+    previous = os.environ.get('ROS_DOMAIN_ID')
+    with domain_id() as domain:
+        os.environ['ROS_DOMAIN_ID'] = str(domain)
+        rclpy.init(domain_id=domain)
+        node = rclpy.create_node('bench_load_probe')
+        try:
+            _, fast = run_graph(node, child_env(domain), log_dir, 1.0, seconds, False)
+        finally:
+            node.destroy_node()
+            rclpy.try_shutdown()
+            if previous is None:
+                os.environ.pop('ROS_DOMAIN_ID', None)
+            else:
+                os.environ['ROS_DOMAIN_ID'] = previous
+    g = graph_figures(fast)
+    return {
+        'load_1khz_60s_frames_lost': lost(fast, ROBOT),
+        'load_1khz_latency_ms_p99': g['command']['nominal']['p99'],
+        'load_1khz_hop_latency_ms_p99': {
+            stage: hop['nominal']['p99'] for stage, hop in g['hops'].items()
+        },
+    }
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv if argv is None else argv)
     if '--source' in argv:

@@ -13,6 +13,8 @@ Figures:
     graph_latency_ms_p50/_p99/_max, graph_hop_latency_ms_p99, graph_robot_latency_ms_p99,
         relay_chain_latency_ms_p99, graph_latency_ratio_p99, frames_lost_120hz,
         frames_lost_1khz: bench/bench_graph.py (the live graph against a relay chain).
+    load_1khz_60s_frames_lost, load_1khz_latency_ms_p99, load_1khz_hop_latency_ms_p99: the
+        graph at 1 kHz input for 60 s (bench_graph.bench_load).
     replay_timing_error_ms_p50, replay_timing_error_ms_p99: |arrival − schedule| of the
         ``replay`` node's frames at 1× (the schedule is the frame's stamp), seen by a
         subscriber in another process (so DDS transport is included), over the 10 HDM05
@@ -35,7 +37,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / 'data' / 'mocap'
 SHARED = ROOT.parent / 'shared' / 'mocap'
-BENCHES = ('readers', 'limits', 'retarget', 'robot', 'replay', 'graph')
+BENCHES = ('readers', 'limits', 'retarget', 'robot', 'replay', 'graph', 'load')
 
 
 def machine() -> str:
@@ -167,6 +169,10 @@ def main() -> int:
         from bench_graph import bench_graph
 
         results.update(bench_graph())
+    if 'load' in only:
+        from bench_graph import bench_load
+
+        results.update(bench_load())
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2, sort_keys=True) + '\n')
     for key in sorted(results):
