@@ -419,7 +419,7 @@ def play(
     cpu0: dict[str, float] | None = None
     wall0 = 0.0
     try:
-        deadline = time.monotonic() + seconds + 60.0
+        deadline = time.monotonic() + 4 * seconds + 60.0  # a saturated graph slows its source
         while source.running():
             probe.poll()
             if cpu0 is None and probe.arrivals[HUMAN]:

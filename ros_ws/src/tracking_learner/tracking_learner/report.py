@@ -643,7 +643,10 @@ def summarize(
     return {
         'source': str(run.root),
         'labels': labels,
-        'short_labels': [short_label(a, performer_regex) for a in labels],
+        'short_labels': [
+            short_label(a, performer_regex) + (f' {m[:10]}' if len(by_motion) > 1 else '')
+            for a, m in zip(labels, motions, strict=True)
+        ],
         'performers': performers,
         'takes': [take_of(a, performer_regex) for a in labels],
         'performer_regex': performer_regex,
@@ -729,7 +732,8 @@ def plot_error_matrix(summary: Mapping[str, Any], path: Path) -> Path:
     ax.set_xlabel('robot: executed (/db), last iteration of trial b')
     ax.set_ylabel('human: IK output (/retarget) of trial a')
     ax.set_title(
-        f'E[a, b], align={summary["align"]} (red: row minimum)\n{counts_sentence(summary)}',
+        f'E[a, b], align={summary["align"]} (red: row minimum)\n'
+        + '\n'.join(counts_sentence(summary).split(' | ')),
         fontsize=9,
     )
     fig.tight_layout()
