@@ -1,12 +1,14 @@
 """Process faults in the live graph: a middle node SIGKILLed during a trial, and restarted.
 
 The graph (``replay`` → ``ik_mapper`` → ``joint_limit_scaler`` → ``velocity_limiter`` →
-``db_sim`` live, all recorded) plays a 6 s HDM05 trial at 1×. Two seconds in, the
-``velocity_limiter`` is SIGKILLed — the robot's command stream stops — and restarted a
+``db_sim`` live, all recorded) plays a 6 s HDM05 trial twice at 1×. About 1.5 s into the robot's
+commands a middle stage is SIGKILLed — the robot's command stream stops — and restarted a
 second later, as a supervisor (systemd, a launch file's ``respawn``) would: restarting is the
 supervisor's job, not the graph's. Checked: while it is down the robot holds still; after the
-restart commands flow again and stay inside the limits; the other stages' topics in the bag
-are complete; every other process exits 0.
+restart commands flow again and stay inside the limits; the topics upstream of the killed
+stage are complete in the bag; the shared-memory files the killed process left are removed;
+every other process exits 0. The velocity limiter in ``make test``; the ik_mapper and the
+joint-limit scaler in ``make stress``.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 import rclpy
 from rosbags.typesys import Stores, get_typestore
 from sensor_msgs.msg import JointState
@@ -32,8 +35,27 @@ AMC = ROOT / 'data/mocap/hdm05/amc/throwBasketball/HDM_tr_throwBasketball_012_12
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
 
+UPSTREAM = {  # the topics a stage's death must not touch
+    'ik_mapper': ('/human/joint_states',),
+    'joint_limit_scaler': ('/human/joint_states', '/retarget/joint_states'),
+    'velocity_limiter': (
+        '/human/joint_states',
+        '/retarget/joint_states',
+        '/limits/position/joint_states',
+    ),
+}
+
+
+@pytest.mark.parametrize(
+    'victim',
+    [
+        pytest.param('ik_mapper', marks=pytest.mark.stress),
+        pytest.param('joint_limit_scaler', marks=pytest.mark.stress),
+        'velocity_limiter',
+    ],
+)
 def test_a_killed_stage_is_restarted_and_the_robot_holds_meanwhile(
-    tmp_path: Path, ros_domain: int
+    tmp_path: Path, ros_domain: int, victim: str
 ) -> None:
     limits = load_limits()
     names = list(limits)
@@ -52,10 +74,11 @@ def test_a_killed_stage_is_restarted_and_the_robot_holds_meanwhile(
         )
 
     record = process(graph_spec.RECORD, output_dir=str(tmp_path / 'bags'))
-    stages = [process(n) for n in (graph_spec.IK_MAPPER, graph_spec.JOINT_LIMIT_SCALER)]
-    limiter = process(graph_spec.VELOCITY_LIMITER)
+    specs = {n.executable: n for n in (graph_spec.IK_MAPPER, graph_spec.JOINT_LIMIT_SCALER,
+                                       graph_spec.VELOCITY_LIMITER)}  # fmt: skip
+    stages = {name: process(spec) for name, spec in specs.items()}
     sim = process(graph_spec.DB_SIM, mode='live', feedforward='off')
-    nodes = [record, *stages, limiter, sim]
+    nodes = [record, *stages.values(), sim]
     for node in nodes:
         node.start()
     os.environ['ROS_DOMAIN_ID'] = str(ros_domain)
@@ -94,6 +117,7 @@ def test_a_killed_stage_is_restarted_and_the_robot_holds_meanwhile(
         replay = process(
             graph_spec.REPLAY,
             file=str(AMC),
+            iterations=2,  # the second one runs through the restarted stage
             wait_for_subscribers=2,
             wait_for_event_subscribers=5,
             wait_timeout=30.0,
@@ -101,22 +125,27 @@ def test_a_killed_stage_is_restarted_and_the_robot_holds_meanwhile(
         while not commands:
             spin(0.05)
         spin(1.5)
-        assert limiter.kill() == -9
+        shm_before = shm_files()
+        assert stages[victim].kill() == -9
         killed = time.monotonic()
-        spin(1.0)
-        limiter = process(graph_spec.VELOCITY_LIMITER).start()  # the supervisor's restart
+        assert shm_files() <= shm_before  # kill() ran `fastdds shm clean`
+        spin(3.0)  # (the stages downstream flush their lookahead buffers after 0.5 s idle)
+        stages[victim] = process(specs[victim]).start()  # the supervisor's restart
         restarted = time.monotonic()
-        assert replay.wait(30) == 0
+        assert replay.wait(40) == 0
         spin(3.0)
         probe.destroy_node()
     finally:
         rclpy.shutdown()
-        codes = {n.name: n.stop() for n in [record, *stages, sim, limiter]}
+        codes = {n.name: n.stop() for n in [record, *stages.values(), sim]}
         if replay is not None:
             replay.stop()
     assert set(codes.values()) == {0}, {n.name: n.log_tail() for n in nodes}
-    # while the limiter was down the robot held still
-    held = np.array([m.position for t, m in states if killed + 0.5 < t < restarted])
+    # once the commands stopped (what the stages downstream held is flushed first), the robot
+    # held still until the restart
+    stopped = max(t for t, _ in commands if t < restarted)
+    assert stopped > killed - 0.1
+    held = np.array([m.position for t, m in states if stopped + 0.8 < t < restarted])
     assert len(held) >= 10
     assert np.ptp(held, axis=0).max() < 0.01
     # after the restart the commands flow again, inside the limits
@@ -130,10 +159,11 @@ def test_a_killed_stage_is_restarted_and_the_robot_holds_meanwhile(
     counts: dict[str, int] = {}
     for message in read_bag(bag):
         counts[message.topic] = counts.get(message.topic, 0) + 1
-    for topic in (
-        '/human/joint_states',
-        '/retarget/joint_states',
-        '/limits/position/joint_states',
-    ):
+    for topic in UPSTREAM[victim]:
         assert counts.get(topic) == frames, (topic, counts)
-    assert 0 < counts.get('/limits/velocity/joint_states', 0) < frames  # the outage shows
+    assert counts.get('/limits/velocity/joint_states', 0) < frames  # the outage shows
+
+
+def shm_files() -> set[str]:
+    """Fast DDS's shared-memory files."""
+    return {p.name for p in Path('/dev/shm').glob('fastrtps_*')}

@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
+import sys
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -38,6 +39,21 @@ def executable(package: str, name: str) -> Path:
     if not os.access(path, os.X_OK):
         raise NodeProcessError(f'no executable {name!r} in package {package!r} ({path})')
     return path
+
+
+def clean_shm() -> bool:
+    """Remove Fast DDS shared-memory files left by killed processes (``fastdds shm clean``:
+    only segments and ports no live process holds). False if the tool is not there."""
+    tool = Path(sys.executable).parent / 'fastdds'
+    if not tool.exists():
+        return False
+    try:
+        done = subprocess.run(
+            [str(tool), 'shm', 'clean'], capture_output=True, timeout=30, check=False
+        )
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+    return done.returncode == 0
 
 
 def dds_profiles() -> Path:
@@ -155,11 +171,13 @@ class NodeProcess:
         return code
 
     def kill(self) -> int:
-        """SIGKILL, as a crash would; the exit code (``-9``)."""
+        """SIGKILL, as a crash would; the exit code (``-9``). The shared-memory files the
+        process leaves are removed (:func:`clean_shm`)."""
         assert self.process is not None, 'not started'
         self.process.kill()
         code = self.process.wait()
         self._close_log()
+        clean_shm()
         return code
 
     def _close_log(self) -> None:

@@ -37,7 +37,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from mocap_bridge import ros_io
 from mocap_bridge.bag import read_bag
-from mocap_bridge.graph import NodeProcess, NodeProcessError, child_env
+from mocap_bridge.graph import NodeProcess, NodeProcessError, child_env, clean_shm
 from mocap_bridge.trial import TrialEvent, TrialRequest
 
 from . import graph_spec
@@ -174,6 +174,7 @@ class Orchestrator:
         import rclpy
         from std_msgs.msg import String
 
+        clean_shm()  # what processes killed in an earlier run left in /dev/shm
         for node in self.nodes:
             node.start()
         rclpy.init()
