@@ -8,8 +8,10 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # the test helpers
 
 from db_sim_robot import description  # noqa: E402
+from db_sim_robot.simulation import DBSimulation  # noqa: E402
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 SOURCE_URDF = PACKAGE_ROOT / 'urdf' / 'db.urdf'
@@ -24,3 +26,9 @@ def config() -> description.RobotConfig:
 @pytest.fixture(scope='session')
 def limits() -> dict[str, description.JointLimits]:
     return description.load_limits(SOURCE_URDF)
+
+
+@pytest.fixture(scope='module')
+def sim() -> DBSimulation:
+    """One simulation of the whole DB per test module; each test resets it."""
+    return DBSimulation()

@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from db_sim_test_helpers import typical_pose
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -205,20 +206,6 @@ def test_outputs_stay_inside_the_envelope(
 
 
 # --- drivers --------------------------------------------------------------------------------
-@pytest.fixture(scope='module')
-def sim() -> DBSimulation:
-    return DBSimulation()
-
-
-def typical_pose(sim: DBSimulation) -> np.ndarray:
-    q = np.zeros(len(sim.names))
-    for side in 'LR':
-        q[sim.names.index(f'{side}_SFE')] = math.radians(30)
-        q[sim.names.index(f'{side}_SAA')] = math.radians(20)
-        q[sim.names.index(f'{side}_EB')] = math.radians(60)
-    return q
-
-
 def stamp(i: int) -> int:
     return round(i * 1e9 / RATE_HZ)
 

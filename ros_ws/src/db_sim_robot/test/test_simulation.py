@@ -3,10 +3,9 @@ and the effort limit, on the shipped URDF and robot YAML."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
+from db_sim_test_helpers import typical_pose
 
 from db_sim_robot.description import load_dynamics, load_limits
 from db_sim_robot.simulation import DBSimulation
@@ -15,22 +14,6 @@ from db_sim_robot.simulation import DBSimulation
 #: constraint is soft (time constant two physics steps, ``description.mujoco_model``), so a
 #: joint pushed into its stop penetrates it by a few µrad (measured 6e-6 rad below).
 LIMIT_PENETRATION_TOL = 1e-4
-
-
-@pytest.fixture(scope='module')
-def sim() -> DBSimulation:
-    """One simulation of the whole DB; each test resets it."""
-    return DBSimulation()
-
-
-def typical_pose(sim: DBSimulation) -> np.ndarray:
-    """Both arms SFE 30°, SAA 20°, EB 60°, all else 0 (the pose the YAML's gains are tuned at)."""
-    q = np.zeros(len(sim.names))
-    for side in 'LR':
-        q[sim.names.index(f'{side}_SFE')] = math.radians(30)
-        q[sim.names.index(f'{side}_SAA')] = math.radians(20)
-        q[sim.names.index(f'{side}_EB')] = math.radians(60)
-    return q
 
 
 def record_steps(sim: DBSimulation, monkeypatch: pytest.MonkeyPatch) -> list[tuple]:

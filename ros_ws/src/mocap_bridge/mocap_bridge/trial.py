@@ -17,6 +17,7 @@ import hashlib
 import json
 import re
 from dataclasses import asdict, dataclass
+from typing import Any
 
 from .errors import MocapBridgeError
 
@@ -71,12 +72,7 @@ class TrialEvent:
     @classmethod
     def from_json(cls, text: str) -> TrialEvent:
         """Parse an event; raises :class:`TrialEventError` saying what is wrong."""
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise TrialEventError(f'trial event is not JSON ({exc}): {text[:80]!r}') from None
-        if not isinstance(data, dict):
-            raise TrialEventError(f'trial event must be a JSON object, got {text[:80]!r}')
+        data = _json_object(text, 'trial event')
         fields = {'kind': str, 'trial': str, 'iteration': int, 'stamp_ns': int, 'frames': int}
         for key, kind in fields.items():
             if not isinstance(data.get(key), kind) or isinstance(data.get(key), bool):
@@ -126,12 +122,7 @@ class TrialRequest:
     @classmethod
     def from_json(cls, text: str) -> TrialRequest:
         """Parse a request; raises :class:`TrialEventError` saying what is wrong."""
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise TrialEventError(f'trial request is not JSON ({exc}): {text[:80]!r}') from None
-        if not isinstance(data, dict):
-            raise TrialEventError(f'trial request must be a JSON object, got {text[:80]!r}')
+        data = _json_object(text, 'trial request')
         kinds = {'file': str, 'iteration': int, 'asf': str, 'trial': str, 'ok': bool, 'error': str}
         for key, kind in kinds.items():
             value = data.get(key, cls.__dataclass_fields__[key].default)
@@ -142,6 +133,17 @@ class TrialRequest:
         if data.get('iteration', 0) < 0:
             raise TrialEventError("trial request field 'iteration' must be >= 0")
         return cls(**{key: data[key] for key in kinds if key in data})
+
+
+def _json_object(text: str, what: str) -> dict[str, Any]:
+    """``text`` parsed as a JSON object; :class:`TrialEventError` naming ``what`` if not."""
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise TrialEventError(f'{what} is not JSON ({exc}): {text[:80]!r}') from None
+    if not isinstance(data, dict):
+        raise TrialEventError(f'{what} must be a JSON object, got {text[:80]!r}')
+    return data
 
 
 def description_digest(urdf: str) -> str:

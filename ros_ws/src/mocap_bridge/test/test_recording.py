@@ -10,7 +10,7 @@ import pytest
 from mocap_bridge.errors import MocapBridgeError
 from mocap_bridge.recording import JOINT_STATE, RecordOptions, TrialRecorder, header_stamp_ns
 from mocap_bridge.replay import ReplayOptions, frame_stamp_ns, send_offset_s
-from mocap_bridge.trial import TrialEvent, TrialEventError
+from mocap_bridge.trial import TrialEvent, TrialEventError, TrialRequest
 
 
 class FakeWriter:
@@ -194,3 +194,20 @@ def test_a_bag_closes_once_every_stream_holds_the_trial(tmp_path: Path) -> None:
     recorder.on_message('/b', JOINT_STATE, frame_cdr(10**9 + 20_000_000), 20)
     assert writers[0].closed  # no grace period waited for
     assert len(writers[0].messages) == 1 + 3 + 1 + 1 + 3
+
+
+def test_trial_requests_round_trip_and_are_checked() -> None:
+    request = TrialRequest('/data/take.amc', iteration=2)
+    assert TrialRequest.from_json(request.to_json()) == request
+    answer = TrialRequest.from_json(request.answer('no such file').to_json())
+    assert (answer.ok, answer.error, answer.iteration) == (False, 'no such file', 2)
+    assert request.answer().ok
+    for text, message in (
+        ('not json', 'not JSON'),
+        ('[1]', 'JSON object'),
+        ('{"iteration": 1}', "'file' is required"),
+        ('{"file": "a.amc", "iteration": true}', "'iteration' must be int"),
+        ('{"file": "a.amc", "iteration": -1}', '>= 0'),
+    ):
+        with pytest.raises(TrialEventError, match=message):
+            TrialRequest.from_json(text)
