@@ -123,13 +123,13 @@ class TrialRequest:
     def from_json(cls, text: str) -> TrialRequest:
         """Parse a request; raises :class:`TrialEventError` saying what is wrong."""
         data = _json_object(text, 'trial request')
+        if not data.get('file'):
+            raise TrialEventError("trial request field 'file' is required")
         kinds = {'file': str, 'iteration': int, 'asf': str, 'trial': str, 'ok': bool, 'error': str}
         for key, kind in kinds.items():
             value = data.get(key, cls.__dataclass_fields__[key].default)
             if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
                 raise TrialEventError(f'trial request field {key!r} must be {kind.__name__}')
-        if not data.get('file'):
-            raise TrialEventError("trial request field 'file' is required")
         if data.get('iteration', 0) < 0:
             raise TrialEventError("trial request field 'iteration' must be >= 0")
         return cls(**{key: data[key] for key in kinds if key in data})
