@@ -206,8 +206,9 @@ def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int
     # and then the robot holds (live mode: hold frames stamped with its clock)
     command_stamps = set(stamps.tolist())
     last_command = max(t for t, m in states if ros_io.stamp_ns(m.header.stamp) in command_stamps)
-    # (the stream goes stale 0.1 s after the last command; the servo settles in ~0.3 s)
-    hold = np.array([m.position for t, m in states if t > last_command + 0.6])
+    # (the stream goes stale 0.1 s after the last command, the servo then settles: a
+    # robot caught mid-motion by the stop overshoots its hold pose by up to ~0.1 rad)
+    hold = np.array([m.position for t, m in states if t > last_command + 1.0])
     assert len(hold) >= 20
     assert np.ptp(hold, axis=0).max() < 0.01
 
