@@ -27,6 +27,7 @@ import numpy as np
 import pytest
 import rclpy
 from graph_helpers import joint_state
+from rclpy._rclpy_pybind11 import RCLError
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
@@ -127,6 +128,7 @@ def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int
     rclpy.init()
     commands: list[JointState] = []
     states: list[tuple[float, JointState]] = []
+    pushed_back = 0  # publishes refused because the graph's queues were full
     try:
         src = rclpy.create_node('fault_source')
         joints = src.create_publisher(JointState, ros_io.HUMAN_JOINT_STATES, ros_io.STREAM_QOS)
@@ -168,15 +170,27 @@ def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int
         for send, msg in stream:
             while time.monotonic() - start < send:
                 rclpy.spin_once(src, timeout_sec=0.0005)
-            joints.publish(msg)
-        stopped = time.monotonic()  # the source stops mid-trial: no end event
-        while time.monotonic() - stopped < 4.0 + frames / 5000:
+            while True:  # a reliable keep-all queue that is full pushes back: retry
+                try:
+                    joints.publish(msg)
+                    break
+                except RCLError:
+                    pushed_back += 1
+                    rclpy.spin_once(src, timeout_sec=0.01)
+        # the source stops mid-trial (no end event); wait until the graph has drained its
+        # backlog (at 1 kHz it falls behind) and the robot has held for a while
+        last = [time.monotonic(), len(commands)]
+        deadline = time.monotonic() + 60.0 + frames / 100
+        while time.monotonic() - last[0] < 4.0 and time.monotonic() < deadline:
             rclpy.spin_once(src, timeout_sec=0.05)
+            if len(commands) != last[1]:
+                last[:] = [time.monotonic(), len(commands)]
         src.destroy_node()
     finally:
         rclpy.shutdown()
         codes = {node.name: node.stop() for node in nodes}
     logs = {node.name: node.log_path.read_text() for node in nodes}
+    print(f'{frames} frames at {rate:g} Hz: {pushed_back} publishes pushed back')
     assert codes == dict.fromkeys(codes, 0), logs
     # every command reaching the simulator is inside the limits, every step within the speed
     q = np.array([m.position for m in commands])

@@ -19,6 +19,7 @@ import numpy as np
 import rclpy
 from builtin_interfaces.msg import Time
 from rcl_interfaces.msg import SetParametersResult
+from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
@@ -224,6 +225,18 @@ def stamp_msg(ns: int) -> Time:
     return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
+def publish_or_count(node: Node, publisher: Any, msg: Any, drops: Counter[str]) -> bool:
+    """Publish; a publish the middleware refuses (a reliable keep-all queue full for longer
+    than its blocking time: the readers cannot keep up) is counted and logged as the drop
+    ``publish_failed``, never raised — a node does not crash because its readers are slow."""
+    try:
+        publisher.publish(msg)
+    except RCLError as exc:
+        count_drop(node, drops, 'publish_failed', f'{publisher.topic_name}: {exc}')
+        return False
+    return True
+
+
 def count_drop(node: Node, drops: Counter[str], reason: str, detail: str) -> None:
     """Count a frame (or event) a node does not use, and log the first of each reason and
     then every 100th — a bad stream is reported, never raised, and does not flood the log."""
@@ -333,8 +346,8 @@ class StageNode(Node):
             msg.velocity = _floats(velocity)
         if effort is not None:
             msg.effort = _floats(effort)
-        self.output.publish(msg)
-        self.frames_out += 1
+        if publish_or_count(self, self.output, msg, self.drops):
+            self.frames_out += 1
 
     def on_frame(self, stamp: int, msg: Any) -> None:
         raise NotImplementedError

@@ -113,7 +113,7 @@ class LearnerNode(rclpy.node.Node):
                 msg_out.header.stamp = ros_io.stamp_msg(stamp)
                 msg_out.name = list(self.names)
                 msg_out.effort = [float(v) for v in trial.feedforward[i]]
-                self.output.publish(msg_out)
+                ros_io.publish_or_count(self, self.output, msg_out, self.drops)
             learned = event.trial in self.memory.learned
             self.get_logger().info(
                 f'trial {event.trial} #{event.iteration}: {event.frames} frames of '
