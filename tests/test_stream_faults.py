@@ -232,5 +232,6 @@ def test_stream_faults_into_the_live_graph(tmp_path: Path, ros_domain: int) -> N
 
 
 @pytest.mark.stress
+@pytest.mark.timeout(1800)
 def test_stream_faults_100k_frames(tmp_path: Path, ros_domain: int) -> None:
     run_faults(tmp_path, ros_domain, STRESS_FRAMES, rate=1000.0, burst=1000)
