@@ -597,6 +597,39 @@ def relay_figures(played: Played) -> dict[str, Any]:
     return out
 
 
+def play_chain(
+    node: Any,
+    probe: Probe,
+    processes: Sequence[NodeProcess],
+    endpoints: dict[str, tuple[int, int]],
+    final: str,
+    waits: dict[str, int],
+    log_dir: Path,
+    env: Mapping[str, str],
+    name: str,
+    seconds: tuple[float, float],
+) -> tuple[Played, Played]:
+    """Start a chain of processes, wait for its endpoints, play a trial at 120 Hz then one at
+    1 kHz (``seconds`` long each) through it, stop it."""
+    from mocap_bridge import ros_io
+
+    try:
+        for p in processes:
+            p.start()
+        ros_io.wait_for_graph(node, endpoints, timeout=60.0)
+        slow = play(
+            probe, final, processes, RATE_HZ, seconds[0], waits, log_dir, env, f'{name}_120hz'
+        )
+        fast = play(
+            probe, final, processes, FAST_RATE_HZ, seconds[1], waits, log_dir, env, f'{name}_1khz'
+        )
+    finally:
+        for _, sub in probe.subscriptions:
+            node.destroy_subscription(sub)
+        stop_all(processes)
+    return slow, fast
+
+
 def run_graph(
     node: Any,
     env: Mapping[str, str],
@@ -605,7 +638,6 @@ def run_graph(
     fast_seconds: float,
     learner: bool,
 ) -> tuple[Played, Played]:
-    from mocap_bridge import ros_io
     from tracking_learner import graph_spec
 
     specs = [
@@ -638,25 +670,15 @@ def run_graph(
         'description': 1,  # ik_mapper
         'events': sum(1 for spec in specs if spec.events),
     }
-    try:
-        for p in nodes:
-            p.start()
-        ros_io.wait_for_graph(node, graph_spec.endpoints(tuple(specs)), timeout=60.0)
-        slow = play(probe, ROBOT, nodes, RATE_HZ, seconds, waits, log_dir, env, 'graph_120hz')
-        fast = play(
-            probe, ROBOT, nodes, FAST_RATE_HZ, fast_seconds, waits, log_dir, env, 'graph_1khz'
-        )
-    finally:
-        for _, sub in probe.subscriptions:
-            node.destroy_subscription(sub)
-        stop_all(nodes)
-    return slow, fast
+    endpoints = graph_spec.endpoints(tuple(specs))
+    return play_chain(
+        node, probe, nodes, endpoints, ROBOT, waits, log_dir, env, 'graph', (seconds, fast_seconds)
+    )
 
 
 def run_relays(
     node: Any, env: Mapping[str, str], log_dir: Path, seconds: float, fast_seconds: float
 ) -> tuple[Played, Played]:
-    from mocap_bridge import ros_io
 
     relays = [
         ScriptProcess(
@@ -672,20 +694,19 @@ def run_relays(
     probe = Probe(node, topics)
     endpoints = {relay_topic(k): (int(k > 0), int(k < RELAYS)) for k in range(RELAYS + 1)}
     waits = {'joint': 2, 'description': 0, 'events': 0}
-    try:
-        for p in relays:
-            p.start()
-        ros_io.wait_for_graph(node, endpoints, timeout=60.0)
-        final = relay_topic(RELAYS)
-        slow = play(probe, final, relays, RATE_HZ, seconds, waits, log_dir, env, 'relay_120hz')
-        fast = play(
-            probe, final, relays, FAST_RATE_HZ, fast_seconds, waits, log_dir, env, 'relay_1khz'
-        )
-    finally:
-        for _, sub in probe.subscriptions:
-            node.destroy_subscription(sub)
-        stop_all(relays)
-    return slow, fast
+    final = relay_topic(RELAYS)
+    return play_chain(
+        node,
+        probe,
+        relays,
+        endpoints,
+        final,
+        waits,
+        log_dir,
+        env,
+        'relay',
+        (seconds, fast_seconds),
+    )
 
 
 def bench_graph(

@@ -173,20 +173,12 @@ class DBSimNode(ros_io.StageNode):
         )
 
     # --- input ------------------------------------------------------------------------------
-    def _velocity(self, stamp: int, msg: Any, q: np.ndarray) -> np.ndarray | Dropped:
+    def _velocity(self, msg: Any, q: np.ndarray) -> np.ndarray | Dropped:
         if len(msg.velocity) == 0:  # a position-only source: the backward difference
             if self._last_q is None or self.checker.last_stamp_ns is None:
                 return np.zeros_like(q)
             return (q - self._last_q) * self.params.rate_hz
-        if len(msg.velocity) != len(msg.name):
-            return Dropped(
-                'length_mismatch', f'{len(msg.name)} names, {len(msg.velocity)} velocities'
-            )
-        index = {name: i for i, name in enumerate(msg.name)}
-        qd = np.array([msg.velocity[index[n]] for n in self.names], dtype=np.float64)
-        if not np.isfinite(qd).all():
-            return Dropped('non_finite', 'non-finite velocity')
-        return qd
+        return self.checker.field(msg.name, msg.velocity, 'velocities')
 
     def on_frame(self, stamp: int, msg: Any) -> None:
         previous_stamp = self.checker.last_stamp_ns
@@ -194,7 +186,7 @@ class DBSimNode(ros_io.StageNode):
         if isinstance(q, Dropped):
             self.drop(q.reason, f'command {stamp} ns: {q.detail}')
             return
-        qd = self._velocity(stamp, msg, q)
+        qd = self._velocity(msg, q)
         if isinstance(qd, Dropped):
             self.checker.last_stamp_ns = previous_stamp
             self.drop(qd.reason, f'command {stamp} ns: {qd.detail}')

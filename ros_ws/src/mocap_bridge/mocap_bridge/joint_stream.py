@@ -104,6 +104,22 @@ class JointFrameChecker:
                 )
         return q
 
+    def field(
+        self, names: Sequence[str], values: Sequence[float], what: str
+    ) -> FloatArray | Dropped:
+        """Another field of a frame (velocity, effort) in ``self.names`` order, by the same
+        cached name order as :meth:`check`; why not, if it has the wrong length or a
+        non-finite value. Not counted: the caller decides what a bad field means."""
+        if len(values) != len(names):
+            return Dropped('length_mismatch', f'{len(names)} names but {len(values)} {what}')
+        order = self._order(names)
+        if isinstance(order, Dropped):
+            return order
+        v: FloatArray = np.asarray(values, dtype=np.float64)[order]
+        if not np.isfinite(v).all():
+            return Dropped('non_finite', f'non-finite {what}')
+        return v
+
     def reset(self) -> None:
         """Forget the last stamp (a new trial starts; its stamps may restart)."""
         self.last_stamp_ns = None

@@ -149,13 +149,12 @@ class LearnerNode(rclpy.node.Node):
         if trial is None:
             return
         i = trial.index(ros_io.stamp_ns(msg.header.stamp))
-        if (
-            i is not None
-            and len(msg.effort) == len(msg.name)
-            and not math.isnan(trial.position[i, 0])
-        ):
-            index = {n: k for k, n in enumerate(msg.name)}
-            trial.effort[i] = [msg.effort[index[n]] for n in self.names]
+        if i is not None and not math.isnan(trial.position[i, 0]):
+            effort = self.robot_checker.field(msg.name, msg.effort, 'efforts')
+            if isinstance(effort, Dropped):
+                self._drop(f'effort_{effort.reason}', effort.detail)
+            else:
+                trial.effort[i] = effort
         if self._end_frames is not None and trial.recorded >= self._end_frames:
             self._finish('its end event')
 

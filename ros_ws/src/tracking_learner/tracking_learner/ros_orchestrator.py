@@ -97,14 +97,16 @@ def frames_of(bag: Path, topics: Sequence[str]) -> dict[str, list[object]]:
     return out
 
 
-def check_bag(bag: Path, frames: int) -> float:
-    """Check that every stage holds every frame of the trial; the RMS tracking error [rad].
+def check_bag(bag: Path) -> tuple[int, float]:
+    """Check that every stage holds every frame the source sent in a trial's bag; the number
+    of those frames and the RMS tracking error [rad].
 
     Raises:
         GraphFailed: naming the topic that is short of frames.
     """
     msgs = frames_of(bag, STAGE_TOPICS)
     stamps = {ros_io.stamp_ns(m.header.stamp) for m in msgs['/human/joint_states']}  # type: ignore[attr-defined]
+    frames = len(msgs['/human/joint_states'])
     for topic in STAGE_TOPICS:
         have = {ros_io.stamp_ns(m.header.stamp) for m in msgs[topic]}  # type: ignore[attr-defined]
         if len(have & stamps) < frames:
@@ -114,7 +116,7 @@ def check_bag(bag: Path, frames: int) -> float:
     }  # type: ignore[attr-defined]
     robot = [(ros_io.stamp_ns(m.header.stamp), m.position) for m in msgs['/db/joint_states']]  # type: ignore[attr-defined]
     pairs = [(command[s], q) for s, q in robot if s in command]
-    return rms_error(np.array([c for c, _ in pairs]), np.array([q for _, q in pairs]))
+    return frames, rms_error(np.array([c for c, _ in pairs]), np.array([q for _, q in pairs]))
 
 
 class Orchestrator:
@@ -257,8 +259,7 @@ class Orchestrator:
         learned = self.learned / f'{label}_{iteration + 1}.npz'
         self._wait(lambda: (bag / 'metadata.yaml').exists(), f'the bag {bag.name} to close')
         self._wait(learned.exists, f'the learner to learn from {bag.name}')
-        frames = sum(1 for m in read_bag(bag) if m.topic == '/human/joint_states')
-        return frames, check_bag(bag, frames)
+        return check_bag(bag)
 
     def stop(self) -> dict[str, int]:
         import rclpy
