@@ -97,7 +97,7 @@ RELAY_COMMAND = 3  # relay k stands for the graph's k-th stage: 3 = the robot co
 START_DELAY_S = 1.0  # the IK mapper builds the performer's model from its URDF meanwhile
 START_LEAD_S = 0.1  # as the replay node: the first frame is due this long after the event
 QUIET_S = 2.0  # the drain is over when no trial frame arrived for this long
-DRAIN_TIMEOUT_S = 40.0
+DRAIN_TIMEOUT_S = 600.0  # a backlog drains (loss is measured, not a deadline)
 
 
 def relay_topic(k: int) -> str:
@@ -137,6 +137,7 @@ def stream_values(
 def source_main(argv: Sequence[str]) -> int:
     """The source process: URDF, start event, frames at ``--rate``, end event; a summary."""
     import rclpy
+    from rclpy._rclpy_pybind11 import RCLError
     from rclpy.duration import Duration
     from rclpy.utilities import remove_ros_args
     from sensor_msgs.msg import JointState
@@ -196,7 +197,7 @@ def source_main(argv: Sequence[str]) -> int:
         event('start', t0_ns, frames)
         event_pub.wait_for_all_acked(timeout=Duration(seconds=START_LEAD_S))
         late: list[float] = []
-        failed: list[int] = []
+        pushed_back = 0
         cpu0, wall0 = time.process_time(), time.monotonic()
         for i in range(frames):
             due = t0 + i / args.rate
@@ -209,13 +210,16 @@ def source_main(argv: Sequence[str]) -> int:
             msg.name = names
             msg.position = values[i].tolist()
             late.append(time.monotonic() - due)
-            try:
-                joint_pub.publish(msg)
-            except Exception:  # a blocked reliable writer: the frame is not sent
-                failed.append(i)
+            while True:  # as ``replay``: a frame the graph has no room for is sent again
+                try:
+                    joint_pub.publish(msg)
+                    break
+                except RCLError:
+                    pushed_back += 1
         cpu_s = time.process_time() - cpu0
-        cpu_percent = 100.0 * cpu_s / (time.monotonic() - wall0)
-        sent = frames - len(failed)
+        send_s = time.monotonic() - wall0
+        cpu_percent = 100.0 * cpu_s / send_s
+        sent = frames
         event('end', t0_ns + round((frames - 1) * period_ns), sent)
         for pub in (joint_pub, event_pub):
             pub.wait_for_all_acked(timeout=Duration(seconds=5))
@@ -225,7 +229,8 @@ def source_main(argv: Sequence[str]) -> int:
             'rate_hz': args.rate,
             'frames': frames,
             'sent': sent,
-            'failed': failed,
+            'pushed_back': pushed_back,
+            'send_rate_hz': frames / send_s,  # below rate_hz: the graph slowed the source
             'send_late_ms_p50': float(np.percentile(lateness, 50)),
             'send_late_ms_p99': float(np.percentile(lateness, 99)),
             'send_late_ms_max': float(lateness.max()),
@@ -440,10 +445,7 @@ def play(
         raise RuntimeError(f'source of {label} exited {code}:\n{source.log_tail()}')
     summary = json.loads(summary_path.read_text())
     period = 1e9 / summary['rate_hz']
-    failed = set(summary['failed'])
-    stamps = [
-        summary['t0_ns'] + round(i * period) for i in range(summary['frames']) if i not in failed
-    ]
+    stamps = [summary['t0_ns'] + round(i * period) for i in range(summary['frames'])]
     # drain: until every frame is at the last topic, or no frame of the trial came for
     # QUIET_S (db_sim's hold frames, stamped with its clock, do not count)
     wanted = set(stamps)
@@ -799,6 +801,8 @@ def bench_load(seconds: float = 60.0) -> dict[str, Any]:
         'load_1khz_hop_latency_ms_p99': {
             stage: hop['nominal']['p99'] for stage, hop in g['hops'].items()
         },
+        'load_1khz_source_rate_hz': round(fast.summary['send_rate_hz'], 1),
+        'load_1khz_cpu_ms_per_frame': g['cpu_ms_per_frame'],
     }
 
 

@@ -27,14 +27,18 @@ inside the unit circle for ``0 < k_s < (2√2 − 2)² ≈ 0.686``. At k_s = 0.2
 0.768 per frame: a disturbance decays by e every 3.8 frames.
 
 The frame loop is the one part that cannot be vectorised over time (the saturation is
-nonlinear); it is vectorised over joints, and both passes run in the same loop (2J columns),
-with preallocated rows and in-place ufuncs: about 3 µs per frame for 20 joints.
+nonlinear), so it is compiled with numba (no library offers this filter): about 0.1 µs per
+frame for 20 joints, 40x faster than the same loop in numpy ufuncs. That matters in the
+streaming limiter, which reruns the backward pass over its whole lookahead at every frame
+(250 frames at 1 kHz). The compiled loop does numpy's operations in numpy's order (no fast
+math, no fused multiply-add), so its results are bitwise those of the numpy loop.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 import numpy.typing as npt
 
@@ -49,6 +53,7 @@ IntArray = npt.NDArray[np.int64]
 SATURATION_SLACK = 1e-9
 
 
+@numba.njit('float64[:, :](float64[:, :], float64[:], float64[:])', cache=True, nogil=True)
 def tracking_pass(x: FloatArray, k_s: FloatArray, v_max: FloatArray) -> FloatArray:
     """One pass of the velocity-saturated, critically damped tracking controller.
 
@@ -65,33 +70,21 @@ def tracking_pass(x: FloatArray, k_s: FloatArray, v_max: FloatArray) -> FloatArr
         ``(M, K)`` tracked positions θ_F [rad]; row 0 is ``x[0]``.
     """
     frames, width = x.shape
-    out = np.empty_like(x)
+    out = np.empty((frames, width))
     if frames == 0:
         return out
     damping = 2.0 * np.sqrt(k_s)
-    desired = np.empty_like(x)
-    desired[0] = 0.0
-    np.subtract(x[1:], x[:-1], out=desired[1:])
-    out[0] = x[0]
-    position = out[0]
     velocity = np.zeros(width)
-    low = -v_max
-    t = np.empty(width)
-    s = np.empty(width)
-    subtract, multiply, add = np.subtract, np.multiply, np.add
-    minimum, maximum = np.minimum, np.maximum
+    out[0] = x[0]
     # θ̇_F,i+1 = clip(θ̇_F,i + 2√k (θ̇_i − θ̇_F,i) + k (θ_i − θ_F,i)); θ_F,i+1 = θ_F,i + θ̇_F,i+1
-    for theta, theta_dot, row in zip(x[:-1], desired[:-1], out[1:], strict=True):
-        subtract(theta_dot, velocity, out=t)
-        multiply(t, damping, out=t)
-        subtract(theta, position, out=s)
-        multiply(s, k_s, out=s)
-        add(t, s, out=t)
-        add(t, velocity, out=t)
-        minimum(t, v_max, out=t)
-        maximum(t, low, out=velocity)
-        add(position, velocity, out=row)
-        position = row
+    for i in range(frames - 1):
+        for j in range(width):
+            theta_dot = x[i, j] - x[i - 1, j] if i > 0 else 0.0
+            t = (theta_dot - velocity[j]) * damping[j]
+            t = t + (x[i, j] - out[i, j]) * k_s[j]
+            t = min(t + velocity[j], v_max[j])
+            velocity[j] = max(t, -v_max[j])
+            out[i + 1, j] = out[i, j] + velocity[j]
     return out
 
 

@@ -5,6 +5,7 @@ This is the only module of the package, with the ``*_node.py`` files, that impor
 
 from __future__ import annotations
 
+import gc
 import importlib
 import signal
 import sys
@@ -196,6 +197,11 @@ def run(make_node: Callable[[], Node], args: Sequence[str] | None = None) -> int
         except Exception as exc:  # any package's configuration error, a file, a parameter
             print(f'[FATAL] {exc}', file=sys.stderr)
             return 2
+        # What start-up built (modules, models, the node) lives until exit: out of the
+        # garbage collector's sight, so a full collection in the frame loop costs ~0 ms
+        # instead of ~20-50 ms (a stage's latency p99 and max; measured on 2 cores)
+        gc.collect()
+        gc.freeze()
         # rclpy's EventsExecutor: about 2.5x less CPU per callback than the default executor,
         # which matters for a chain of Python nodes on 2 cores (its spin() would ignore
         # SIGINT, so spin_once in our own loop)
@@ -225,16 +231,36 @@ def stamp_msg(ns: int) -> Time:
     return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
-def publish_or_count(node: Node, publisher: Any, msg: Any, drops: Counter[str]) -> bool:
-    """Publish; a publish the middleware refuses (a reliable keep-all queue full for longer
-    than its blocking time: the readers cannot keep up) is counted and logged as the drop
-    ``publish_failed``, never raised — a node does not crash because its readers are slow."""
-    try:
-        publisher.publish(msg)
-    except RCLError as exc:
-        count_drop(node, drops, 'publish_failed', f'{publisher.topic_name}: {exc}')
-        return False
-    return True
+#: How long a node keeps offering a frame its readers have no room for, before it counts the
+#: frame as dropped [s]. A reliable keep-all writer refuses a sample while its queue is full
+#: (a reader that far behind); each refused attempt has already waited the writer's blocking
+#: time (100 ms). While a stage waits it takes no input, so the queue of its own upstream
+#: writer fills in turn: the pressure reaches the source, which slows down (``replay`` sends
+#: a refused frame again), and no frame is lost. A reader full for this long is stuck; a
+#: killed one is unmatched after the DDS lease (10 s, config/fastdds_profiles.xml).
+PUBLISH_PATIENCE_S = 5.0
+
+
+def publish_or_count(
+    node: Node,
+    publisher: Any,
+    msg: Any,
+    drops: Counter[str],
+    patience_s: float = PUBLISH_PATIENCE_S,
+) -> bool:
+    """Publish, waiting up to ``patience_s`` while the middleware refuses the frame (its
+    readers are behind: backpressure). Still refused after that, it is counted and logged as
+    the drop ``publish_failed``, never raised: a node does not crash because its readers are
+    slow. Returns whether the frame went out."""
+    deadline = time.monotonic() + patience_s
+    while True:
+        try:
+            publisher.publish(msg)
+            return True
+        except RCLError as exc:
+            if time.monotonic() >= deadline:
+                count_drop(node, drops, 'publish_failed', f'{publisher.topic_name}: {exc}')
+                return False
 
 
 def count_drop(node: Node, drops: Counter[str], reason: str, detail: str) -> None:
