@@ -66,6 +66,7 @@ import math
 import os
 import struct
 import sys
+import threading
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -137,7 +138,6 @@ def stream_values(
 def source_main(argv: Sequence[str]) -> int:
     """The source process: URDF, start event, frames at ``--rate``, end event; a summary."""
     import rclpy
-    from rclpy._rclpy_pybind11 import RCLError
     from rclpy.duration import Duration
     from rclpy.utilities import remove_ros_args
     from sensor_msgs.msg import JointState
@@ -197,7 +197,7 @@ def source_main(argv: Sequence[str]) -> int:
         event('start', t0_ns, frames)
         event_pub.wait_for_all_acked(timeout=Duration(seconds=START_LEAD_S))
         late: list[float] = []
-        pushed_back = 0
+        sender = ros_io.SourcePublisher(node, threading.Event())
         cpu0, wall0 = time.process_time(), time.monotonic()
         for i in range(frames):
             due = t0 + i / args.rate
@@ -210,26 +210,20 @@ def source_main(argv: Sequence[str]) -> int:
             msg.name = names
             msg.position = values[i].tolist()
             late.append(time.monotonic() - due)
-            while True:  # as ``replay``: a frame the graph has no room for is sent again
-                try:
-                    joint_pub.publish(msg)
-                    break
-                except RCLError:
-                    pushed_back += 1
+            sender.publish(joint_pub, msg)  # as ``replay``: sent again while refused
         cpu_s = time.process_time() - cpu0
         send_s = time.monotonic() - wall0
         cpu_percent = 100.0 * cpu_s / send_s
         sent = frames
         event('end', t0_ns + round((frames - 1) * period_ns), sent)
-        for pub in (joint_pub, event_pub):
-            pub.wait_for_all_acked(timeout=Duration(seconds=5))
+        sender.deliver_all((joint_pub, event_pub), DRAIN_TIMEOUT_S)
         lateness = np.array(late) * 1e3
         summary = {
             't0_ns': t0_ns,
             'rate_hz': args.rate,
             'frames': frames,
             'sent': sent,
-            'pushed_back': pushed_back,
+            'pushed_back': sender.pushed_back,
             'send_rate_hz': frames / send_s,  # below rate_hz: the graph slowed the source
             'send_late_ms_p50': float(np.percentile(lateness, 50)),
             'send_late_ms_p99': float(np.percentile(lateness, 99)),
@@ -424,7 +418,7 @@ def play(
     cpu0: dict[str, float] | None = None
     wall0 = 0.0
     try:
-        deadline = time.monotonic() + 4 * seconds + 60.0  # a saturated graph slows its source
+        deadline = time.monotonic() + 4 * seconds + DRAIN_TIMEOUT_S  # a slowed source drains
         while source.running():
             probe.poll()
             if cpu0 is None and probe.arrivals[HUMAN]:

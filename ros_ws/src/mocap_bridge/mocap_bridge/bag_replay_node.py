@@ -98,6 +98,7 @@ class BagReplayNode(Node):
         self.sent = 0
         self.finished = False
         self._stop = threading.Event()
+        self.sender = ros_io.SourcePublisher(self, self._stop)
         self.get_logger().info(
             f'{self.options.bag}: {len(self.messages)} messages on '
             f'{len(self.publishers_by_topic)} topics'
@@ -129,7 +130,8 @@ class BagReplayNode(Node):
                 if self._stop.wait(max(0.0, delay - time.monotonic())):
                     return
             publisher = self.publishers_by_topic[message.topic]
-            publisher.publish(message.data)
+            if not self.sender.publish(publisher, message.data):
+                return
             self.sent += 1
             if self.sent == 1:
                 # acknowledged: the subscribers have matched this process's writers (not just
@@ -137,8 +139,7 @@ class BagReplayNode(Node):
                 waited = time.monotonic()
                 publisher.wait_for_all_acked(timeout=Duration(seconds=2))
                 t0 += time.monotonic() - waited
-        for pub in self.publishers_by_topic.values():
-            pub.wait_for_all_acked(timeout=Duration(seconds=5))
+        self.sender.deliver_all(list(self.publishers_by_topic.values()))
         self.get_logger().info(f'sent {self.sent} messages')
         self.finished = opts.exit_when_done
 

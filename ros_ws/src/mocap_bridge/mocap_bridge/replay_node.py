@@ -18,7 +18,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-from rclpy._rclpy_pybind11 import RCLError
 from rclpy.duration import Duration
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -55,7 +54,7 @@ class ReplayNode(Node):
         self._stop = threading.Event()
         self._requests: queue.Queue[TrialRequest] = queue.Queue()
         self._next_stamp_ns = 0  # the earliest stamp the next trial may start at
-        self.pushed_back = 0  # publishes refused while the graph's queues were full
+        self.sender = ros_io.SourcePublisher(self, self._stop)
         if opts.serve:
             self.status_pub = self.create_publisher(
                 String, ros_io.TRIAL_REQUEST_STATUS, ros_io.EVENT_QOS
@@ -134,7 +133,7 @@ class ReplayNode(Node):
             if not self._play_iteration(opts.first_iteration + iteration):
                 return
             iteration += 1
-        self._deliver_all()
+        self.sender.deliver_all((self.joint_pub, self.event_pub))
         self.finished = opts.exit_when_done
 
     def _serve(self) -> None:
@@ -161,27 +160,6 @@ class ReplayNode(Node):
         # (a recorder's cache, the IK mapper) still holds another performer's at the start
         timeout = Duration(seconds=self.options.wait_timeout)
         self.description_pub.wait_for_all_acked(timeout=timeout)
-
-    def _deliver_all(self) -> None:
-        for pub in (self.joint_pub, self.event_pub):
-            pub.wait_for_all_acked(timeout=Duration(seconds=5))
-
-    def _publish_frame(self, msg: JointState) -> bool:
-        """Publish a frame; while the graph's reliable queues are full (its stages cannot keep
-        up) the middleware refuses it: wait and retry — a source slows down, it does not lose
-        frames. False if stopped meanwhile."""
-        while True:
-            try:
-                self.joint_pub.publish(msg)
-                return True
-            except RCLError:
-                self.pushed_back += 1
-                if self.pushed_back == 1 or self.pushed_back % 100 == 0:
-                    self.get_logger().warning(
-                        f'the graph cannot keep up: frame sent again ({self.pushed_back} so far)'
-                    )
-                if self._stop.wait(0.01):
-                    return False
 
     def _play_iteration(self, index: int) -> bool:
         """Send one iteration's events and frames; False if stopped meanwhile."""
@@ -211,7 +189,7 @@ class ReplayNode(Node):
             msg.header.frame_id = opts.frame_id
             msg.name = self.names
             msg.position = motion.values[i].tolist()
-            if not self._publish_frame(msg):
+            if not self.sender.publish(self.joint_pub, msg):
                 return False
             self.sent += 1
         last_ns = frame_stamp_ns(t0_ns, motion.frames - 1, motion.rate_hz)

@@ -21,6 +21,7 @@ import rclpy
 from builtin_interfaces.msg import Time
 from rcl_interfaces.msg import SetParametersResult
 from rclpy._rclpy_pybind11 import RCLError
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
@@ -261,6 +262,55 @@ def publish_or_count(
             if time.monotonic() >= deadline:
                 count_drop(node, drops, 'publish_failed', f'{publisher.topic_name}: {exc}')
                 return False
+
+
+#: How long a source waits, before it exits, for its readers to acknowledge every frame [s].
+DELIVER_TIMEOUT_S = 120.0
+
+
+class SourcePublisher:
+    """A source's frames: never lost to a full graph, never lost at exit.
+
+    A reliable keep-all writer refuses a frame while its readers are too far behind; the frame
+    is then sent again (every 10 ms) until it is taken — the source slows down, it does not
+    lose frames. Frames not yet acknowledged when a source exits are gone with its writer, so
+    :meth:`deliver_all` waits for them first.
+    """
+
+    def __init__(self, node: Node, stop: threading.Event) -> None:
+        self.node = node
+        self.stop = stop
+        self.pushed_back = 0  # publishes refused while the graph's queues were full
+
+    def publish(self, publisher: Any, msg: Any) -> bool:
+        """Publish ``msg``, again until it is taken; False if stopped meanwhile."""
+        while True:
+            try:
+                publisher.publish(msg)
+                return True
+            except RCLError:
+                self.pushed_back += 1
+                if self.pushed_back == 1 or self.pushed_back % 100 == 0:
+                    self.node.get_logger().warning(
+                        f'{publisher.topic_name}: the graph cannot keep up, frame sent again '
+                        f'({self.pushed_back} so far)'
+                    )
+                if self.stop.wait(0.01):
+                    return False
+
+    def deliver_all(self, publishers: Sequence[Any], timeout_s: float = DELIVER_TIMEOUT_S) -> bool:
+        """Wait until every reader has acknowledged every frame (a backlog drains first);
+        False, after a warning naming the topic, if that takes longer than ``timeout_s``."""
+        deadline = time.monotonic() + timeout_s
+        for publisher in publishers:
+            left = max(0.0, deadline - time.monotonic())
+            if not publisher.wait_for_all_acked(timeout=Duration(seconds=left)):
+                self.node.get_logger().warning(
+                    f'{publisher.topic_name}: frames not acknowledged after {timeout_s:g} s '
+                    '(readers still behind); they are lost if this source exits now'
+                )
+                return False
+        return True
 
 
 def count_drop(node: Node, drops: Counter[str], reason: str, detail: str) -> None:
