@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import os
 import re
+import threading
 import time
 from pathlib import Path
 
@@ -28,6 +29,7 @@ import pytest
 import rclpy
 from graph_helpers import joint_state
 from rclpy._rclpy_pybind11 import RCLError
+from rclpy.experimental import EventsExecutor
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
@@ -129,20 +131,34 @@ def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int
     commands: list[JointState] = []
     states: list[tuple[float, JointState]] = []
     pushed_back = 0  # publishes refused because the graph's queues were full
+    stop = threading.Event()
     try:
         src = rclpy.create_node('fault_source')
         joints = src.create_publisher(JointState, ros_io.HUMAN_JOINT_STATES, ros_io.STREAM_QOS)
         events = src.create_publisher(String, ros_io.TRIAL_EVENTS, ros_io.EVENT_QOS)
         description = src.create_publisher(String, ros_io.HUMAN_DESCRIPTION, ros_io.LATCHED_QOS)
-        src.create_subscription(
+        # what reaches the simulator is taken by a node of its own, spun by its own thread:
+        # a source blocked by the graph's backpressure must not stop the graph's last reader
+        # (its queue would fill and push back up to the source: a deadlock)
+        watch = rclpy.create_node('fault_watch')
+        watch.create_subscription(
             JointState, 'limits/velocity/joint_states', commands.append, ros_io.STREAM_QOS
         )
-        src.create_subscription(
+        watch.create_subscription(
             JointState,
             'db/joint_states',
             lambda m: states.append((time.monotonic(), m)),
             ros_io.STREAM_QOS,
         )
+        executor = EventsExecutor()
+        executor.add_node(watch)
+
+        def spin() -> None:
+            while not stop.is_set():
+                executor.spin_once(timeout_sec=0.05)
+
+        watcher = threading.Thread(target=spin, daemon=True)
+        watcher.start()
         description.publish(String(data=urdf))
         ros_io.wait_for_graph(
             src,
@@ -168,25 +184,30 @@ def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int
         time.sleep(0.2)
         start = time.monotonic()
         for send, msg in stream:
-            while time.monotonic() - start < send:
-                rclpy.spin_once(src, timeout_sec=0.0005)
+            delay = start + send - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
             while True:  # a reliable keep-all queue that is full pushes back: retry
                 try:
                     joints.publish(msg)
                     break
                 except RCLError:
                     pushed_back += 1
-                    rclpy.spin_once(src, timeout_sec=0.01)
+                    time.sleep(0.005)
         # the source stops mid-trial (no end event); wait until the graph has drained its
         # backlog (at 1 kHz it falls behind) and the robot has held for a while
         last = [time.monotonic(), len(commands)]
         deadline = time.monotonic() + 60.0 + frames / 100
         while time.monotonic() - last[0] < 4.0 and time.monotonic() < deadline:
-            rclpy.spin_once(src, timeout_sec=0.05)
+            time.sleep(0.05)
             if len(commands) != last[1]:
                 last[:] = [time.monotonic(), len(commands)]
+        stop.set()
+        watcher.join()
         src.destroy_node()
+        watch.destroy_node()
     finally:
+        stop.set()
         rclpy.shutdown()
         codes = {node.name: node.stop() for node in nodes}
     logs = {node.name: node.log_path.read_text() for node in nodes}
