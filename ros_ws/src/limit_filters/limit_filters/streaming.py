@@ -340,6 +340,11 @@ class _Domain:
     coupled: bool
     scale: float = 1.0
 
+    def __post_init__(self) -> None:
+        # plain ints for the per-frame tests in Python (numpy scalars are ~10x slower there)
+        self.indices: tuple[int, ...] = tuple(self.columns.tolist())
+        self.first = self.indices[0]
+
 
 class StreamingJointLimitScaler(_StreamBase):
     """SPEC §2.2 with a lookahead of L frames and the fallback of the module docstring.
@@ -471,10 +476,11 @@ class StreamingJointLimitScaler(_StreamBase):
         first = np.where(beyond.any(axis=0), beyond.argmax(axis=0), window.shape[0])
         reach = int(margin_frames(window.shape[0] - 1, self._margin))
         near = cast(list[bool], (first < reach).tolist())
-        state = self._state
+        states = self._state.tolist()
         for domain in self._domains:
-            if any(near[j] for j in domain.columns) and state[domain.columns[0]] == _IDLE:
+            if states[domain.first] == _IDLE and any(near[j] for j in domain.indices):
                 self._idle(domain, window, index, final)
+        state = self._state
         planned = np.flatnonzero(state == _PLANNED)
         if planned.size:
             value[planned] = self._planned(planned, theta, index)
@@ -497,8 +503,9 @@ class StreamingJointLimitScaler(_StreamBase):
         np.divide(index - self._start[cols], span, out=w, where=span > 0)
         factor = np.ones(self.limits.size)
         factor[cols] = blend_factor(w, self._s0[cols], self._s1[cols])
+        states = self._state.tolist()
         for domain in self._coupled:
-            if self._state[domain.columns[0]] == _PLANNED:
+            if states[domain.first] == _PLANNED:
                 factor[domain.columns] = np.min(factor[domain.columns])
         value = blend_apply(theta[cols], w, self._c0[cols], self._c1[cols], factor[cols])
         self._state[cols[self._end[cols] <= index]] = _IDLE
@@ -515,7 +522,7 @@ class StreamingJointLimitScaler(_StreamBase):
         scale = np.ones(self.limits.size)
         states = self._state.tolist()
         for domain in self._domains:
-            if states[domain.columns[0]] != _OPEN:
+            if states[domain.first] != _OPEN:
                 continue
             domain.scale = min(float(np.min(need[domain.columns])), domain.scale + self._recovery)
             if domain.scale >= 1.0:
