@@ -6,6 +6,9 @@
   removed and norm divided out, so a short, non-stationary trial's shrinking overlap does not
   bias the peak) over delays ``0 .. max_lag_s``, refined to a fraction of a frame by a
   parabola through the peak.
+- :func:`best_feasible`: the trajectory inside a joint's position and speed limits nearest to
+  a target (summed squared wrapped difference), by dynamic programming on a grid — a bound on
+  what any limiter can achieve on a robot, for judging an error-matrix bar.
 """
 
 from __future__ import annotations
@@ -86,3 +89,69 @@ def _correlation(a: FloatArray, b: FloatArray) -> float:
     b = b - b.mean()
     den = float(np.sqrt(np.dot(a, a) * np.dot(b, b)))
     return float(np.dot(a, b)) / den if den > 0 else 0.0
+
+
+def best_feasible(
+    target: npt.ArrayLike, lower: float, upper: float, max_step: float, resolution: int = 2
+) -> FloatArray:
+    """The trajectory nearest to ``target`` that a joint with these limits can move along.
+
+    Minimizes ``Σ_i wrap(target_i − r_i)²`` (differences wrapped to ±π, as the report's
+    error matrix compares angles) over trajectories ``r`` with ``lower ≤ r_i ≤ upper`` and
+    ``|r_i − r_{i−1}| ≤ max_step``, exactly on a grid of spacing ``max_step / resolution``
+    (moves of up to ``resolution`` grid steps per frame), by dynamic programming: frames ×
+    grid points × (2·resolution + 1) operations. No limiter keeping the joint inside these
+    limits does better than this, up to the grid's spacing. (No library solves this: it is a
+    shortest path on a frame × angle lattice with a wrapped cost.)
+
+    Args:
+        target: ``(N,)`` the joint's wanted angles [rad] (any number of turns).
+        lower, upper: position limits [rad], ``lower < upper``.
+        max_step: speed limit per frame [rad/frame], > 0.
+        resolution: grid points per ``max_step``.
+
+    Returns:
+        ``(N,)`` the optimal trajectory [rad], on the grid.
+
+    Raises:
+        LearningError: Bad limits or a non-finite target.
+    """
+    x = np.asarray(target, dtype=np.float64)
+    if x.ndim != 1 or not np.isfinite(x).all():
+        raise LearningError(f'best_feasible: expected a finite (N,) target, got shape {x.shape}')
+    if not (lower < upper and max_step > 0 and resolution >= 1):
+        raise LearningError(
+            f'best_feasible: bad limits [{lower}, {upper}], step {max_step}, '
+            f'resolution {resolution}'
+        )
+    grid = np.linspace(lower, upper, int(np.ceil((upper - lower) / max_step * resolution)) + 1)
+    points = grid.size
+    if x.size == 0:
+        return x.copy()
+
+    def cost(value: float) -> FloatArray:
+        d = value - grid
+        d -= 2.0 * np.pi * np.rint(d / (2.0 * np.pi))
+        result: FloatArray = d * d
+        return result
+
+    total = cost(float(x[0]))
+    came_from = np.zeros((x.size, points), dtype=np.int64)
+    index = np.arange(points)
+    shifts = np.arange(-resolution, resolution + 1)
+    for i in range(1, x.size):
+        # best predecessor of each grid point among those within one frame's reach
+        candidates = np.full((shifts.size, points), np.inf)
+        for row, shift in enumerate(shifts):
+            source = index - shift
+            ok = (source >= 0) & (source < points)
+            candidates[row, ok] = total[source[ok]]
+        best = np.argmin(candidates, axis=0)
+        came_from[i] = index - shifts[best]
+        total = candidates[best, index] + cost(float(x[i]))
+    path = np.empty(x.size, dtype=np.int64)
+    path[-1] = int(np.argmin(total))
+    for i in range(x.size - 1, 0, -1):
+        path[i - 1] = came_from[i, path[i]]
+    out: FloatArray = grid[path]
+    return out
