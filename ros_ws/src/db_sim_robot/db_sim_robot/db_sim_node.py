@@ -6,7 +6,8 @@ effort = the torque applied [N·m]; the robot's URDF is published on ``robot_des
 
 - ``mode: lockstep`` — the physics advances per command frame by its stamp; each output
   frame is the state reached at the command's stamp and carries it. At a trial's first
-  frame the robot first moves to it (at ``approach_speed`` times its speed limits) and
+  frame (and at the first frame a simulator gets before any trial start: one restarted
+  mid-trial) the robot first moves to it (at ``approach_speed`` times its speed limits) and
   settles (``settle_s``) — simulated time before the trial, as a real robot is brought to
   its start posture — so every iteration of a trial starts at rest at the same pose; the
   wall time between trials is not simulated, so a run of trials is deterministic whatever
@@ -252,11 +253,13 @@ class DBSimNode(ros_io.StageNode):
     def _execute(self, c: _Command) -> None:
         driver = self.lockstep
         t0 = self._trial_t0
-        if (
-            t0 is not None
-            and c.stamp >= t0
-            and (driver.last_stamp_ns is None or driver.last_stamp_ns < t0)
-        ):
+        if t0 is None:
+            # no trial start seen (a simulator restarted mid-trial missed it): the stream's
+            # first frame is approached as a trial's is, from the robot's initial pose
+            starts = driver.last_stamp_ns is None
+        else:
+            starts = c.stamp >= t0 and (driver.last_stamp_ns is None or driver.last_stamp_ns < t0)
+        if starts:
             # a trial's first frame: the time between trials is not simulated
             if self.params.approach_speed > 0:
                 driver.approach(c.q, self.params.approach_speed, self.params.settle_s)

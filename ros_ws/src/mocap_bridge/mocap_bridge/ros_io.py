@@ -208,7 +208,12 @@ def run(make_node: Callable[[], Node], args: Sequence[str] | None = None) -> int
         # SIGINT, so spin_once in our own loop)
         executor = EventsExecutor()
         executor.add_node(node)
-        while rclpy.ok() and not getattr(node, 'finished', False):
+        # from here a signal only asks the loop to end (within 0.1 s): raised inside a
+        # callback it would abort that callback midway and log a FATAL error at every stop
+        stop = threading.Event()
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, lambda signum, frame: stop.set())
+        while rclpy.ok() and not stop.is_set() and not getattr(node, 'finished', False):
             executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
