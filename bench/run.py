@@ -13,8 +13,10 @@ Figures:
     graph_latency_ms_p50/_p99/_max, graph_hop_latency_ms_p99, graph_robot_latency_ms_p99,
         relay_chain_latency_ms_p99, graph_latency_ratio_p99, frames_lost_120hz,
         frames_lost_1khz: bench/bench_graph.py (the live graph against a relay chain).
-    load_1khz_60s_frames_lost, load_1khz_latency_ms_p99, load_1khz_hop_latency_ms_p99: the
-        graph at 1 kHz input for 60 s (bench_graph.bench_load).
+    load_1khz_60s_frames_lost, load_1khz_latency_ms_p99, load_1khz_hop_latency_ms_p99,
+        load_1khz_source_rate_hz (below 1000: the graph's backpressure slowed the source),
+        load_1khz_cpu_ms_per_frame: the graph at 1 kHz input for 60 s
+        (bench_graph.bench_load).
     replay_timing_error_ms_p50, replay_timing_error_ms_p99: |arrival − schedule| of the
         ``replay`` node's frames at 1× (the schedule is the frame's stamp), seen by a
         subscriber in another process (so DDS transport is included), over the 10 HDM05
