@@ -27,6 +27,7 @@ DEPENDENCY_KEYS = {
     'ament_index_python': 'ament_index_python',
     'numpy': 'python3-numpy',
     'scipy': 'python3-scipy',
+    'numba': 'python3-numba',
     'yaml': 'python3-yaml',
     'ezc3d': 'python3-ezc3d-pip',
     'mcap': 'python3-mcap-pip',
