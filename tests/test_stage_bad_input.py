@@ -10,6 +10,7 @@ event — and reads what comes out of the velocity limiter.
 from __future__ import annotations
 
 import os
+import re
 import time
 from pathlib import Path
 
@@ -20,7 +21,7 @@ from graph_helpers import joint_state
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from db_sim_robot.description import load_limits
+from db_sim_robot.description import description_path, load_limits
 from mocap_bridge import ros_io
 from mocap_bridge.graph import NodeProcess, child_env
 from mocap_bridge.trial import TrialEvent
@@ -107,6 +108,9 @@ def test_bad_frames_are_dropped_and_limits_hold(tmp_path: Path, ros_domain: int)
     assert 'dropped (' not in nodes[1].log_path.read_text()  # nothing bad reached the limiter
 
 
+NEEDS_LIMIT = "joint 'L_EB': a revolute joint needs <limit>"
+
+
 @pytest.mark.parametrize(
     ('package', 'name', 'override', 'message'),
     [
@@ -138,6 +142,10 @@ def test_bad_frames_are_dropped_and_limits_hold(tmp_path: Path, ros_domain: int)
         ('tracking_learner', 'learner', 'lowpas_hz:=5.0', 'unknown parameter(s) lowpas_hz'),
         ('limit_filters', 'velocity_limiter', 'lookahead:=0.1', 'unknown parameter(s) lookahead'),
         ('mocap_bridge', 'record', 'output:=x', 'unknown parameter(s) output'),
+        # a robot description with a limit missing: the DB's URDF, L_EB's <limit> removed
+        ('limit_filters', 'joint_limit_scaler', 'robot_description_file:=NO_LIMIT', NEEDS_LIMIT),
+        ('limit_filters', 'velocity_limiter', 'robot_description_file:=NO_LIMIT', NEEDS_LIMIT),
+        ('db_sim_robot', 'db_sim', 'robot_description_file:=NO_LIMIT', NEEDS_LIMIT),
     ],
 )
 def test_bad_parameters_are_refused_at_start(
@@ -145,6 +153,14 @@ def test_bad_parameters_are_refused_at_start(
 ) -> None:
     env = child_env(ros_domain, {'ROS_LOG_DIR': str(tmp_path / 'ros_log')})
     extra = ['-p', 'joint_limits.L_EB.max_position:=1.0'] if 'min_position' in override else []
+    if 'NO_LIMIT' in override:
+        urdf = tmp_path / 'no_limit.urdf'
+        text = description_path().read_text()
+        joint = re.search(r'<joint name="L_EB".*?</joint>', text, re.S)
+        assert joint is not None
+        cut = re.sub(r'\s*<limit[^>]*/>', '', joint.group(0))
+        urdf.write_text(text.replace(joint.group(0), cut))
+        override = override.replace('NO_LIMIT', str(urdf))
     node = NodeProcess(
         package, name, log_dir=tmp_path, env=env, args=['--ros-args', '-p', override, *extra]
     ).start()
