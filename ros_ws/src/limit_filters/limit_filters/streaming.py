@@ -521,10 +521,12 @@ class StreamingJointLimitScaler(_StreamBase):
         need[cols] = pivot_scale(self._pivot[cols], block.max(axis=0), block.min(axis=0), lo, hi)
         scale = np.ones(self.limits.size)
         states = self._state.tolist()
+        needs = need.tolist()
         for domain in self._domains:
             if states[domain.first] != _OPEN:
                 continue
-            domain.scale = min(float(np.min(need[domain.columns])), domain.scale + self._recovery)
+            least = min(needs[j] for j in domain.indices)
+            domain.scale = min(least, domain.scale + self._recovery)
             if domain.scale >= 1.0:
                 self._state[domain.columns] = _IDLE  # recovered: unchanged from now on
             else:
