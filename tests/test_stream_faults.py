@@ -213,6 +213,8 @@ def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int
     logs = {node.name: node.log_path.read_text() for node in nodes}
     print(f'{frames} frames at {rate:g} Hz: {pushed_back} publishes pushed back')
     assert codes == dict.fromkeys(codes, 0), logs
+    for name, log in logs.items():  # a clean stop: no callback interrupted by the signal
+        assert 'Exception in' not in log, (name, log[-2000:])
     # every command reaching the simulator is inside the limits, every step within the speed
     q = np.array([m.position for m in commands])
     order = [list(commands[0].name).index(j) for j in robot]
