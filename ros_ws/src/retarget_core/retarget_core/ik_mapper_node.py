@@ -182,6 +182,9 @@ class IkMapperNode(ros_io.StageNode):
         if isinstance(q, Dropped):
             self.drop(q.reason, f'frame {stamp} ns: {q.detail}')
             return
+        # the frame due at this arrival goes out first when it does not depend on this one
+        # (almost always): the robot gets it without waiting for this frame's kinematics
+        self._publish(self.stream.release())
         configuration = np.empty(self.human.model.nq)
         configuration[self.q_order] = q
         try:

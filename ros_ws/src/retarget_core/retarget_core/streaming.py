@@ -17,6 +17,11 @@ lookahead), or at :meth:`~StreamingRetargeter.flush`. The decisions are the batc
   comes into view; the frames left are then planned from the last output
   frame to the next run, so the output stays continuous.
 
+:meth:`~StreamingRetargeter.release` lets a caller emit frame ``i`` as frame ``i + L``
+arrives but *before* computing it, whenever frame ``i``'s output cannot depend on it (every
+group continuing a run, inside a planned period, or a hinge): the same frames with the same
+values, released sooner by the time one frame's per-frame quantities take.
+
 With a lookahead of at least the trial's length nothing is emitted before :meth:`flush` and
 the result equals the batch (tested to 1e-12). With a shorter lookahead L and
 ``track_window <= L + 1`` in both, it equals the batch as long as no singular period is
@@ -170,6 +175,19 @@ class _GroupState:
         return np.array(buf.euler(start, stop)[:, self.k])
 
     # --- emission ---
+    def reads_only_oldest(self, base: int, near0: bool) -> bool:
+        """Whether :meth:`emit` of the oldest buffered frame (number ``base``, ``near0`` this
+        group's singularity) reads nothing of the frames after it: the branches of
+        :meth:`emit` and :meth:`_run_frame` that use frame 0 alone (or a plan made before)."""
+        if self.is_hinge:
+            return True
+        if self.mode == 'plan' and self.plan is not None and base < self.plan_end:
+            return True
+        if near0:
+            return False
+        continuing = self.mode == 'run' and self.last is not None and self.last_raw is not None
+        return continuing or self.pending is not None
+
     def emit(self, buf: _Buffer, ended: bool, near0: bool) -> FloatArray:
         """The output (φ coordinates) of the oldest buffered frame ``buf.base``, which is
         ``near0`` this group's singularity."""
@@ -329,6 +347,24 @@ class StreamingRetargeter:
         while len(buf) > self.lookahead:
             out.append(self._emit(ended=False))
         return out
+
+    def release(self) -> list[RetargetFrame]:
+        """The frame the next :meth:`push` would emit, now, if its output cannot depend on
+        the frame that push brings (see the module docstring); else nothing.
+
+        Call it as a frame arrives, before computing and pushing it: the frame released is
+        the one due at this arrival (the buffer holds ``lookahead`` frames), with the value
+        :meth:`push` would give it.
+        """
+        buf = self._buf
+        if self.lookahead == 0 or len(buf) != self.lookahead:
+            return []
+        near0 = buf.near(0, 1)[0]
+        base = buf.base
+        for state in self._states:
+            if not state.reads_only_oldest(base, not state.is_hinge and bool(near0[state.k])):
+                return []
+        return [self._emit(ended=False)]
 
     def flush(self) -> list[RetargetFrame]:
         """End the trial: emit every buffered frame, then start a new trial."""

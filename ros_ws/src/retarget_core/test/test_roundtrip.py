@@ -19,7 +19,7 @@ from retarget_core.euler import wrap
 from retarget_core.poses import SegmentPoses
 from retarget_core.retarget import Retargeter, RetargetResult
 from retarget_core.robot import RobotKinematics
-from retarget_core.streaming import StreamingRetargeter
+from retarget_core.streaming import RetargetFrame, StreamingRetargeter
 
 FRAMES = 1200  # 10 s at 120 Hz
 SEEDS = (0, 1, 2)
@@ -136,6 +136,35 @@ def test_streaming_equals_batch_with_a_long_lookahead(
     assert np.abs(np.array([f.q for f in out]) - result.q).max() < 1e-12
     assert np.array_equal(np.array([f.singular for f in out]), result.singular)
     assert np.abs(np.array([f.bone_dirs for f in out]) - result.bone_dirs).max() < 1e-12
+
+
+@pytest.mark.parametrize('lookahead', [1, 5, 30])
+def test_release_before_push_gives_the_same_frames(
+    case: tuple[np.ndarray, Retargeter, SegmentPoses, RetargetResult], lookahead: int
+) -> None:
+    """``release`` (the due frame, before the new one is computed) then ``push`` gives what
+    ``push`` alone gives, bitwise, through singular periods too; frames near a singularity
+    that is not planned yet are not released early (their output reads the new frame)."""
+    _, retargeter, poses, result = case
+    assert result.singular.any()  # the motion crosses singular regions
+    plain = StreamingRetargeter(retargeter, lookahead=lookahead)
+    eager = StreamingRetargeter(retargeter, lookahead=lookahead)
+    a: list[RetargetFrame] = []
+    b: list[RetargetFrame] = []
+    early = 0
+    for i in range(poses.frames):
+        frame = poses.frames_slice(i, i + 1)
+        a += plain.push(frame, tag=i)
+        released = eager.release()
+        early += len(released)
+        b += released + eager.push(frame, tag=i)
+    a += plain.flush()
+    b += eager.flush()
+    assert [f.tag for f in b] == [f.tag for f in a] == list(range(poses.frames))
+    assert np.array_equal(np.array([f.q for f in a]), np.array([f.q for f in b]))
+    assert np.array_equal(np.array([f.singular for f in a]), np.array([f.singular for f in b]))
+    due = poses.frames - lookahead
+    assert 0.5 * due < early < due  # most early, not those whose output waits for the next
 
 
 @pytest.mark.parametrize('lookahead', [0, 5, 30])
