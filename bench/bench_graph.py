@@ -68,7 +68,8 @@ import struct
 import sys
 import threading
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -214,15 +215,14 @@ def source_main(argv: Sequence[str]) -> int:
         cpu_s = time.process_time() - cpu0
         send_s = time.monotonic() - wall0
         cpu_percent = 100.0 * cpu_s / send_s
-        sent = frames
-        event('end', t0_ns + round((frames - 1) * period_ns), sent)
+        event('end', t0_ns + round((frames - 1) * period_ns), frames)
         sender.deliver_all((joint_pub, event_pub), DRAIN_TIMEOUT_S)
         lateness = np.array(late) * 1e3
         summary = {
             't0_ns': t0_ns,
             'rate_hz': args.rate,
             'frames': frames,
-            'sent': sent,
+            'sent': frames,
             'pushed_back': sender.pushed_back,
             'send_rate_hz': frames / send_s,  # below rate_hz: the graph slowed the source
             'send_late_ms_p50': float(np.percentile(lateness, 50)),
@@ -232,7 +232,7 @@ def source_main(argv: Sequence[str]) -> int:
             'cpu_s': cpu_s,
         }
         args.summary.write_text(json.dumps(summary) + '\n')
-        node.get_logger().info(f'{sent} of {frames} frames sent at {args.rate:g} Hz')
+        node.get_logger().info(f'{frames} frames sent at {args.rate:g} Hz')
     except KeyboardInterrupt:
         return 130
     finally:
@@ -705,28 +705,21 @@ def run_relays(
     )
 
 
-def bench_graph(
-    seconds: float = 20.0,
-    fast_seconds: float = 3.0,
-    learner: bool = False,
-    details: bool = False,
-) -> dict[str, Any]:
-    """The figures of the module docstring; ``details`` adds the diagnostics."""
+@contextmanager
+def probe_node(name: str) -> Iterator[tuple[Any, dict[str, str]]]:
+    """A private DDS domain for one benchmark (``ROS_DOMAIN_ID`` set meanwhile): the probe's
+    node on it, and the environment for the processes it starts."""
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     import rclpy
     from domain_coordinator import domain_id
 
-    log_dir = ROOT / 'log' / 'bench' / 'graph'
-    load = os.getloadavg()[0]
     previous = os.environ.get('ROS_DOMAIN_ID')
     with domain_id() as domain:
         os.environ['ROS_DOMAIN_ID'] = str(domain)
-        env = child_env(domain)
         rclpy.init(domain_id=domain)
-        node = rclpy.create_node('bench_graph_probe')
+        node = rclpy.create_node(name)
         try:
-            relay_slow, relay_fast = run_relays(node, env, log_dir, seconds, fast_seconds)
-            graph_slow, graph_fast = run_graph(node, env, log_dir, seconds, fast_seconds, learner)
+            yield node, child_env(domain)
         finally:
             node.destroy_node()
             rclpy.try_shutdown()
@@ -734,6 +727,20 @@ def bench_graph(
                 os.environ.pop('ROS_DOMAIN_ID', None)
             else:
                 os.environ['ROS_DOMAIN_ID'] = previous
+
+
+def bench_graph(
+    seconds: float = 20.0,
+    fast_seconds: float = 3.0,
+    learner: bool = False,
+    details: bool = False,
+) -> dict[str, Any]:
+    """The figures of the module docstring; ``details`` adds the diagnostics."""
+    log_dir = ROOT / 'log' / 'bench' / 'graph'
+    load = os.getloadavg()[0]
+    with probe_node('bench_graph_probe') as (node, env):
+        relay_slow, relay_fast = run_relays(node, env, log_dir, seconds, fast_seconds)
+        graph_slow, graph_fast = run_graph(node, env, log_dir, seconds, fast_seconds, learner)
     g = graph_figures(graph_slow)
     r = relay_figures(relay_slow)
     command = g['command']['nominal']
@@ -769,25 +776,9 @@ def bench_load(seconds: float = 60.0) -> dict[str, Any]:
     """The graph at 1 kHz input for ``seconds`` (SPEC §6, issue 7): frames lost, latency to
     the robot command (lookahead subtracted) and per hop — the hop whose latency grows most is
     what degrades first. (A 1 s run at 120 Hz comes first, as in :func:`bench_graph`.)"""
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    import rclpy
-    from domain_coordinator import domain_id
-
     log_dir = ROOT / 'log' / 'bench' / 'load'
-    previous = os.environ.get('ROS_DOMAIN_ID')
-    with domain_id() as domain:
-        os.environ['ROS_DOMAIN_ID'] = str(domain)
-        rclpy.init(domain_id=domain)
-        node = rclpy.create_node('bench_load_probe')
-        try:
-            _, fast = run_graph(node, child_env(domain), log_dir, 1.0, seconds, False)
-        finally:
-            node.destroy_node()
-            rclpy.try_shutdown()
-            if previous is None:
-                os.environ.pop('ROS_DOMAIN_ID', None)
-            else:
-                os.environ['ROS_DOMAIN_ID'] = previous
+    with probe_node('bench_load_probe') as (node, env):
+        _, fast = run_graph(node, env, log_dir, 1.0, seconds, False)
     g = graph_figures(fast)
     return {
         'load_1khz_60s_frames_lost': lost(fast, ROBOT),

@@ -57,7 +57,13 @@ from mocap_bridge.graph import NodeProcess, child_env
 from mocap_bridge.readers import read_motion
 from mocap_bridge.trial import TrialEvent, TrialRequest
 from tracking_learner import graph_spec
-from tracking_learner.ros_orchestrator import Orchestrator, RunOptions, check_bag, frames_of
+from tracking_learner.ros_orchestrator import (
+    Orchestrator,
+    RunOptions,
+    check_bag,
+    frames_of,
+    request_channel,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 AMC = ROOT / 'data/mocap/hdm05/amc/throwBasketball/HDM_tr_throwBasketball_012_120.amc'
@@ -116,15 +122,7 @@ class Graph:
                 lambda m, t=topic: self._received(t, m),
                 ros_io.STREAM_QOS,
             )
-        self.requests = self.probe.create_publisher(
-            String, ros_io.TRIAL_REQUESTS, ros_io.EVENT_QOS
-        )
-        self.probe.create_subscription(
-            String,
-            ros_io.TRIAL_REQUEST_STATUS,
-            lambda m: self.status.append(TrialRequest.from_json(m.data)),
-            ros_io.EVENT_QOS,
-        )
+        self.requests = request_channel(self.probe, self.status.append)
 
     def _received(self, topic: str, msg: Any) -> None:
         self.received[topic].append((time.monotonic(), msg))

@@ -85,15 +85,9 @@ class JointFrameChecker:
     def _check(
         self, stamp_ns: int, names: Sequence[str], positions: Sequence[float]
     ) -> FloatArray | Dropped:
-        if len(names) != len(positions):
-            return Dropped('length_mismatch', f'{len(names)} names but {len(positions)} positions')
-        order = self._order(names)
-        if isinstance(order, Dropped):
-            return order
-        q: FloatArray = np.asarray(positions, dtype=np.float64)[order]
-        if not np.isfinite(q).all():
-            bad = [self.names[i] for i in np.flatnonzero(~np.isfinite(q))[:5]]
-            return Dropped('non_finite', f'non-finite position of {bad}')
+        q = self.field(names, positions, 'positions')
+        if isinstance(q, Dropped):
+            return q
         if self.last_stamp_ns is not None:
             if stamp_ns == self.last_stamp_ns:
                 return Dropped('duplicate_stamp', f'stamp {stamp_ns} ns seen already')
@@ -107,9 +101,9 @@ class JointFrameChecker:
     def field(
         self, names: Sequence[str], values: Sequence[float], what: str
     ) -> FloatArray | Dropped:
-        """Another field of a frame (velocity, effort) in ``self.names`` order, by the same
-        cached name order as :meth:`check`; why not, if it has the wrong length or a
-        non-finite value. Not counted: the caller decides what a bad field means."""
+        """A field of a frame (positions, velocity, effort) in ``self.names`` order, by the
+        cached name order; why not, if it has the wrong length or a non-finite value. Not
+        counted: :meth:`check` does that for the positions, the caller decides for others."""
         if len(values) != len(names):
             return Dropped('length_mismatch', f'{len(names)} names but {len(values)} {what}')
         order = self._order(names)
@@ -117,7 +111,8 @@ class JointFrameChecker:
             return order
         v: FloatArray = np.asarray(values, dtype=np.float64)[order]
         if not np.isfinite(v).all():
-            return Dropped('non_finite', f'non-finite {what}')
+            bad = [self.names[i] for i in np.flatnonzero(~np.isfinite(v))[:5]]
+            return Dropped('non_finite', f'non-finite {what} of {bad}')
         return v
 
     def reset(self) -> None:

@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 from retarget_realdata import BANDAI, FAMILIES, Trial, trials
+from retarget_streams import release_matches_push
 from scipy.spatial.transform import Rotation
 
 from retarget_core.euler import wrap
@@ -191,28 +192,15 @@ def test_streaming_equals_a_windowed_batch(robot: RobotKinematics) -> None:
 @pytest.mark.parametrize('lookahead', [1, 30])
 def test_release_before_push_gives_the_same_frames(robot: RobotKinematics, lookahead: int) -> None:
     """Releasing the due frame before computing the new one (as the ik_mapper does) gives
-    the frames push alone gives, bitwise, on every HDM05 AMC trial (arm circles with
-    shoulder singular periods among them) — and it does release early on most frames."""
+    the frames push alone gives, bitwise, on every HDM05 AMC trial, and it does release
+    early on most frames. (No frame of these trials is near a shoulder singularity at the
+    default threshold; ``test_roundtrip.py`` covers the singular periods.)"""
     from retarget_core.poses import segment_poses_from_motion
-    from retarget_core.streaming import StreamingRetargeter
 
     early = total = 0
     for trial in trials('hdm05_amc', robot):
         poses = segment_poses_from_motion(trial.motion)
-        plain = StreamingRetargeter(trial.retargeter, lookahead)
-        eager = StreamingRetargeter(trial.retargeter, lookahead)
-        a, b = [], []
-        for i in range(poses.frames):
-            frame = poses.frames_slice(i, i + 1)
-            a += plain.push(frame, tag=i)
-            released = eager.release()
-            early += len(released)
-            b += released + eager.push(frame, tag=i)
-        a += plain.flush()
-        b += eager.flush()
-        total += len(a)
-        assert [f.tag for f in a] == [f.tag for f in b]
-        for fa, fb in zip(a, b, strict=True):
-            assert np.array_equal(fa.q, fb.q) and np.array_equal(fa.singular, fb.singular)
+        early += release_matches_push(trial.retargeter, poses, lookahead)
+        total += poses.frames
     print(f'lookahead {lookahead}: {early} of {total} frames released before their push')
     assert early > 0.5 * total, (early, total)

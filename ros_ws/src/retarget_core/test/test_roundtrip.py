@@ -12,6 +12,7 @@ import math
 import numpy as np
 import pytest
 from retarget_roundtrip import MAP, PARENTS, fake_human, fake_poses, robot_motion
+from retarget_streams import release_matches_push
 from scipy.spatial.transform import Rotation
 
 from retarget_core.config import skeleton_map_from_dict
@@ -19,7 +20,7 @@ from retarget_core.euler import wrap
 from retarget_core.poses import SegmentPoses
 from retarget_core.retarget import Retargeter, RetargetResult
 from retarget_core.robot import RobotKinematics
-from retarget_core.streaming import RetargetFrame, StreamingRetargeter
+from retarget_core.streaming import StreamingRetargeter
 
 FRAMES = 1200  # 10 s at 120 Hz
 SEEDS = (0, 1, 2)
@@ -147,22 +148,7 @@ def test_release_before_push_gives_the_same_frames(
     that is not planned yet are not released early (their output reads the new frame)."""
     _, retargeter, poses, result = case
     assert result.singular.any()  # the motion crosses singular regions
-    plain = StreamingRetargeter(retargeter, lookahead=lookahead)
-    eager = StreamingRetargeter(retargeter, lookahead=lookahead)
-    a: list[RetargetFrame] = []
-    b: list[RetargetFrame] = []
-    early = 0
-    for i in range(poses.frames):
-        frame = poses.frames_slice(i, i + 1)
-        a += plain.push(frame, tag=i)
-        released = eager.release()
-        early += len(released)
-        b += released + eager.push(frame, tag=i)
-    a += plain.flush()
-    b += eager.flush()
-    assert [f.tag for f in b] == [f.tag for f in a] == list(range(poses.frames))
-    assert np.array_equal(np.array([f.q for f in a]), np.array([f.q for f in b]))
-    assert np.array_equal(np.array([f.singular for f in a]), np.array([f.singular for f in b]))
+    early = release_matches_push(retargeter, poses, lookahead)
     due = poses.frames - lookahead
     assert 0.5 * due < early < due  # most early, not those whose output waits for the next
 

@@ -27,7 +27,7 @@ import math
 import os
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -119,6 +119,20 @@ def check_bag(bag: Path) -> tuple[int, float]:
     return frames, rms_error(np.array([c for c, _ in pairs]), np.array([q for _, q in pairs]))
 
 
+def request_channel(node: Any, on_status: Callable[[TrialRequest], object]) -> Any:
+    """On ``node``: the publisher of requests to a serving ``replay`` (play this iteration
+    of this file), and a subscription that hands each of its answers to ``on_status``."""
+    from std_msgs.msg import String
+
+    node.create_subscription(
+        String,
+        ros_io.TRIAL_REQUEST_STATUS,
+        lambda msg: on_status(TrialRequest.from_json(msg.data)),
+        ros_io.EVENT_QOS,
+    )
+    return node.create_publisher(String, ros_io.TRIAL_REQUESTS, ros_io.EVENT_QOS)
+
+
 class Orchestrator:
     """Starts the graph, plays the trials, stops the graph (see the module docstring)."""
 
@@ -174,22 +188,13 @@ class Orchestrator:
 
     def start(self) -> None:
         import rclpy
-        from std_msgs.msg import String
 
         clean_shm()  # what processes killed in an earlier run left in /dev/shm
         for node in self.nodes:
             node.start()
         rclpy.init()
         self.probe = rclpy.create_node('run_trials')
-        self.requests = self.probe.create_publisher(
-            String, ros_io.TRIAL_REQUESTS, ros_io.EVENT_QOS
-        )
-        self.probe.create_subscription(
-            String,
-            ros_io.TRIAL_REQUEST_STATUS,
-            lambda msg: self._status.append(TrialRequest.from_json(msg.data)),
-            ros_io.EVENT_QOS,
-        )
+        self.requests = request_channel(self.probe, self._status.append)
         endpoints = graph_spec.endpoints()
         if any(node.name == 'replay' for node in self.nodes):
             endpoints[ros_io.TRIAL_REQUESTS] = (1, 1)  # this node → replay
