@@ -11,6 +11,7 @@ db_sim:
     feedforward_timeout_s: 1.0   # [s] longest wait for a command's feedforward
     initial_position: []         # e.g. ['L_EB:0.5'] [rad]; others 0
     hold_publish_hz: 50.0        # [Hz] live mode: state frames while holding (0 = none)
+    live_tick_s: 0.005           # [s] live mode: the physics catches up with the clock this often
     approach_speed: 0.5          # lockstep: move to a trial's first frame at this fraction of
                                  # the speed limits, then rest (0 = no move)
     settle_s: 0.5                # [s] lockstep: rest at a trial's first frame

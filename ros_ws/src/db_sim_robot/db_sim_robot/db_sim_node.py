@@ -13,8 +13,9 @@ effort = the torque applied [N·m]; the robot's URDF is published on ``robot_des
   wall time between trials is not simulated, so a run of trials is deterministic whatever
   the replay speed.
 - ``mode: live`` — the physics runs on the node's clock at the physics rate with the latest
-  command held; an output frame (the command's stamp) follows the first physics step after
-  each command, and while the robot holds, one every ``1 / hold_publish_hz`` (stamped now).
+  command held, catching up with the clock every ``live_tick_s``; an output frame (the
+  command's stamp) follows the first physics step after each command, taken when the
+  command arrives, and while the robot holds, one every ``1 / hold_publish_hz`` (stamped now).
 
 Feedforward frames are matched to commands by stamp (the learner stamps them in trial time).
 ``feedforward: wait`` (lockstep) holds each command until its feedforward frame is there, at
@@ -66,6 +67,8 @@ class DBSimParams:
         feedforward_timeout_s: longest wait for a command's feedforward [s].
         initial_position: the robot's pose at start, entries ``JOINT:value`` [rad] (others 0).
         hold_publish_hz: live mode: state frames per second while holding (0 = none).
+        live_tick_s: live mode: the physics catches up with the clock this often [s] (the
+            same physics as stepping every physics step; fewer wake-ups of the process).
         approach_speed: lockstep: speed of the move to a trial's first frame, as a fraction
             of the speed limits, in (0, 1] (0 = no move: the guard's step limit approaches it).
         settle_s: lockstep: rest at a trial's first frame before it starts [s].
@@ -80,6 +83,7 @@ class DBSimParams:
     feedforward_timeout_s: float = 1.0
     initial_position: tuple[str, ...] = ()
     hold_publish_hz: float = 50.0
+    live_tick_s: float = 0.005
     approach_speed: float = 0.5
     settle_s: float = 0.5
 
@@ -94,7 +98,7 @@ class DBSimParams:
             raise DescriptionError(
                 f'feedforward: expected one of {FEEDFORWARD_MODES}, got {self.feedforward!r}'
             )
-        for key in ('rate_hz', 'stale_timeout_s', 'feedforward_timeout_s'):
+        for key in ('rate_hz', 'stale_timeout_s', 'feedforward_timeout_s', 'live_tick_s'):
             value = getattr(self, key)
             if not (value > 0 and math.isfinite(value)):
                 raise DescriptionError(f'{key}: expected a number > 0, got {value}')
@@ -159,7 +163,7 @@ class DBSimNode(ros_io.StageNode):
             self.live = LiveDriver(self.sim, self.guard, p.stale_timeout_s)
             self._live_stamps: deque[int] = deque()
             self._last_hold_publish = 0.0
-            self.create_timer(self.sim.dt, self._tick)
+            self.create_timer(p.live_tick_s, self._tick)
         if p.feedforward != 'off':
             self.create_subscription(
                 JointState, 'feedforward/effort', self._feedforward_received, ros_io.STREAM_QOS
@@ -196,8 +200,10 @@ class DBSimNode(ros_io.StageNode):
         self.frame_used(stamp)
         if self.params.mode == 'live':
             ff = self._take_feedforward(stamp)
-            self.live.command(time.monotonic(), stamp, q, qd, ff)
-            self._live_stamps.append(stamp)
+            if self.live.command(time.monotonic(), stamp, q, qd, ff) and not self._live_stamps:
+                self._publish_state(stamp)
+            else:  # the physics is a step ahead already: the next tick reports it
+                self._live_stamps.append(stamp)
             return
         self._pending.append(_Command(stamp, q, qd, time.monotonic()))
         self._process_pending()

@@ -11,7 +11,9 @@ forward) when the command stream goes quiet for longer than ``stale_timeout_s``.
   from where it is.
 - :class:`LiveDriver` advances the physics to the wall clock it is given, in physics steps,
   with the latest command held; the desired position moves toward it at most at the speed
-  limit per step (a burst of frames is not a jump).
+  limit per step (a burst of frames is not a jump). A command takes its first step at once
+  (the physics is then at most one step ahead of the clock), so its state can be reported
+  without waiting for the next clock tick.
 """
 
 from __future__ import annotations
@@ -160,8 +162,13 @@ class LiveDriver:
 
     def command(
         self, now_s: float, stamp_ns: int, q: FloatArray, qd: FloatArray, tau_ff: FloatArray
-    ) -> None:
-        """A command frame arrived at clock time ``now_s`` [s]; it is held from now on."""
+    ) -> bool:
+        """A command frame arrived at clock time ``now_s`` [s]; it is held from now on.
+
+        Returns whether a physics step toward it was taken: the first step is taken at once
+        unless the physics is already a step ahead of the clock (a burst of frames at one
+        instant); the clock's next :meth:`advance` takes it then.
+        """
         self.advance(now_s)
         if self.holding or self._last_stamp_ns is None:
             self.guard.restart(self._desired)
@@ -173,6 +180,7 @@ class LiveDriver:
         self._last_command_s = now_s
         self._last_stamp_ns = stamp_ns
         self.holding = False
+        return self.advance(now_s + self.sim.dt) > 0
 
     def advance(self, now_s: float) -> int:
         """Step the physics up to clock time ``now_s`` [s]; returns the steps taken."""
@@ -194,7 +202,7 @@ class LiveDriver:
         if behind > self.max_catch_up_s:
             self.skipped_s += behind - self.max_catch_up_s
             self._clock_s = now_s - self.max_catch_up_s
-        n = int((now_s - self._clock_s) / sim.dt)
+        n = max(0, int((now_s - self._clock_s) / sim.dt))  # 0 while a command's step is ahead
         q_t, qd_t, ff = self._target
         reach = self.guard.envelope.max_velocity * sim.dt
         for _ in range(n):

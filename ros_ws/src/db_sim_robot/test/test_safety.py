@@ -369,9 +369,11 @@ def test_live_driver_limits_a_burst_to_the_speed_limit(
     driver.advance(clock.now)
     far = sim.envelope.lower.copy()  # every joint at its lower limit: far from the pose
     zero = np.zeros_like(q0)
-    for i in range(120):  # a second of frames, all at one instant
-        driver.command(clock.now, stamp(i), far, zero, zero)
-    assert desired == []  # no time has passed: nothing moved
+    stepped = [driver.command(clock.now, stamp(i), far, zero, zero) for i in range(120)]
+    # a second of frames, all at one instant: the first takes its step at once, the others
+    # find the physics a step ahead of the clock already
+    assert stepped == [True] + [False] * 119
+    assert len(desired) == 1
     for _ in range(50):  # 0.5 s of clock
         driver.advance(clock.tick(0.01))
     path = np.array([q0, *desired])
@@ -385,6 +387,37 @@ def test_live_driver_limits_a_burst_to_the_speed_limit(
     far_joints = np.abs(far - q0) > vmax * elapsed
     assert far_joints.any()
     assert np.allclose(moved[far_joints], vmax[far_joints] * elapsed, rtol=1e-9)
+
+
+def test_live_physics_does_not_depend_on_how_often_the_clock_ticks(sim: DBSimulation) -> None:
+    # the node's tick (live_tick_s) only says when the physics catches up with the clock: a
+    # 120 Hz stream advanced every physics step or every 5 ms gives the same robot
+    q0 = typical_pose(sim)
+    elbow = sim.names.index('R_EB')
+    ff = sim.gravity_torque(q0)
+    zero = np.zeros_like(q0)
+
+    def run(tick_steps: int) -> tuple[np.ndarray, np.ndarray, int]:
+        sim.reset(q0)
+        driver = LiveDriver(sim, CommandGuard(sim.envelope, sim.q), stale_timeout_s=0.1)
+        driver.advance(0.0)
+        steps, reported = 0, []
+        for k in range(1, 601):  # 0.6 s of physics steps
+            now = k * sim.dt
+            if k % 8 == 0 and k <= 480:  # a command every 8 ms, then silence: the hold
+                target = q0.copy()
+                target[elbow] += 0.3 * math.sin(k * 0.01)
+                assert driver.command(now, stamp(k), target, zero, ff)
+                reported.append(driver.state().position)
+            if k % tick_steps == 0:
+                steps += driver.advance(now)
+        return np.array(reported), driver.state().position, driver.holds
+
+    every_step = run(1)
+    every_5_ms = run(5)
+    assert np.array_equal(every_step[0], every_5_ms[0])  # the state reported per command
+    assert np.array_equal(every_step[1], every_5_ms[1])
+    assert every_step[2] == every_5_ms[2] == 1
 
 
 def test_lockstep_physics_time_follows_the_stamps(sim: DBSimulation) -> None:
