@@ -331,8 +331,9 @@ class StageNode(Node):
     """A stage of the graph: JointState frames in, JointState frames out, stamps preserved.
 
     Subclasses implement :meth:`on_frame` and :meth:`flush` (emit what a lookahead buffer
-    holds), optionally :meth:`on_trial_start`, and call :meth:`publish_frame`; after each frame
-    they use they call :meth:`frame_used`. Frames that cannot be used are reported with
+    holds), optionally :meth:`on_trial_start` and :meth:`catch_up` (finish work deferred from
+    the last frame), and call :meth:`publish_frame`; after each frame they use they call
+    :meth:`frame_used`. Frames that cannot be used are reported with
     :meth:`drop`: counted by reason and logged (the first of each reason, then every 100th),
     never raised.
 
@@ -365,6 +366,7 @@ class StageNode(Node):
         self.on_frame(stamp_ns(msg.header.stamp), msg)
 
     def _event_received(self, msg: Any) -> None:
+        self.catch_up()  # every frame that arrived before the event is in the buffer
         try:
             event = TrialEvent.from_json(msg.data)
         except MocapBridgeError as exc:
@@ -399,6 +401,7 @@ class StageNode(Node):
 
     def _flush(self) -> None:
         self._end_after = None
+        self.catch_up()
         self.flush()
 
     def _check_idle(self) -> None:
@@ -435,6 +438,10 @@ class StageNode(Node):
 
     def flush(self) -> None:
         """Emit every buffered frame (default: nothing is buffered)."""
+
+    def catch_up(self) -> None:
+        """Finish the work a subclass deferred from the frames received so far (default:
+        none); called before a trial event is handled and before a flush."""
 
     def on_trial_start(self, event: TrialEvent, early: int) -> None:
         """A trial starts, after the last one's frames are flushed (default: nothing).

@@ -7,6 +7,8 @@ ik_mapper:
     skeleton_map_file: ''         # '' = the shipped map that fits the performer's segments
     singular_threshold_deg: 10.0  # [deg] shoulder singular-region half width
     lookahead_s: 0.25             # [s] singular-region lookahead = the latency this node adds
+    kinematics_delay_s: 0.004     # [s] a frame that released the one due waits this long for
+                                  # its kinematics (<= half a period): downstream goes first
     rate_hz: 120.0                # [Hz] until a trial start event gives the rate
     idle_timeout_s: 0.5           # [s] flush the buffer after this long without input
     hold_s: 2.0                   # [s] frames wait this long for their performer's URDF

@@ -51,6 +51,9 @@ class IkParams:
         singular_threshold_deg: a shoulder within this of its singularity gets the
             singular-region treatment [deg].
         lookahead_s: lookahead for the singular-region interpolation [s] = added latency.
+        kinematics_delay_s: a frame whose arrival released the frame then due is taken
+            through the kinematics this much later [s], at most half a frame period (0 = at
+            once): the stages downstream get the cores first; the output is the same.
         rate_hz: frame rate until a trial's start event gives it [Hz].
         idle_timeout_s: flush the buffer after this long without input [s].
         hold_s: how long frames wait for their performer's URDF [s].
@@ -63,13 +66,14 @@ class IkParams:
     skeleton_map_file: str = ''
     singular_threshold_deg: float = 10.0
     lookahead_s: float = 0.25
+    kinematics_delay_s: float = 0.004
     rate_hz: float = 120.0
     idle_timeout_s: float = 0.5
     hold_s: float = 2.0
     publish_robot_description: bool = True
 
     def __post_init__(self) -> None:
-        for name in ('lookahead_s', 'idle_timeout_s', 'hold_s', 'rate_hz'):
+        for name in ('lookahead_s', 'kinematics_delay_s', 'idle_timeout_s', 'hold_s', 'rate_hz'):
             value = getattr(self, name)
             if not (value >= 0 and math.isfinite(value)) or (name == 'rate_hz' and value == 0):
                 raise RetargetConfigError(f'{name}: expected a finite number >= 0, got {value}')
@@ -119,6 +123,10 @@ class IkMapperNode(ros_io.StageNode):
         self.checker: JointFrameChecker | None = None
         self.q_order: np.ndarray | None = None
         self.held: deque[tuple[int, Any]] = deque()
+        # a frame waiting for its kinematics (see IkParams.kinematics_delay_s), and its timer
+        self.waiting: tuple[int, np.ndarray] | None = None
+        self.kinematics_timer = self.create_timer(1.0, self.catch_up)
+        self.kinematics_timer.cancel()
         self.create_subscription(
             String, ros_io.HUMAN_DESCRIPTION, self._description, ros_io.LATCHED_QOS
         )
@@ -144,6 +152,7 @@ class IkMapperNode(ros_io.StageNode):
         except RetargetError as exc:
             self.drop('bad_description', f'{ros_io.HUMAN_DESCRIPTION}: {exc}')
             return
+        self.catch_up()
         self.flush()
         self.human, self.human_digest, self.retargeter = human, digest, retargeter
         self.segments = retargeter.required_segments  # forward kinematics of these only
@@ -182,9 +191,31 @@ class IkMapperNode(ros_io.StageNode):
         if isinstance(q, Dropped):
             self.drop(q.reason, f'frame {stamp} ns: {q.detail}')
             return
+        self.catch_up()
         # the frame due at this arrival goes out first when it does not depend on this one
-        # (almost always): the robot gets it without waiting for this frame's kinematics
-        self._publish(self.stream.release())
+        # (almost always): the robot gets it without waiting for this frame's kinematics,
+        # which wait until the stages downstream have had the cores
+        released = self.stream.release()
+        self._publish(released)
+        delay = min(self.params.kinematics_delay_s, 0.5 / self.rate_hz)
+        if released and delay > 0:
+            self.waiting = (stamp, q)
+            if self.kinematics_timer.timer_period_ns != round(delay * 1e9):
+                self.kinematics_timer.timer_period_ns = round(delay * 1e9)
+            self.kinematics_timer.reset()
+            return
+        self._kinematics(stamp, q)
+
+    def catch_up(self) -> None:
+        """Take the waiting frame, if any, through the kinematics now."""
+        self.kinematics_timer.cancel()
+        if self.waiting is not None:
+            stamp, q = self.waiting
+            self.waiting = None
+            self._kinematics(stamp, q)
+
+    def _kinematics(self, stamp: int, q: np.ndarray) -> None:
+        assert self.human is not None and self.stream is not None
         configuration = np.empty(self.human.model.nq)
         configuration[self.q_order] = q
         try:
