@@ -377,6 +377,7 @@ class StreamingJointLimitScaler(_StreamBase):
             for cols, coupled in domains(self._modes, self._groups)
         ]
         self._coupled = [domain for domain in self._domains if domain.coupled]
+        self._reaches: dict[int, int] = {}
         self._theta = _Buffer(joints)
         # Per column: the state of its domain, and the plan or fallback pivot it uses.
         self._state = np.zeros(joints, dtype=np.int8)
@@ -472,14 +473,14 @@ class StreamingJointLimitScaler(_StreamBase):
             value[g] = scale * (theta[g] - centre) + target
         # An idle domain can start a segment at this frame only if one of its joints leaves
         # the limits within the largest margin a visible excursion can have.
-        beyond = (window > hi) | (window < lo)
-        first = np.where(beyond.any(axis=0), beyond.argmax(axis=0), window.shape[0])
-        reach = int(margin_frames(window.shape[0] - 1, self._margin))
-        near = cast(list[bool], (first < reach).tolist())
-        states = self._state.tolist()
-        for domain in self._domains:
-            if states[domain.first] == _IDLE and any(near[j] for j in domain.indices):
-                self._idle(domain, window, index, final)
+        head = window[: self._reach(window.shape[0])]
+        beyond = ((head > hi) | (head < lo)).any(axis=0)
+        if beyond.any():
+            near = cast(list[bool], beyond.tolist())
+            states = self._state.tolist()
+            for domain in self._domains:
+                if states[domain.first] == _IDLE and any(near[j] for j in domain.indices):
+                    self._idle(domain, window, index, final)
         state = self._state
         planned = np.flatnonzero(state == _PLANNED)
         if planned.size:
@@ -495,6 +496,13 @@ class StreamingJointLimitScaler(_StreamBase):
         self._theta.pop_front()
         self.frames_out += 1
         return StreamFrame(self._stamps.popleft(), result)
+
+    def _reach(self, frames: int) -> int:
+        """The largest margin an excursion visible in ``frames`` frames can have [frames]."""
+        reach = self._reaches.get(frames)
+        if reach is None:
+            reach = self._reaches[frames] = int(margin_frames(frames - 1, self._margin))
+        return reach
 
     def _planned(self, cols: npt.NDArray[np.intp], theta: FloatArray, index: int) -> FloatArray:
         """Frame ``index`` of the planned segments of columns ``cols`` (offline's formula)."""
