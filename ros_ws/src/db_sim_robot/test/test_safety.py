@@ -401,7 +401,7 @@ def test_live_physics_does_not_depend_on_how_often_the_clock_ticks(sim: DBSimula
         sim.reset(q0)
         driver = LiveDriver(sim, CommandGuard(sim.envelope, sim.q), stale_timeout_s=0.1)
         driver.advance(0.0)
-        steps, reported = 0, []
+        reported = []
         for k in range(1, 601):  # 0.6 s of physics steps
             now = k * sim.dt
             if k % 8 == 0 and k <= 480:  # a command every 8 ms, then silence: the hold
@@ -410,7 +410,7 @@ def test_live_physics_does_not_depend_on_how_often_the_clock_ticks(sim: DBSimula
                 assert driver.command(now, stamp(k), target, zero, ff)
                 reported.append(driver.state().position)
             if k % tick_steps == 0:
-                steps += driver.advance(now)
+                driver.advance(now)
         return np.array(reported), driver.state().position, driver.holds
 
     every_step = run(1)
