@@ -25,7 +25,7 @@ import numpy as np
 from limit_filters.limits import load_robot_limits
 from tracking_learner.assessment import best_feasible
 from tracking_learner.report import assessment_joints, error_matrix, performer_of, row_counts
-from tracking_learner.trial_pipeline import limited_trial
+from tracking_learner.trial_pipeline import LimitedTrial, limited_trial
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -41,6 +41,9 @@ def main(argv: list[str] | None = None) -> int:
     robot = load_robot_limits()
     joints = assessment_joints()
 
+    def columns(trial: LimitedTrial) -> list[int]:
+        return [trial.names.index(j) for j in joints]
+
     def counts(robots: list[np.ndarray]) -> str:
         matrix = error_matrix(humans, robots, args.align)
         c = row_counts(matrix, performers)
@@ -54,7 +57,6 @@ def main(argv: list[str] | None = None) -> int:
         robots = []
         for trial in trials:
             limits = robot.limits.select(list(trial.names))
-            columns = [trial.names.index(j) for j in joints]
             robots.append(
                 np.stack(
                     [
@@ -64,15 +66,15 @@ def main(argv: list[str] | None = None) -> int:
                             float(limits.max_position[c]),
                             speed * float(limits.max_velocity[c]) / trial.rate_hz,
                         )
-                        for c in columns
+                        for c in columns(trial)
                     ],
                     axis=1,
                 )
             )
         return robots
 
-    humans = [t.q_ik[:, [t.names.index(j) for j in joints]] for t in trials]
-    commands = [t.q_desired[:, [t.names.index(j) for j in joints]] for t in trials]
+    humans = [t.q_ik[:, columns(t)] for t in trials]
+    commands = [t.q_desired[:, columns(t)] for t in trials]
     print(f'{len(labels)} trials, align {args.align}, joints {", ".join(joints)}')
     print(f'pipeline commands (offline limits):   {counts(commands)}')
     print(f'best feasible at the robot limits:    {counts(best(1.0))}')

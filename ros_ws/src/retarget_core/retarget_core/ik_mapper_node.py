@@ -81,6 +81,9 @@ class IkParams:
     def lookahead_frames(self, rate_hz: float) -> int:
         return max(0, math.ceil(self.lookahead_s * rate_hz - 1e-9))
 
+    def kinematics_delay_ns(self, rate_hz: float) -> int:
+        return round(min(self.kinematics_delay_s, 0.5 / rate_hz) * 1e9)
+
 
 def fitting_skeleton_map(segments: list[str]) -> SkeletonMap:
     """The one shipped skeleton map whose segments the performer has (any format)."""
@@ -113,7 +116,6 @@ class IkMapperNode(ros_io.StageNode):
         self.fixed_map = load_skeleton_map(p.skeleton_map_file) if p.skeleton_map_file else None
         self.options = RetargetOptions(singular_threshold=math.radians(p.singular_threshold_deg))
         self.idle_timeout_s = p.idle_timeout_s
-        self.rate_hz = p.rate_hz
         self.human: HumanUrdfKinematics | None = None
         self.human_digest = ''
         self.wanted_digest = ''
@@ -127,6 +129,7 @@ class IkMapperNode(ros_io.StageNode):
         self.waiting: tuple[int, np.ndarray] | None = None
         self.kinematics_timer = self.create_timer(1.0, self.catch_up)
         self.kinematics_timer.cancel()
+        self._set_rate(p.rate_hz)
         self.create_subscription(
             String, ros_io.HUMAN_DESCRIPTION, self._description, ros_io.LATCHED_QOS
         )
@@ -197,14 +200,18 @@ class IkMapperNode(ros_io.StageNode):
         # which wait until the stages downstream have had the cores
         released = self.stream.release()
         self._publish(released)
-        delay = min(self.params.kinematics_delay_s, 0.5 / self.rate_hz)
-        if released and delay > 0:
+        if released and self.kinematics_delay_ns > 0:
             self.waiting = (stamp, q)
-            if self.kinematics_timer.timer_period_ns != round(delay * 1e9):
-                self.kinematics_timer.timer_period_ns = round(delay * 1e9)
             self.kinematics_timer.reset()
             return
         self._kinematics(stamp, q)
+
+    def _set_rate(self, rate_hz: float) -> None:
+        """The frame rate [Hz], and with it the kinematics delay (the timer's period)."""
+        self.rate_hz = rate_hz
+        self.kinematics_delay_ns = self.params.kinematics_delay_ns(rate_hz)
+        if self.kinematics_delay_ns > 0:
+            self.kinematics_timer.timer_period_ns = self.kinematics_delay_ns
 
     def catch_up(self) -> None:
         """Take the waiting frame, if any, through the kinematics now."""
@@ -246,7 +253,7 @@ class IkMapperNode(ros_io.StageNode):
         if self.checker is not None:
             self.checker.reset()
         if event.rate_hz != self.rate_hz and self.retargeter is not None:
-            self.rate_hz = event.rate_hz
+            self._set_rate(event.rate_hz)
             self.stream = StreamingRetargeter(
                 self.retargeter, self.params.lookahead_frames(self.rate_hz)
             )

@@ -139,13 +139,15 @@ def best_feasible(
     came_from = np.zeros((x.size, points), dtype=np.int64)
     index = np.arange(points)
     shifts = np.arange(-resolution, resolution + 1)
+    # the predecessors within one frame's reach of each grid point, the same every frame
+    sources = index[None, :] - shifts[:, None]
+    reachable = (sources >= 0) & (sources < points)
+    sources = np.clip(sources, 0, points - 1)
+    candidates = np.empty((shifts.size, points))
     for i in range(1, x.size):
         # best predecessor of each grid point among those within one frame's reach
-        candidates = np.full((shifts.size, points), np.inf)
-        for row, shift in enumerate(shifts):
-            source = index - shift
-            ok = (source >= 0) & (source < points)
-            candidates[row, ok] = total[source[ok]]
+        np.copyto(candidates, total[sources])
+        candidates[~reachable] = np.inf
         best = np.argmin(candidates, axis=0)
         came_from[i] = index - shifts[best]
         total = candidates[best, index] + cost(float(x[i]))
