@@ -141,8 +141,14 @@ def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int
         # a source blocked by the graph's backpressure must not stop the graph's last reader
         # (its queue would fill and push back up to the source: a deadlock)
         watch = rclpy.create_node('fault_watch')
+        arrived: list[float] = []  # when each command came (diagnostics of the drain)
+
+        def command(msg: JointState) -> None:
+            commands.append(msg)
+            arrived.append(time.monotonic())
+
         watch.create_subscription(
-            JointState, 'limits/velocity/joint_states', commands.append, ros_io.STREAM_QOS
+            JointState, 'limits/velocity/joint_states', command, ros_io.STREAM_QOS
         )
         watch.create_subscription(
             JointState,
@@ -202,6 +208,7 @@ def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int
             time.sleep(0.05)
             if len(commands) != last[1]:
                 last[:] = [time.monotonic(), len(commands)]
+        stopped_at = time.monotonic()
         stop.set()
         watcher.join()
         src.destroy_node()
@@ -212,6 +219,12 @@ def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int
         codes = {node.name: node.stop() for node in nodes}
     logs = {node.name: node.log_path.read_text() for node in nodes}
     print(f'{frames} frames at {rate:g} Hz: {pushed_back} publishes pushed back')
+    gaps = np.diff(arrived)
+    long_gaps = [(round(float(gaps[i]), 2), int(i)) for i in np.flatnonzero(gaps > 0.3)]
+    print(
+        f'commands: last {stopped_at - arrived[-1]:.2f} s before the stop; gaps over 0.3 s '
+        f'(s, after command #): {long_gaps}'
+    )
     assert codes == dict.fromkeys(codes, 0), logs
     for name, log in logs.items():  # a clean stop: no callback interrupted by the signal
         assert 'Exception in' not in log, (name, log[-2000:])
