@@ -57,21 +57,18 @@ import math
 from collections import deque
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import cast
 
+import numba
 import numpy as np
 import numpy.typing as npt
 
 from .errors import LimitFiltersError
 from .joint_limit_scaling import (
     as_trajectory,
-    blend_apply,
-    blend_factor,
     domains,
     excursions,
     global_map,
     margin_frames,
-    pivot_scale,
     scale_joint_limits,
     segment_plan,
 )
@@ -80,6 +77,11 @@ from .velocity_limiting import check_stiffness, per_frame_speed, tracking_pass
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
+
+# Argument types of the compiled steps (compiled at import, cached on disk).
+_F1, _F2, _I1 = numba.float64[:], numba.float64[:, :], numba.int64[:]
+_S1, _B1 = numba.int8[:], numba.boolean[:]
+_F1_PAIR = numba.types.UniTuple(_F1, 2)  # type: ignore[no-untyped-call]
 
 #: Corrections of the streaming rate limiter below this are rounding, not counted [rad].
 RATE_SLACK = 1e-12
@@ -144,8 +146,9 @@ class _StreamBase:
     def __init__(self, limits: LimitArrays, lookahead: int) -> None:
         self.limits = limits
         self.lookahead = lookahead
-        self._lo = limits.min_position
-        self._hi = limits.max_position
+        # writable copies: the compiled steps are compiled for writable arrays
+        self._lo = limits.min_position.copy()
+        self._hi = limits.max_position.copy()
         self._stamps: deque[int] = deque()
         self._last_stamp: int | None = None
         self.frames_in = 0
@@ -186,6 +189,68 @@ class _StreamBase:
 
 
 # --- velocity limiter -------------------------------------------------------------------------
+# Its per-frame arithmetic is compiled (numba) like tracking_pass, in numpy's order of
+# operations (np.clip: max with the lower bound, then min with the upper), so the results are
+# bitwise those of the numpy form it replaced.
+@numba.njit(
+    numba.void(_F1, _F1, _F1, _F1, _F1, _F1, _F1, _F1),
+    cache=True,
+    nogil=True,
+)
+def _forward_step(
+    theta: FloatArray,
+    previous: FloatArray,
+    position: FloatArray,
+    velocity: FloatArray,
+    desired: FloatArray,
+    k: FloatArray,
+    damping: FloatArray,
+    vmax: FloatArray,
+) -> None:
+    """One step of tracking_pass's forward pass, in place (so ``L >= N`` equals offline)."""
+    for j in range(theta.size):
+        t = (desired[j] - velocity[j]) * damping[j]
+        t = t + (previous[j] - position[j]) * k[j]
+        t = min(t + velocity[j], vmax[j])
+        velocity[j] = max(t, -vmax[j])
+        position[j] = position[j] + velocity[j]
+        desired[j] = theta[j] - previous[j]
+
+
+@numba.njit(
+    _F1_PAIR(_F1, _F1, _F1, _F1, _F1, _F1, numba.float64, _I1, _I1),
+    cache=True,
+    nogil=True,
+)
+def _rate_limit(
+    forward: FloatArray,
+    backward: FloatArray,
+    last: FloatArray,
+    vmax: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    rate: float,
+    rate_limited: IntArray,
+    clamped: IntArray,
+) -> tuple[FloatArray, FloatArray]:
+    """``½ (θ_F + θ_B)`` within ``v`` of the last emitted frame, then the position limits;
+    the frame and its velocity; counts the corrections."""
+    final = np.empty_like(forward)
+    qd = np.empty_like(forward)
+    for j in range(forward.size):
+        value = 0.5 * (forward[j] + backward[j])
+        limited = value if value > last[j] - vmax[j] else last[j] - vmax[j]
+        limited = limited if limited < last[j] + vmax[j] else last[j] + vmax[j]
+        if abs(limited - value) > RATE_SLACK:
+            rate_limited[j] += 1
+        bounded = limited if limited > lo[j] else lo[j]
+        final[j] = bounded if bounded < hi[j] else hi[j]
+        if final[j] != limited:
+            clamped[j] += 1
+        qd[j] = (final[j] - last[j]) * rate
+    return final, qd
+
+
 class StreamingVelocityLimiter(_StreamBase):
     """SPEC §2.3 with a lookahead of L frames (module docstring).
 
@@ -274,13 +339,10 @@ class StreamingVelocityLimiter(_StreamBase):
         if self._position is None or self._previous is None:
             self._position = theta.copy()
         else:
-            # One step of tracking_pass, same arithmetic (so L >= N equals offline).
-            t = (self._desired - self._velocity) * self._damping
-            t += (self._previous - self._position) * self._k
-            t += self._velocity
-            self._velocity = np.maximum(np.minimum(t, self._vmax), -self._vmax)
-            self._position = self._position + self._velocity
-            self._desired = theta - self._previous
+            _forward_step(
+                theta, self._previous, self._position, self._velocity, self._desired,
+                self._k, self._damping, self._vmax,
+            )  # fmt: skip
         self._previous = theta
         self._theta.append(theta)
         self._forward.append(self._position)
@@ -310,17 +372,16 @@ class StreamingVelocityLimiter(_StreamBase):
         return out
 
     def _emit(self, forward: FloatArray, backward: FloatArray) -> StreamFrame:
-        value = 0.5 * (forward + backward)
-        if self._last_out is not None:
-            limited = np.clip(value, self._last_out - self._vmax, self._last_out + self._vmax)
-            self.rate_limited += np.abs(limited - value) > RATE_SLACK
-            value = limited
-        final = np.clip(value, self._lo, self._hi)
-        self.clamped += final != value
-        if self._last_out is None:
+        if self._last_out is None:  # the first frame: nothing to rate-limit against
+            value = 0.5 * (forward + backward)
+            final = np.clip(value, self._lo, self._hi)
+            self.clamped += final != value
             qd = np.zeros_like(final)
         else:
-            qd = (final - self._last_out) * self._rate
+            final, qd = _rate_limit(
+                forward, backward, self._last_out, self._vmax, self._lo, self._hi, self._rate,
+                self.rate_limited, self.clamped,
+            )  # fmt: skip
         self._last_out = final
         self._emitted += 1
         self.frames_out += 1
@@ -332,18 +393,152 @@ class StreamingVelocityLimiter(_StreamBase):
 _IDLE, _PLANNED, _OPEN = 0, 1, 2
 
 
-@dataclass
+# The scaler's per-frame step is compiled (numba), as the velocity limiter's pass is: in numpy
+# it was ~20 small array calls and a Python loop over the domains per frame, the largest
+# share of a stage's work in the live graph. The arithmetic is the offline building blocks'
+# (pivot_scale, blend_factor, blend_apply, np.clip), operation for operation, so results are
+# bitwise those of the numpy form. Domain d holds the columns cols[members[d]:members[d+1]].
+@numba.njit(
+    _I1(_F2, _F1, _F1, _S1, _I1, _I1),
+    cache=True,
+    nogil=True,
+)
+def _idle_near(
+    head: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    state: npt.NDArray[np.int8],
+    members: IntArray,
+    cols: IntArray,
+) -> IntArray:
+    """The idle domains with a joint outside the limits in one of the frames ``head``."""
+    found = np.empty(members.size - 1, dtype=np.int64)
+    count = 0
+    for d in range(members.size - 1):
+        if state[cols[members[d]]] != _IDLE:
+            continue
+        near = False
+        for k in range(members[d], members[d + 1]):
+            j = cols[k]
+            for i in range(head.shape[0]):
+                if head[i, j] > hi[j] or head[i, j] < lo[j]:
+                    near = True
+                    break
+            if near:
+                break
+        if near:
+            found[count] = d
+            count += 1
+    return found[:count]
+
+
+@numba.njit(
+    _F1(
+        _F2,
+        numba.int64,
+        _F1,
+        _F1,
+        _F1,
+        _S1,
+        _I1,
+        _I1,
+        _F1,
+        _F1,
+        _F1,
+        _F1,
+        _F1,
+        _I1,
+        _I1,
+        _B1,
+        _F1,
+        numba.float64,
+        _I1,
+        _I1,
+    ),
+    cache=True,
+    nogil=True,
+)
+def _scale_frame(
+    window: FloatArray,
+    index: int,
+    value: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    state: npt.NDArray[np.int8],
+    start: IntArray,
+    end: IntArray,
+    c0: FloatArray,
+    c1: FloatArray,
+    s0: FloatArray,
+    s1: FloatArray,
+    pivot: FloatArray,
+    members: IntArray,
+    cols: IntArray,
+    coupled: npt.NDArray[np.bool_],
+    scale: FloatArray,
+    recovery: float,
+    fallback: IntArray,
+    clamped: IntArray,
+) -> FloatArray:
+    """Frame ``index`` (``window[0]``) of the planned and open domains into ``value``, then the
+    final clip; advances the states and fallback factors, counts fallback and clamped frames.
+    """
+    theta = window[0]
+    for d in range(members.size - 1):
+        first, stop = members[d], members[d + 1]
+        mode = state[cols[first]]
+        if mode == _PLANNED:  # the offline blend: S = (1 − w) S0 + w S1, least of a group
+            least = np.inf
+            for k in range(first, stop):
+                j = cols[k]
+                span = end[j] - start[j]
+                w = (index - start[j]) / span if span > 0 else 0.0
+                least = min(least, (1.0 - w) * s0[j] + w * s1[j])
+            for k in range(first, stop):
+                j = cols[k]
+                span = end[j] - start[j]
+                w = (index - start[j]) / span if span > 0 else 0.0
+                factor = least if coupled[d] else (1.0 - w) * s0[j] + w * s1[j]
+                offset = (1.0 - w) * c0[j] + w * c1[j]
+                value[j] = factor * (theta[j] - offset) + offset
+                if end[j] <= index:
+                    state[j] = _IDLE
+        elif mode == _OPEN:  # the fallback: S = min(S_req, S_prev + ρ) about the pivot
+            least = np.inf
+            for k in range(first, stop):
+                j = cols[k]
+                peak, trough = window[0, j], window[0, j]
+                for i in range(1, window.shape[0]):
+                    peak = max(peak, window[i, j])
+                    trough = min(trough, window[i, j])
+                up = (hi[j] - pivot[j]) / (peak - pivot[j]) if peak > hi[j] else 1.0
+                down = (pivot[j] - lo[j]) / (pivot[j] - trough) if trough < lo[j] else 1.0
+                need = min(up, down)
+                least = min(least, min(need if need > 0.0 else 0.0, 1.0))
+            factor = min(least, scale[d] + recovery)
+            scale[d] = factor
+            for k in range(first, stop):
+                j = cols[k]
+                fallback[j] += 1
+                if factor >= 1.0:
+                    state[j] = _IDLE  # recovered: unchanged from now on
+                else:
+                    value[j] = pivot[j] + factor * (theta[j] - pivot[j])
+    result = np.empty_like(value)
+    for j in range(value.size):  # np.clip's order: max with lo, then min with hi
+        bounded = value[j] if value[j] > lo[j] else lo[j]
+        result[j] = bounded if bounded < hi[j] else hi[j]
+        if result[j] != value[j]:
+            clamped[j] += 1
+    return result
+
+
+@dataclass(frozen=True)
 class _Domain:
-    """One scaling domain (a local joint, or a coupled group) and its fallback factor."""
+    """One scaling domain (a local joint, or a coupled group): its number and columns."""
 
+    number: int
     columns: npt.NDArray[np.intp]
-    coupled: bool
-    scale: float = 1.0
-
-    def __post_init__(self) -> None:
-        # plain ints for the per-frame tests in Python (numpy scalars are ~10x slower there)
-        self.indices: tuple[int, ...] = tuple(self.columns.tolist())
-        self.first = self.indices[0]
 
 
 class StreamingJointLimitScaler(_StreamBase):
@@ -372,11 +567,16 @@ class StreamingJointLimitScaler(_StreamBase):
         self._globals = np.array(
             [j for j, mode in enumerate(self._modes) if mode == 'global'], dtype=np.intp
         )
+        found = domains(self._modes, self._groups)
         self._domains = [
-            _Domain(np.array(cols, dtype=np.intp), coupled)
-            for cols, coupled in domains(self._modes, self._groups)
+            _Domain(d, np.array(cols, dtype=np.intp)) for d, (cols, _) in enumerate(found)
         ]
-        self._coupled = [domain for domain in self._domains if domain.coupled]
+        # The domains for the compiled frame step: domain d holds the columns
+        # member_cols[members[d]:members[d + 1]]; its fallback factor is scale[d].
+        self._members = np.cumsum([0] + [len(cols) for cols, _ in found]).astype(np.int64)
+        self._member_cols = np.array([j for cols, _ in found for j in cols], dtype=np.int64)
+        self._is_coupled = np.array([coupled for _, coupled in found], dtype=np.bool_)
+        self._scale = np.ones(len(found))
         self._reaches: dict[int, int] = {}
         self._theta = _Buffer(joints)
         # Per column: the state of its domain, and the plan or fallback pivot it uses.
@@ -474,22 +674,13 @@ class StreamingJointLimitScaler(_StreamBase):
         # An idle domain can start a segment at this frame only if one of its joints leaves
         # the limits within the largest margin a visible excursion can have.
         head = window[: self._reach(window.shape[0])]
-        beyond = ((head > hi) | (head < lo)).any(axis=0)
-        if beyond.any():
-            near = cast(list[bool], beyond.tolist())
-            states = self._state.tolist()
-            for domain in self._domains:
-                if states[domain.first] == _IDLE and any(near[j] for j in domain.indices):
-                    self._idle(domain, window, index, final)
-        state = self._state
-        planned = np.flatnonzero(state == _PLANNED)
-        if planned.size:
-            value[planned] = self._planned(planned, theta, index)
-        opened = np.flatnonzero(state == _OPEN)
-        if opened.size:
-            value[opened] = self._open(opened, window, theta)
-        result = np.clip(value, lo, hi)
-        self.clamped += result != value
+        for d in _idle_near(head, lo, hi, self._state, self._members, self._member_cols):
+            self._idle(self._domains[d], window, index, final)
+        result = _scale_frame(
+            window, index, value, lo, hi, self._state, self._start, self._end, self._c0,
+            self._c1, self._s0, self._s1, self._pivot, self._members, self._member_cols,
+            self._is_coupled, self._scale, self._recovery, self.fallback, self.clamped,
+        )  # fmt: skip
         self._prev_in = theta.copy()
         self._prev_out = result
         self._emitted += 1
@@ -503,48 +694,6 @@ class StreamingJointLimitScaler(_StreamBase):
         if reach is None:
             reach = self._reaches[frames] = int(margin_frames(frames - 1, self._margin))
         return reach
-
-    def _planned(self, cols: npt.NDArray[np.intp], theta: FloatArray, index: int) -> FloatArray:
-        """Frame ``index`` of the planned segments of columns ``cols`` (offline's formula)."""
-        span = self._end[cols] - self._start[cols]
-        w = np.zeros(cols.size)
-        np.divide(index - self._start[cols], span, out=w, where=span > 0)
-        factor = np.ones(self.limits.size)
-        factor[cols] = blend_factor(w, self._s0[cols], self._s1[cols])
-        states = self._state.tolist()
-        for domain in self._coupled:
-            if states[domain.first] == _PLANNED:
-                factor[domain.columns] = np.min(factor[domain.columns])
-        value = blend_apply(theta[cols], w, self._c0[cols], self._c1[cols], factor[cols])
-        self._state[cols[self._end[cols] <= index]] = _IDLE
-        return value
-
-    def _open(
-        self, cols: npt.NDArray[np.intp], window: FloatArray, theta: FloatArray
-    ) -> FloatArray:
-        """The fallback for columns ``cols``: ``c + S (θ − c)``, ``S`` from the visible future."""
-        block = window[:, cols]
-        lo, hi = self._lo[cols], self._hi[cols]
-        need = np.ones(self.limits.size)
-        need[cols] = pivot_scale(self._pivot[cols], block.max(axis=0), block.min(axis=0), lo, hi)
-        scale = np.ones(self.limits.size)
-        states = self._state.tolist()
-        needs = need.tolist()
-        for domain in self._domains:
-            if states[domain.first] != _OPEN:
-                continue
-            least = min(needs[j] for j in domain.indices)
-            domain.scale = min(least, domain.scale + self._recovery)
-            if domain.scale >= 1.0:
-                self._state[domain.columns] = _IDLE  # recovered: unchanged from now on
-            else:
-                scale[domain.columns] = domain.scale
-        self.fallback[cols] += 1
-        pivot = self._pivot[cols]
-        value: FloatArray = pivot + scale[cols] * (theta[cols] - pivot)
-        recovered = scale[cols] >= 1.0
-        value[recovered] = theta[cols][recovered]
-        return value
 
     def _idle(self, domain: _Domain, window: FloatArray, index: int, final: bool) -> None:
         """Decide, at an idle domain, whether frame ``index`` starts a segment, and which."""
@@ -591,7 +740,7 @@ class StreamingJointLimitScaler(_StreamBase):
         else:
             self._state[cols] = _OPEN
             self._pivot[cols] = pivot0
-            domain.scale = 1.0
+            self._scale[domain.number] = 1.0
 
 
 def run_stream(

@@ -5,6 +5,7 @@ This is the only module of the package, with the ``*_node.py`` files, that impor
 
 from __future__ import annotations
 
+import array
 import gc
 import importlib
 import signal
@@ -355,6 +356,8 @@ class StageNode(Node):
         self._recent: deque[int] = deque(maxlen=1000)  # stamps of the last frames used
         self._end_after: int | None = None
         self.output = self.create_publisher(JointState, output_topic, STREAM_QOS)
+        self._out = JointState()
+        self._out_names: tuple[str, ...] = ()
         self.create_subscription(JointState, input_topic, self._frame_received, STREAM_QOS)
         self.create_subscription(String, TRIAL_EVENTS, self._event_received, EVENT_QOS)
         self.create_timer(0.05, self._check_idle)
@@ -421,15 +424,20 @@ class StageNode(Node):
         velocity: Sequence[float] | None = None,
         effort: Sequence[float] | None = None,
     ) -> None:
-        """Publish one frame with the stamp of the input frame it came from [ns]."""
-        msg = JointState()
-        msg.header.stamp = stamp_msg(stamp)
-        msg.name = list(names)
-        msg.position = _floats(position)
-        if velocity is not None:
-            msg.velocity = _floats(velocity)
-        if effort is not None:
-            msg.effort = _floats(effort)
+        """Publish one frame with the stamp of the input frame it came from [ns].
+
+        One message is reused (``publish`` serialises it before it returns) and its names
+        are set only when they change: building a JointState, whose generated setters check
+        every element in Python, took more time than a relay spends on a frame.
+        """
+        msg = self._out
+        if tuple(names) != self._out_names:
+            self._out_names = tuple(names)
+            msg.name = list(names)
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(int(stamp), 1_000_000_000)
+        msg.position = _doubles(position)
+        msg.velocity = _doubles(() if velocity is None else velocity)
+        msg.effort = _doubles(() if effort is None else effort)
         if publish_or_count(self, self.output, msg, self.drops):
             self.frames_out += 1
 
@@ -458,9 +466,11 @@ class StageNode(Node):
         )
 
 
-def _floats(values: Sequence[float]) -> list[float]:
-    """Python floats for a message field (numpy's tolist is the fast way from an array)."""
-    return values.tolist() if isinstance(values, np.ndarray) else [float(v) for v in values]
+def _doubles(values: Sequence[float]) -> array.array[float]:
+    """A message's float64[] field (an ``array('d')`` skips the setter's per-element checks)."""
+    if isinstance(values, np.ndarray):
+        return array.array('d', np.ascontiguousarray(values, dtype=np.float64).tobytes())
+    return array.array('d', (float(v) for v in values))
 
 
 def wait_for_graph(
