@@ -18,6 +18,7 @@ used comes out as a command); then the robot holds still.
 
 from __future__ import annotations
 
+import gc
 import os
 import re
 import threading
@@ -108,6 +109,13 @@ def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int
     names = list(motion.skeleton.channel_names)
     urdf = skeleton_to_urdf(motion.skeleton)
     stream, faults = faulty_stream(names, motion.values, frames, rate, burst)
+    # This process holds the whole stream (100,000 messages in the stress run): out of the
+    # garbage collector's sight. Otherwise its full collections (0.6-1.7 s in one run, growing
+    # with the heap) pause the thread that collects the commands: every gap over 0.3 s seen
+    # mid-stream was one (no node logged a gap in its input), and one at the end is the
+    # likely cause of the stress test's flake (its drain rule stopped before the last flush).
+    gc.collect()
+    gc.freeze()
     env = child_env(domain, {'ROS_LOG_DIR': str(tmp_path / 'ros_log')})
     stages = [graph_spec.IK_MAPPER, graph_spec.JOINT_LIMIT_SCALER, graph_spec.VELOCITY_LIMITER]
     nodes = [
@@ -128,8 +136,10 @@ def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int
         node.start()
     os.environ['ROS_DOMAIN_ID'] = str(domain)
     rclpy.init()
-    commands: list[JointState] = []
-    states: list[tuple[float, JointState]] = []
+    # what arrives is kept as stamps and arrays, not messages: see the gc.freeze above
+    commands: list[tuple[int, np.ndarray]] = []  # (stamp, positions)
+    command_names: list[str] = []
+    states: list[tuple[float, int, np.ndarray]] = []  # (arrival, stamp, positions)
     pushed_back = 0  # publishes refused because the graph's queues were full
     stop = threading.Event()
     try:
@@ -144,8 +154,13 @@ def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int
         arrived: list[float] = []  # when each command came (diagnostics of the drain)
 
         def command(msg: JointState) -> None:
-            commands.append(msg)
+            command_names[:] = command_names or list(msg.name)
+            commands.append((ros_io.stamp_ns(msg.header.stamp), np.array(msg.position)))
             arrived.append(time.monotonic())
+
+        def state(msg: JointState) -> None:
+            stamp = ros_io.stamp_ns(msg.header.stamp)
+            states.append((time.monotonic(), stamp, np.array(msg.position)))
 
         watch.create_subscription(
             JointState, 'limits/velocity/joint_states', command, ros_io.STREAM_QOS
@@ -153,7 +168,7 @@ def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int
         watch.create_subscription(
             JointState,
             'db/joint_states',
-            lambda m: states.append((time.monotonic(), m)),
+            state,
             ros_io.STREAM_QOS,
         )
         executor = EventsExecutor()
@@ -216,6 +231,7 @@ def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int
     finally:
         stop.set()
         rclpy.shutdown()
+        gc.unfreeze()
         codes = {node.name: node.stop() for node in nodes}
     logs = {node.name: node.log_path.read_text() for node in nodes}
     print(f'{frames} frames at {rate:g} Hz: {pushed_back} publishes pushed back')
@@ -229,11 +245,11 @@ def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int
     for name, log in logs.items():  # a clean stop: no callback interrupted by the signal
         assert 'Exception in' not in log, (name, log[-2000:])
     # every command reaching the simulator is inside the limits, every step within the speed
-    q = np.array([m.position for m in commands])
-    order = [list(commands[0].name).index(j) for j in robot]
+    q = np.array([position for _, position in commands])
+    order = [command_names.index(j) for j in robot]
     q = q[:, order]
     assert np.all(q >= lo - 1e-12) and np.all(q <= hi + 1e-12)
-    stamps = np.array([ros_io.stamp_ns(m.header.stamp) for m in commands])
+    stamps = np.array([stamp for stamp, _ in commands])
     assert np.all(np.diff(stamps) > 0)
     assert np.all(np.abs(np.diff(q, axis=0)) <= vmax / rate + 1e-9)
     clamped = re.search(r'safety: clamped (\{[^}]*\})', logs['db_sim'])
@@ -255,10 +271,10 @@ def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int
     assert len(commands) == frames_out
     # and then the robot holds (live mode: hold frames stamped with its clock)
     command_stamps = set(stamps.tolist())
-    last_command = max(t for t, m in states if ros_io.stamp_ns(m.header.stamp) in command_stamps)
+    last_command = max(t for t, stamp, _ in states if stamp in command_stamps)
     # (the stream goes stale 0.1 s after the last command, the servo then settles: a
     # robot caught mid-motion by the stop overshoots its hold pose by up to ~0.1 rad)
-    hold = np.array([m.position for t, m in states if t > last_command + 1.0])
+    hold = np.array([position for t, _, position in states if t > last_command + 1.0])
     assert len(hold) >= 20
     assert np.ptp(hold, axis=0).max() < 0.01
 
