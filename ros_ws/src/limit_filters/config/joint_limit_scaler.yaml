@@ -12,6 +12,7 @@ joint_limit_scaler:
     lookahead_s: 0.25            # [s] the latency this node adds
     rate_hz: 120.0               # [Hz] until a trial start event gives the rate
     recovery_s: 0.25             # [s] streaming fallback: scale recovery time
-    idle_timeout_s: 0.5          # [s] flush the buffer after this long without input
+    idle_timeout_s: 0.75         # [s] flush the buffer after this long without input (more
+                                 # than ik_mapper's 0.5 s: its idle flush comes first)
     # Limits can be tightened (never widened) in ros2_control's words, e.g.:
     # joint_limits.L_EB.max_position: 1.9

@@ -9,7 +9,8 @@ velocity_limiter:
     k_s: []                      # per joint, e.g. ['L_SFE:0.3']
     lookahead_s: 0.25            # [s] the latency this node adds
     rate_hz: 120.0               # [Hz] until a trial start event gives the rate
-    idle_timeout_s: 0.5          # [s] flush the buffer after this long without input
+    idle_timeout_s: 1.0          # [s] flush the buffer after this long without input (more
+                                 # than joint_limit_scaler's 0.75 s: its idle flush first)
     continue_across_trials: true # rate-limit a trial's start from the last frame sent; false:
                                  # each trial from its own first frame (the robot approaches it)
     # joint_limits.<joint>.max_velocity: tighten a velocity limit [rad/s]

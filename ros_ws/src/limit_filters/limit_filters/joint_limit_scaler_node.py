@@ -31,7 +31,8 @@ class ScalerParams:
         lookahead_s: lookahead [s] = the latency this node adds.
         rate_hz: frame rate until a trial start event gives it [Hz].
         recovery_s: streaming fallback recovery time [s].
-        idle_timeout_s: flush the buffer after this long without input [s].
+        idle_timeout_s: flush the buffer after this long without input [s]; longer than the
+            ik_mapper's (0.5 s), so that its idle flush reaches this node first.
     """
 
     margin: float = 0.2
@@ -41,7 +42,7 @@ class ScalerParams:
     lookahead_s: float = 0.25
     rate_hz: float = 120.0
     recovery_s: float = 0.25
-    idle_timeout_s: float = 0.5
+    idle_timeout_s: float = 0.75
 
     def __post_init__(self) -> None:
         for entry in self.modes:

@@ -29,7 +29,8 @@ class VelocityParams:
         k_s: per-joint stiffness, entries ``JOINT:value``.
         lookahead_s: lookahead [s] = the latency this node adds.
         rate_hz: frame rate until a trial start event gives it [Hz].
-        idle_timeout_s: flush the buffer after this long without input [s].
+        idle_timeout_s: flush the buffer after this long without input [s]; longer than the
+            joint_limit_scaler's (0.75 s), so that its idle flush reaches this node first.
         continue_across_trials: rate-limit a trial's first frames from the last frame sent
             (no step between trials exceeds the speed limit); false: each trial starts at its
             own first frame (a repeatable command per iteration; the robot must approach it
@@ -40,7 +41,7 @@ class VelocityParams:
     k_s: tuple[str, ...] = ()
     lookahead_s: float = 0.25
     rate_hz: float = 120.0
-    idle_timeout_s: float = 0.5
+    idle_timeout_s: float = 1.0
     continue_across_trials: bool = True
 
     def __post_init__(self) -> None:

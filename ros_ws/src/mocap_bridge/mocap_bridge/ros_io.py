@@ -341,7 +341,11 @@ class StageNode(Node):
     When a buffer is flushed: at a trial's start (what is left of the last trial); at its end
     event once the frames the event announces have arrived (an end event can overtake the
     trial's last frames: DDS orders per topic, not across topics); and ``idle_timeout_s``
-    after the last input frame (a live source that stopped, or frames dropped upstream).
+    after the last input frame (a live source that stopped, or frames dropped upstream),
+    logged. Down the chain each stage's idle timeout is longer than the one before it: when a
+    source stops, a stage's idle flush then reaches the next stage before that one's own
+    timeout, which would otherwise flush its buffer before the last frames came (equal
+    timeouts made the output after a stop depend on which timer fired first).
     """
 
     def __init__(self, name: str, input_topic: str, output_topic: str) -> None:
@@ -408,9 +412,15 @@ class StageNode(Node):
         self.flush()
 
     def _check_idle(self) -> None:
-        if not self._idle_reported and time.monotonic() - self._last_input > self.idle_timeout_s:
+        idle = time.monotonic() - self._last_input
+        if not self._idle_reported and idle > self.idle_timeout_s:
             self._idle_reported = True
+            before = self.frames_out
             self._flush()
+            if self.frames_out > before:
+                self.get_logger().info(
+                    f'no input for {idle:.2f} s: flushed {self.frames_out - before} frames'
+                )
 
     def drop(self, reason: str, detail: str) -> None:
         """Count and log a frame (or event) that is not used."""
