@@ -43,7 +43,8 @@ Figures (``bench_graph()``):
         db_sim), each stage's lookahead subtracted, p99 at 120 Hz.
     graph_robot_latency_ms_p99: end to end to db/joint_states (the robot's state), p99.
     relay_chain_latency_ms_p99: human/joint_states → relay 3, at 120 Hz.
-    graph_latency_ratio_p99: graph p99 / relay p99 (SPEC bar: <= 1.5).
+    graph_latency_ratio_p99: graph p99 / relay p99, median over the rounds (SPEC bar: <= 1.5);
+        graph_latency_ratio_p99_rounds: each round's.
     frames_lost_120hz, frames_lost_1khz: frames sent but never on db/joint_states.
 With ``details=True`` also per-hop p50/p99/max, the trigger figures, the 1 kHz latencies,
 per-topic losses, backlog after the source's last frame, CPU per process (exact scheduler
@@ -52,10 +53,13 @@ the main source of spread; ``cpu_pressure_percent`` = share of the time some tas
 for a core, ``/proc/pressure/cpu``), the source's send lateness and the relay chain at 1 kHz.
 
 Order: the relay chain (120 Hz, then 1 kHz), then the graph (120 Hz, then 1 kHz, each a
-trial of its own with its own source process). The whole run takes about 80 s with the
-default 20 s at 120 Hz and 3 s at 1 kHz.
+trial of its own with its own source process); then ``ROUNDS - 1`` more rounds of relay
+chain and graph at 120 Hz. The latency figures are medians over the rounds (the ratio: the
+median of each round's own ratio, both chains measured minutes apart at most). The whole run
+takes about 3 min with the default 3 rounds of 20 s at 120 Hz and 3 s at 1 kHz.
 
-Run alone: ``python bench/bench_graph.py [--seconds 20] [--learner]`` (prints the figures).
+Run alone: ``python bench/bench_graph.py [--seconds 20] [--rounds 3] [--learner]`` (prints the
+figures).
 """
 
 from __future__ import annotations
@@ -100,6 +104,7 @@ START_DELAY_S = 1.0  # the IK mapper builds the performer's model from its URDF 
 START_LEAD_S = 0.1  # as the replay node: the first frame is due this long after the event
 QUIET_S = 2.0  # the drain is over when no trial frame arrived for this long
 DRAIN_TIMEOUT_S = 600.0  # a backlog drains (loss is measured, not a deadline)
+ROUNDS = 3  # relay chain then graph, this many times: medians over the rounds
 
 
 def relay_topic(k: int) -> str:
@@ -604,11 +609,12 @@ def play_chain(
     env: Mapping[str, str],
     name: str,
     seconds: tuple[float, float],
-) -> tuple[Played, Played]:
+) -> tuple[Played, Played | None]:
     """Start a chain of processes, wait for its endpoints, play a trial at 120 Hz then one at
-    1 kHz (``seconds`` long each) through it, stop it."""
+    1 kHz (``seconds`` long each; none at 1 kHz if 0) through it, stop it."""
     from mocap_bridge import ros_io
 
+    fast = None
     try:
         for p in processes:
             p.start()
@@ -616,9 +622,11 @@ def play_chain(
         slow = play(
             probe, final, processes, RATE_HZ, seconds[0], waits, log_dir, env, f'{name}_120hz'
         )
-        fast = play(
-            probe, final, processes, FAST_RATE_HZ, seconds[1], waits, log_dir, env, f'{name}_1khz'
-        )
+        if seconds[1] > 0:
+            fast = play(
+                probe, final, processes, FAST_RATE_HZ, seconds[1], waits, log_dir, env,
+                f'{name}_1khz',
+            )  # fmt: skip
     finally:
         for _, sub in probe.subscriptions:
             node.destroy_subscription(sub)
@@ -633,7 +641,7 @@ def run_graph(
     seconds: float,
     fast_seconds: float,
     learner: bool,
-) -> tuple[Played, Played]:
+) -> tuple[Played, Played | None]:
     from tracking_learner import graph_spec
 
     specs = [
@@ -674,7 +682,7 @@ def run_graph(
 
 def run_relays(
     node: Any, env: Mapping[str, str], log_dir: Path, seconds: float, fast_seconds: float
-) -> tuple[Played, Played]:
+) -> tuple[Played, Played | None]:
 
     relays = [
         ScriptProcess(
@@ -734,40 +742,69 @@ def bench_graph(
     fast_seconds: float = 3.0,
     learner: bool = False,
     details: bool = False,
+    rounds: int = ROUNDS,
 ) -> dict[str, Any]:
-    """The figures of the module docstring; ``details`` adds the diagnostics."""
+    """The figures of the module docstring; ``details`` adds the diagnostics.
+
+    ``rounds`` times the relay chain then the graph, each with a 120 Hz trial (the first
+    round also at 1 kHz): the latency figures are the medians over the rounds, the ratio the
+    median of each round's ratio. A pause of the whole machine (a VM's host: every process,
+    the source too, late by tens of ms at once) lands in one round and moves one p99 by a
+    factor of 2-3; the median of three is not moved by it.
+    """
     log_dir = ROOT / 'log' / 'bench' / 'graph'
     load = os.getloadavg()[0]
+    played: list[tuple[Played, Played]] = []
+    fast: dict[str, Played | None] = {}
     with probe_node('bench_graph_probe') as (node, env):
-        relay_slow, relay_fast = run_relays(node, env, log_dir, seconds, fast_seconds)
-        graph_slow, graph_fast = run_graph(node, env, log_dir, seconds, fast_seconds, learner)
-    g = graph_figures(graph_slow)
-    r = relay_figures(relay_slow)
-    command = g['command']['nominal']
-    relay_p99 = r[f'relay{RELAY_COMMAND}']['p99']
+        for k in range(rounds):
+            length = (seconds, fast_seconds if k == 0 else 0.0)
+            relay, fast_relay = run_relays(node, env, log_dir, *length)
+            graph, fast_graph = run_graph(node, env, log_dir, *length, learner)
+            played.append((relay, graph))
+            if k == 0:
+                fast = {'relay': fast_relay, 'graph': fast_graph}
+    per_round = [(relay_figures(r), graph_figures(g)) for r, g in played]
+    relay_p99 = [r[f'relay{RELAY_COMMAND}']['p99'] for r, _ in per_round]
+    command = [g['command']['nominal'] for _, g in per_round]
+    ratios = [c['p99'] / r for c, r in zip(command, relay_p99, strict=True)]
+
+    def median(values: Sequence[float]) -> float:
+        return round(float(np.median(values)), 3)
+
     results: dict[str, Any] = {
-        'graph_latency_ms_p50': command['p50'],
-        'graph_latency_ms_p99': command['p99'],
-        'graph_latency_ms_max': command['max'],
+        'graph_latency_ms_p50': median([c['p50'] for c in command]),
+        'graph_latency_ms_p99': median([c['p99'] for c in command]),
+        'graph_latency_ms_max': median([c['max'] for c in command]),
         'graph_hop_latency_ms_p99': {
-            stage: hop['nominal']['p99'] for stage, hop in g['hops'].items()
+            stage: median([g['hops'][stage]['nominal']['p99'] for _, g in per_round])
+            for stage in per_round[0][1]['hops']
         },
-        'graph_robot_latency_ms_p99': g['robot']['nominal']['p99'],
-        'relay_chain_latency_ms_p99': relay_p99,
-        'graph_latency_ratio_p99': round(command['p99'] / relay_p99, 3),
-        'frames_lost_120hz': lost(graph_slow, ROBOT),
-        'frames_lost_1khz': lost(graph_fast, ROBOT),
+        'graph_robot_latency_ms_p99': median([g['robot']['nominal']['p99'] for _, g in per_round]),
+        'relay_chain_latency_ms_p99': median(relay_p99),
+        'graph_latency_ratio_p99': median(ratios),
+        'graph_latency_ratio_p99_rounds': [round(r, 3) for r in ratios],
+        'frames_lost_120hz': max(lost(g, ROBOT) for _, g in played),
+        'frames_lost_1khz': lost(fast['graph'], ROBOT) if fast.get('graph') else None,
     }
     if details:
-        trigger = g['command']['trigger']['p99']
         results['details'] = {
             'load_average_1min_at_start': load,
-            'graph_120hz': g,
-            'graph_1khz': graph_figures(graph_fast),
-            'relay_120hz': r,
-            'relay_1khz': relay_figures(relay_fast),
-            'graph_latency_trigger_ms_p99': trigger,
-            'graph_latency_trigger_ratio_p99': round(trigger / relay_p99, 3),
+            'rounds': [
+                {
+                    'graph_120hz': g,
+                    'relay_120hz': r,
+                    'graph_latency_trigger_ratio_p99': round(
+                        g['command']['trigger']['p99'] / r[f'relay{RELAY_COMMAND}']['p99'], 3
+                    ),
+                }
+                for r, g in per_round
+            ],
+            **{
+                f'{name}_1khz': (graph_figures if name == 'graph' else relay_figures)(chain)
+                for name, chain in fast.items()
+                if chain is not None
+            },
         }
     return results
 
@@ -779,6 +816,7 @@ def bench_load(seconds: float = 60.0) -> dict[str, Any]:
     log_dir = ROOT / 'log' / 'bench' / 'load'
     with probe_node('bench_load_probe') as (node, env):
         _, fast = run_graph(node, env, log_dir, 1.0, seconds, False)
+    assert fast is not None
     g = graph_figures(fast)
     return {
         'load_1khz_60s_frames_lost': lost(fast, ROBOT),
@@ -799,9 +837,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--seconds', type=float, default=20.0, help='120 Hz trial length [s]')
     parser.add_argument('--fast-seconds', type=float, default=3.0, help='1 kHz trial [s]')
     parser.add_argument('--learner', action='store_true', help='run the learner too')
+    parser.add_argument('--rounds', type=int, default=ROUNDS, help='relay chain + graph rounds')
     parser.add_argument('--json', type=Path, help='also write every figure here')
     args = parser.parse_args(argv[1:])
-    results = bench_graph(args.seconds, args.fast_seconds, args.learner, details=True)
+    results = bench_graph(
+        args.seconds, args.fast_seconds, args.learner, details=True, rounds=args.rounds
+    )
     if args.json:
         args.json.write_text(json.dumps(results, indent=1) + '\n')
     for key, value in results.items():
