@@ -13,9 +13,10 @@ effort = the torque applied [N·m]; the robot's URDF is published on ``robot_des
   wall time between trials is not simulated, so a run of trials is deterministic whatever
   the replay speed.
 - ``mode: live`` — the physics runs on the node's clock at the physics rate with the latest
-  command held, catching up with the clock every ``live_tick_s``; an output frame (the
-  command's stamp) follows the first physics step after each command, taken when the
-  command arrives, and while the robot holds, one every ``1 / hold_publish_hz`` (stamped now).
+  command held, catching up with the clock ``live_tick_s`` after each command and every
+  ``live_tick_s`` after that; an output frame (the command's stamp) follows the first
+  physics step after each command, taken when the command arrives, and while the robot
+  holds, one every ``1 / hold_publish_hz`` (stamped now).
 
 Feedforward frames are matched to commands by stamp (the learner stamps them in trial time).
 ``feedforward: wait`` (lockstep) holds each command until its feedforward frame is there, at
@@ -163,7 +164,7 @@ class DBSimNode(ros_io.StageNode):
             self.live = LiveDriver(self.sim, self.guard, p.stale_timeout_s)
             self._live_stamps: deque[int] = deque()
             self._last_hold_publish = 0.0
-            self.create_timer(p.live_tick_s, self._tick)
+            self.tick = self.create_timer(p.live_tick_s, self._tick)
         if p.feedforward != 'off':
             self.create_subscription(
                 JointState, 'feedforward/effort', self._feedforward_received, ros_io.STREAM_QOS
@@ -202,6 +203,9 @@ class DBSimNode(ros_io.StageNode):
             ff = self._take_feedforward(stamp)
             if self.live.command(time.monotonic(), stamp, q, qd, ff) and not self._live_stamps:
                 self._publish_state(stamp)
+                # the next catch-up one tick after this command, not at a phase of its own:
+                # on a steady stream the ticks fall between frames, off the next one's path
+                self.tick.reset()
             else:  # the physics is a step ahead already: the next tick reports it
                 self._live_stamps.append(stamp)
             return

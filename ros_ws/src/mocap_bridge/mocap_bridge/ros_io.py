@@ -446,8 +446,10 @@ class StageNode(Node):
             msg.name = list(names)
         msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(int(stamp), 1_000_000_000)
         msg.position = _doubles(position)
-        msg.velocity = _doubles(() if velocity is None else velocity)
-        msg.effort = _doubles(() if effort is None else effort)
+        if velocity is not None or msg.velocity:
+            msg.velocity = _doubles(() if velocity is None else velocity)
+        if effort is not None or msg.effort:
+            msg.effort = _doubles(() if effort is None else effort)
         if publish_or_count(self, self.output, msg, self.drops):
             self.frames_out += 1
 
