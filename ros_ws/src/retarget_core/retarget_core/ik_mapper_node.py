@@ -127,6 +127,9 @@ class IkMapperNode(ros_io.StageNode):
         self.held: deque[tuple[int, Any]] = deque()
         # a frame waiting for its kinematics (see IkParams.kinematics_delay_s), and its timer
         self.waiting: tuple[int, np.ndarray] | None = None
+        # the frame due at the next arrival, computed after the last push when it cannot
+        # depend on the next frame (StreamingRetargeter.release): that arrival only sends it
+        self.ready: list[RetargetFrame] = []
         self.kinematics_timer = self.create_timer(1.0, self.catch_up)
         self.kinematics_timer.cancel()
         self._set_rate(p.rate_hz)
@@ -196,9 +199,10 @@ class IkMapperNode(ros_io.StageNode):
             return
         self.catch_up()
         # the frame due at this arrival goes out first when it does not depend on this one
-        # (almost always): the robot gets it without waiting for this frame's kinematics,
-        # which wait until the stages downstream have had the cores
-        released = self.stream.release()
+        # (almost always; computed already, after the last push): the robot gets it without
+        # waiting for this frame's kinematics, which wait until the stages downstream have
+        # had the cores
+        released, self.ready = self.ready, []
         self._publish(released)
         if released and self.kinematics_delay_ns > 0:
             self.waiting = (stamp, q)
@@ -233,6 +237,7 @@ class IkMapperNode(ros_io.StageNode):
             return
         self._publish(frames)
         self.frame_used(stamp)
+        self.ready = self.stream.release()
 
     def _publish(self, frames: list[RetargetFrame]) -> None:
         assert self.stream is not None
@@ -242,7 +247,8 @@ class IkMapperNode(ros_io.StageNode):
 
     def flush(self) -> None:
         if self.stream is not None:
-            self._publish(self.stream.flush())
+            released, self.ready = self.ready, []  # the oldest frame, out of the stream already
+            self._publish(released + self.stream.flush())
 
     # --- trials ---------------------------------------------------------------------------
     def on_trial_start(self, event: TrialEvent, early: int) -> None:
