@@ -364,7 +364,9 @@ class StageNode(Node):
         self._out_names: tuple[str, ...] = ()
         self.create_subscription(JointState, input_topic, self._frame_received, STREAM_QOS)
         self.create_subscription(String, TRIAL_EVENTS, self._event_received, EVENT_QOS)
-        self.create_timer(0.05, self._check_idle)
+        # checks for idle input when the idle timeout would run out (re-armed each check),
+        # so a steady stream wakes it twice a second, not at a polling rate
+        self._idle_timer = self.create_timer(self.idle_timeout_s, self._check_idle)
 
     def _frame_received(self, msg: Any) -> None:
         self.frames_in += 1
@@ -413,14 +415,20 @@ class StageNode(Node):
 
     def _check_idle(self) -> None:
         idle = time.monotonic() - self._last_input
-        if not self._idle_reported and idle > self.idle_timeout_s:
-            self._idle_reported = True
-            before = self.frames_out
-            self._flush()
-            if self.frames_out > before:
-                self.get_logger().info(
-                    f'no input for {idle:.2f} s: flushed {self.frames_out - before} frames'
-                )
+        wait = self.idle_timeout_s
+        if not self._idle_reported:
+            if idle >= self.idle_timeout_s:
+                self._idle_reported = True
+                before = self.frames_out
+                self._flush()
+                if self.frames_out > before:
+                    self.get_logger().info(
+                        f'no input for {idle:.2f} s: flushed {self.frames_out - before} frames'
+                    )
+            else:
+                wait = self.idle_timeout_s - idle  # when it runs out if no frame comes
+        self._idle_timer.timer_period_ns = max(1_000_000, round(wait * 1e9))
+        self._idle_timer.reset()
 
     def drop(self, reason: str, detail: str) -> None:
         """Count and log a frame (or event) that is not used."""
