@@ -56,9 +56,9 @@ Order: the relay chain (120 Hz, then 1 kHz), then the graph (120 Hz, then 1 kHz,
 trial of its own with its own source process); then ``ROUNDS - 1`` more rounds of relay
 chain and graph at 120 Hz. The latency figures are medians over the rounds (the ratio: the
 median of each round's own ratio, both chains measured minutes apart at most). The whole run
-takes about 3 min with the default 3 rounds of 20 s at 120 Hz and 3 s at 1 kHz.
+takes about 5 min with the default 5 rounds of 20 s at 120 Hz and 3 s at 1 kHz.
 
-Run alone: ``python bench/bench_graph.py [--seconds 20] [--rounds 3] [--learner]`` (prints the
+Run alone: ``python bench/bench_graph.py [--seconds 20] [--rounds 5] [--learner]`` (prints the
 figures).
 """
 
@@ -104,7 +104,7 @@ START_DELAY_S = 1.0  # the IK mapper builds the performer's model from its URDF 
 START_LEAD_S = 0.1  # as the replay node: the first frame is due this long after the event
 QUIET_S = 2.0  # the drain is over when no trial frame arrived for this long
 DRAIN_TIMEOUT_S = 600.0  # a backlog drains (loss is measured, not a deadline)
-ROUNDS = 3  # relay chain then graph, this many times: medians over the rounds
+ROUNDS = 5  # relay chain then graph, this many times: medians over the rounds
 
 
 def relay_topic(k: int) -> str:
@@ -750,7 +750,7 @@ def bench_graph(
     round also at 1 kHz): the latency figures are the medians over the rounds, the ratio the
     median of each round's ratio. A pause of the whole machine (a VM's host: every process,
     the source too, late by tens of ms at once) lands in one round and moves one p99 by a
-    factor of 2-3; the median of three is not moved by it.
+    factor of 2-3; the median of five is not moved by one or two.
     """
     log_dir = ROOT / 'log' / 'bench' / 'graph'
     load = os.getloadavg()[0]
