@@ -317,6 +317,30 @@ def test_trial_memory_learns_from_a_finished_trial(tmp_path: Path) -> None:
     np.testing.assert_allclose(saved['t'], np.arange(100) / RATE)
 
 
+def test_a_restarted_memory_goes_on_from_the_saved_feedforward(tmp_path: Path) -> None:
+    first = TrialMemory(NAMES, LearningOptions(), save_dir=tmp_path / 'ff')
+    first.start('wave', 0, T0, 100, RATE)
+    record(first, 100)
+    done = first.finish()
+    assert done is not None and done[1] is not None
+    learned = done[1]
+    again = TrialMemory(NAMES, LearningOptions(), save_dir=tmp_path / 'ff')  # a restart
+    assert np.array_equal(again.start('wave', 1, T0, 100, RATE).feedforward, learned)
+    assert not again.start('wave', 0, T0, 100, RATE).feedforward.any()  # iteration 0: zero
+    assert not again.start('wave', 2, T0, 100, RATE).feedforward.any()  # nothing saved for 2
+    assert not again.start('wave', 1, T0, 100, RATE, resume=False).feedforward.any()
+    assert (
+        not TrialMemory(NAMES, LearningOptions()).start('wave', 1, T0, 100, RATE).feedforward.any()
+    )
+    np.savez(tmp_path / 'ff' / 'wave_3.npz', names=np.array(['a', 'c']), feedforward=learned)
+    with pytest.raises(LearningError, match=r'wave_3\.npz: expected a feedforward for joints'):
+        again.start('wave', 3, T0, 100, RATE)
+    (tmp_path / 'ff' / 'wave_4.npz').write_text('not a file numpy wrote')
+    with pytest.raises(LearningError, match=r'wave_4\.npz: not a saved feedforward'):
+        again.start('wave', 4, T0, 100, RATE)
+    assert again.current is not None and again.current.iteration == 1  # the failed starts: none
+
+
 def test_a_trial_with_too_few_frames_is_not_learned_from() -> None:
     memory = TrialMemory(NAMES, LearningOptions())
     memory.start('wave', 0, T0, 100, RATE)

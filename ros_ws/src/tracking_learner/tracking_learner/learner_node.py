@@ -103,9 +103,13 @@ class LearnerNode(rclpy.node.Node):
         current = self.memory.current
         if event.kind == 'start':
             self._finish('the next trial started')
-            trial = self.memory.start(
-                event.trial, event.iteration, event.stamp_ns, event.frames, event.rate_hz
-            )
+            start = (event.trial, event.iteration, event.stamp_ns, event.frames, event.rate_hz)
+            learned = event.trial in self.memory.learned
+            try:
+                trial = self.memory.start(*start)
+            except LearningError as exc:
+                self.get_logger().error(f'{exc}: this trial gets zero feedforward')
+                trial = self.memory.start(*start, resume=False)
             self.robot_checker.reset()
             self.command_checker.reset()
             for i, stamp in enumerate(trial.stamps()):
@@ -114,10 +118,10 @@ class LearnerNode(rclpy.node.Node):
                 msg_out.name = list(self.names)
                 msg_out.effort = [float(v) for v in trial.feedforward[i]]
                 ros_io.publish_or_count(self, self.output, msg_out, self.drops)
-            learned = event.trial in self.memory.learned
+            origin = 'learned' if learned else 'saved' if trial.feedforward.any() else 'zero'
             self.get_logger().info(
                 f'trial {event.trial} #{event.iteration}: {event.frames} frames of '
-                f'{"learned" if learned else "zero"} feedforward sent'
+                f'{origin} feedforward sent'
             )
         elif current is not None and event.trial == current.label:
             self._end_frames = event.frames

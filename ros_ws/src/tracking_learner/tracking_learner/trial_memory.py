@@ -17,6 +17,7 @@ import numpy.typing as npt
 
 from mocap_bridge.replay import frame_stamp_ns
 
+from .errors import LearningError
 from .learning import LearningOptions, next_feedforward
 from .robot_model import RobotDynamics
 
@@ -81,7 +82,10 @@ class TrialMemory:
         names: the robot joints, the order of every array.
         options: the learning rule.
         dynamics: the robot's mass matrix and damping (needed when the rule's model term is on).
-        save_dir: if given, each learned feedforward is saved as ``<label>_<k>.npz`` there.
+        save_dir: if given, each learned feedforward is saved as ``<label>_<k>.npz`` there
+            (``k``: the iteration it is for), and a trial whose label has nothing learned in
+            this run takes its iteration's file from there if there is one: a learner that
+            restarted mid-run goes on from what it had learned.
     """
 
     def __init__(
@@ -99,17 +103,59 @@ class TrialMemory:
         self.current: TrialRecording | None = None
 
     def start(
-        self, label: str, iteration: int, t0_ns: int, frames: int, rate_hz: float
+        self,
+        label: str,
+        iteration: int,
+        t0_ns: int,
+        frames: int,
+        rate_hz: float,
+        resume: bool = True,
     ) -> TrialRecording:
-        """A trial starts: its feedforward is the one learned for ``label`` (zeros if none, or
-        if the trial has a different length)."""
+        """A trial starts: its feedforward is the one learned for ``label`` in this run, else
+        (``resume``) the one saved for this iteration in ``save_dir``; zeros if none, or if
+        the trial has a different length.
+
+        Raises:
+            LearningError: The saved file is unreadable or for other joints (names the
+                file); nothing is started then.
+        """
         ff = self.learned.get(label)
+        if ff is None and resume and iteration > 0:
+            ff = self.saved(label, iteration)
         if ff is None or len(ff) != frames:
             ff = np.zeros((frames, len(self.names)))
         self.current = TrialRecording(
             label, iteration, t0_ns, frames, rate_hz, ff, len(self.names)
         )
         return self.current
+
+    def saved(self, label: str, iteration: int) -> FloatArray | None:
+        """The feedforward saved for iteration ``iteration`` of ``label`` (learned from the
+        one before), or None if ``save_dir`` has none.
+
+        Raises:
+            LearningError: The file is unreadable, or not ``(frames, J)`` finite values for
+                this memory's joints.
+        """
+        if self.save_dir is None:
+            return None
+        path = self.save_dir / f'{label}_{iteration}.npz'
+        if not path.is_file():
+            return None
+        try:
+            with np.load(path) as data:
+                names = tuple(str(n) for n in data['names'])
+                ff = np.array(data['feedforward'], dtype=np.float64)
+        except (OSError, KeyError, ValueError) as exc:
+            raise LearningError(f'{path}: not a saved feedforward ({exc})') from None
+        if names != self.names or ff.ndim != 2 or ff.shape[1] != len(names):
+            raise LearningError(
+                f'{path}: expected a feedforward for joints {list(self.names)}, got joints '
+                f'{list(names)} and shape {ff.shape}'
+            )
+        if not np.isfinite(ff).all():
+            raise LearningError(f'{path}: non-finite feedforward values')
+        return ff
 
     def finish(self) -> tuple[TrialRecording, FloatArray | None] | None:
         """The running trial is over: learn from it; returns it and the learned feedforward
