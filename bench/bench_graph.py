@@ -749,7 +749,7 @@ def bench_graph(
     ``rounds`` times the relay chain then the graph, each with a 120 Hz trial (the first
     round also at 1 kHz): the latency figures are the medians over the rounds, the ratio the
     median of each round's ratio. A stall of the source process (30-100 ms now and then on
-    this VM, in relay rounds too; not its garbage collector, which was logged) lands in one
+    this VM, in relay rounds too: its sleep oversleeps, the OS does not run it) lands in one
     round and moves its p99 by a factor of 2-3; the median of five is not moved by one or two.
     """
     log_dir = ROOT / 'log' / 'bench' / 'graph'
