@@ -15,7 +15,8 @@ lists the trials with their RMS tracking error per iteration.
 
 Every process is stopped with SIGINT at the end and must exit 0. A node that dies, or a
 stage that loses frames, ends the run with exit code 1, naming the node and showing its log
-tail. Bad arguments: one line and exit code 2.
+tail. Bad arguments, or a ``DIR`` whose ``bags/`` or ``feedforward/`` hold an earlier run's
+files: one line and exit code 2.
 """
 
 from __future__ import annotations
@@ -354,6 +355,15 @@ def main(argv: Sequence[str] | None = None) -> int:
             args.rate_scale,
             args.timeout,
         )
+        for folder in ('bags', 'feedforward'):
+            old = options.out / folder
+            if old.is_dir() and any(old.iterdir()):
+                # the run waits for each trial's bag and learned feedforward to appear there,
+                # and a restarted learner would take an old run's feedforward: only this run's
+                raise LearningError(
+                    f'--out: {old} holds files of an earlier run: choose another folder or '
+                    'remove them'
+                )
     except LearningError as err:
         print(f'run_trials: {err}', file=sys.stderr)
         return 2
