@@ -755,15 +755,14 @@ def bench_graph(
     log_dir = ROOT / 'log' / 'bench' / 'graph'
     load = os.getloadavg()[0]
     played: list[tuple[Played, Played]] = []
-    fast: dict[str, Played | None] = {}
     with probe_node('bench_graph_probe') as (node, env):
-        for k in range(rounds):
-            length = (seconds, fast_seconds if k == 0 else 0.0)
-            relay, fast_relay = run_relays(node, env, log_dir, *length)
-            graph, fast_graph = run_graph(node, env, log_dir, *length, learner)
+        relay, fast_relay = run_relays(node, env, log_dir, seconds, fast_seconds)
+        graph, fast_graph = run_graph(node, env, log_dir, seconds, fast_seconds, learner)
+        played.append((relay, graph))
+        for _ in range(rounds - 1):  # 120 Hz only
+            relay, _ = run_relays(node, env, log_dir, seconds, 0.0)
+            graph, _ = run_graph(node, env, log_dir, seconds, 0.0, learner)
             played.append((relay, graph))
-            if k == 0:
-                fast = {'relay': fast_relay, 'graph': fast_graph}
     per_round = [(relay_figures(r), graph_figures(g)) for r, g in played]
     relay_p99 = [r[f'relay{RELAY_COMMAND}']['p99'] for r, _ in per_round]
     command = [g['command']['nominal'] for _, g in per_round]
@@ -785,7 +784,7 @@ def bench_graph(
         'graph_latency_ratio_p99': median(ratios),
         'graph_latency_ratio_p99_rounds': [round(r, 3) for r in ratios],
         'frames_lost_120hz': max(lost(g, ROBOT) for _, g in played),
-        'frames_lost_1khz': lost(fast['graph'], ROBOT) if fast.get('graph') else None,
+        'frames_lost_1khz': lost(fast_graph, ROBOT) if fast_graph else None,
     }
     if details:
         results['details'] = {
@@ -800,11 +799,8 @@ def bench_graph(
                 }
                 for r, g in per_round
             ],
-            **{
-                f'{name}_1khz': (graph_figures if name == 'graph' else relay_figures)(chain)
-                for name, chain in fast.items()
-                if chain is not None
-            },
+            'graph_1khz': graph_figures(fast_graph) if fast_graph else None,
+            'relay_1khz': relay_figures(fast_relay) if fast_relay else None,
         }
     return results
 

@@ -154,7 +154,8 @@ def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int
         arrived: list[float] = []  # when each command came (diagnostics of the drain)
 
         def command(msg: JointState) -> None:
-            command_names[:] = command_names or list(msg.name)
+            if not command_names:
+                command_names.extend(msg.name)
             commands.append((ros_io.stamp_ns(msg.header.stamp), np.array(msg.position)))
             arrived.append(time.monotonic())
 

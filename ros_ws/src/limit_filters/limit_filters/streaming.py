@@ -488,20 +488,18 @@ def _scale_frame(
         first, stop = members[d], members[d + 1]
         mode = state[cols[first]]
         if mode == _PLANNED:  # the offline blend: S = (1 − w) S0 + w S1, least of a group
+            a, b = start[cols[first]], end[cols[first]]  # a domain's segment is shared
+            w = (index - a) / (b - a) if b > a else 0.0
             least = np.inf
+            if coupled[d]:
+                for k in range(first, stop):
+                    least = min(least, (1.0 - w) * s0[cols[k]] + w * s1[cols[k]])
             for k in range(first, stop):
                 j = cols[k]
-                span = end[j] - start[j]
-                w = (index - start[j]) / span if span > 0 else 0.0
-                least = min(least, (1.0 - w) * s0[j] + w * s1[j])
-            for k in range(first, stop):
-                j = cols[k]
-                span = end[j] - start[j]
-                w = (index - start[j]) / span if span > 0 else 0.0
                 factor = least if coupled[d] else (1.0 - w) * s0[j] + w * s1[j]
                 offset = (1.0 - w) * c0[j] + w * c1[j]
                 value[j] = factor * (theta[j] - offset) + offset
-                if end[j] <= index:
+                if b <= index:
                     state[j] = _IDLE
         elif mode == _OPEN:  # the fallback: S = min(S_req, S_prev + ρ) about the pivot
             least = np.inf
