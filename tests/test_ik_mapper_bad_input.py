@@ -1,6 +1,7 @@
 """Bad input to ``ik_mapper``: frames before the performer's URDF wait; frames with unknown,
-missing or duplicated joints, NaN or stale stamps are dropped and counted; reordered names
-are fine; the node never crashes and its output equals the batch retargeter's.
+missing or duplicated joints, NaN, values beyond the sanity range or stale stamps are dropped
+and counted; reordered names are fine; the node never crashes and its output equals the batch
+retargeter's.
 """
 
 from __future__ import annotations
@@ -87,6 +88,9 @@ def test_ik_mapper_waits_drops_and_never_crashes(tmp_path: Path, ros_domain: int
                 joints.publish(joint_state(stamps[i] + 3, [*names, 'X_NOPE'], [*q, 0.0]))
                 joints.publish(joint_state(stamps[i] + 4, [*names[:-1], names[0]], q))
                 joints.publish(joint_state(stamps[i], names, q))
+                huge = q.copy()
+                huge[5] = 1e300  # beyond the sanity range of a channel (m or rad)
+                joints.publish(joint_state(stamps[i] + 5, names, huge))
             rclpy.spin_once(node, timeout_sec=0)
         end = TrialEvent('end', 'bad', 0, stamps[-1], motion.frames, motion.rate_hz)
         events.publish(String(data=end.to_json()))
@@ -114,6 +118,7 @@ def test_ik_mapper_waits_drops_and_never_crashes(tmp_path: Path, ros_domain: int
         'unknown_joints',
         'duplicate_joints',
         'duplicate_stamp',
+        'out_of_range',
     ):
         assert f'dropped ({reason}' in log, reason
     assert 'no_description' not in log  # the early frames waited for the URDF

@@ -3,8 +3,9 @@ the limits; never a crash.
 
 The joint_limit_scaler → velocity_limiter chain runs as separate processes; the test
 publishes a stream mixing good frames with NaN, unknown, missing and reordered joints,
-duplicate and out-of-order stamps and a gap — its first frames ahead of the trial's start
-event — and reads what comes out of the velocity limiter.
+values beyond the sanity range (1e300 rad), duplicate and out-of-order stamps and a gap —
+its first frames ahead of the trial's start event — and reads what comes out of the velocity
+limiter.
 """
 
 from __future__ import annotations
@@ -83,6 +84,9 @@ def test_bad_frames_are_dropped_and_limits_hold(tmp_path: Path, ros_domain: int)
                 pub.publish(joint_state(stamp + 3, [*names[:-1], 'X_NOPE'], q))  # unknown joint
                 pub.publish(joint_state(stamp, names, q))  # duplicate stamp
                 pub.publish(joint_state(stamp - 5_000_000, names, q))  # out of order
+                huge = q.copy()
+                huge[6] = 1e300  # beyond the sanity range: would move the whole window
+                pub.publish(joint_state(stamp + 4, names, huge))
             if i % 10 == 0:
                 rclpy.spin_once(node, timeout_sec=0)
         last = t0 + round(239 * 1e9 / RATE)
@@ -102,7 +106,13 @@ def test_bad_frames_are_dropped_and_limits_hold(tmp_path: Path, ros_domain: int)
     assert np.all(q >= lo - 1e-12) and np.all(q <= hi + 1e-12)
     assert np.all(np.abs(np.diff(q, axis=0)) <= vmax / RATE + 1e-9)
     scaler_log = nodes[0].log_path.read_text()
-    for reason in ('non_finite', 'missing_joints', 'duplicate_stamp', 'stamp_out_of_order'):
+    for reason in (
+        'non_finite',
+        'missing_joints',
+        'duplicate_stamp',
+        'stamp_out_of_order',
+        'out_of_range',
+    ):
         assert f'dropped ({reason}' in scaler_log, reason
     # the unknown joint comes with all 20 known ones: the scaler ignores extra joints
     assert 'dropped (' not in nodes[1].log_path.read_text()  # nothing bad reached the limiter

@@ -24,7 +24,8 @@ most ``feedforward_timeout_s`` (then the trial runs without: counted and logged)
 ``optional`` uses what has arrived; ``off`` ignores the topic.
 
 Safety, always on: commands outside the position or speed limits are clamped (counted per
-reason and joint); NaN, malformed or out-of-order frames are dropped (counted); without a
+reason and joint); NaN, malformed or out-of-order frames, and frames beyond the sanity ranges
+(``ros_io.MAX_ABS_JOINT_ANGLE``, ``_VELOCITY``, ``_EFFORT``) are dropped (counted); without a
 command for ``stale_timeout_s`` the robot holds its position (gravity fed forward).
 """
 
@@ -92,7 +93,7 @@ class DBSimParams:
         if not 0.0 <= self.approach_speed <= 1.0:
             raise DescriptionError(f'approach_speed: expected 0 to 1, got {self.approach_speed}')
         if not (self.settle_s >= 0 and math.isfinite(self.settle_s)):
-            raise DescriptionError(f'settle_s: expected >= 0, got {self.settle_s}')
+            raise DescriptionError(f'settle_s: expected a finite number >= 0, got {self.settle_s}')
         if self.mode not in MODES:
             raise DescriptionError(f'mode: expected one of {MODES}, got {self.mode!r}')
         if self.feedforward not in FEEDFORWARD_MODES:
@@ -102,9 +103,11 @@ class DBSimParams:
         for key in ('rate_hz', 'stale_timeout_s', 'feedforward_timeout_s', 'live_tick_s'):
             value = getattr(self, key)
             if not (value > 0 and math.isfinite(value)):
-                raise DescriptionError(f'{key}: expected a number > 0, got {value}')
+                raise DescriptionError(f'{key}: expected a finite number > 0, got {value}')
         if not (self.hold_publish_hz >= 0 and math.isfinite(self.hold_publish_hz)):
-            raise DescriptionError(f'hold_publish_hz: expected >= 0, got {self.hold_publish_hz}')
+            raise DescriptionError(
+                f'hold_publish_hz: expected a finite number >= 0, got {self.hold_publish_hz}'
+            )
 
     def initial(self, names: tuple[str, ...]) -> np.ndarray:
         """The initial pose in ``names`` order [rad]."""
@@ -188,11 +191,20 @@ class DBSimNode(ros_io.StageNode):
 
     def on_frame(self, stamp: int, msg: Any) -> None:
         previous_stamp = self.checker.last_stamp_ns
-        q = self.checker.check(stamp, msg.name, msg.position)
+        q = ros_io.checked_frame(
+            self.checker, stamp, msg.name, msg.position, ros_io.MAX_ABS_JOINT_ANGLE
+        )
         if isinstance(q, Dropped):
             self.drop(q.reason, f'command {stamp} ns: {q.detail}')
             return
         qd = self._velocity(msg, q)
+        if not isinstance(qd, Dropped):
+            qd = (
+                ros_io.out_of_range(
+                    qd, self.names, ros_io.MAX_ABS_JOINT_VELOCITY, 'velocity', 'rad/s'
+                )
+                or qd
+            )
         if isinstance(qd, Dropped):
             self.checker.last_stamp_ns = previous_stamp
             self.drop(qd.reason, f'command {stamp} ns: {qd.detail}')
@@ -214,13 +226,13 @@ class DBSimNode(ros_io.StageNode):
 
     def _feedforward_received(self, msg: Any) -> None:
         stamp = ros_io.stamp_ns(msg.header.stamp)
-        tau = self.ff_checker.check(stamp, msg.name, msg.effort)
+        tau = self._checked_feedforward(stamp, msg)
         if isinstance(tau, Dropped):
             if tau.reason != 'stamp_out_of_order':
                 self.drop(f'feedforward_{tau.reason}', f'feedforward {stamp} ns: {tau.detail}')
                 return
             self.ff_checker.reset()  # the next trial's feedforward restarts its stamps
-            tau = self.ff_checker.check(stamp, msg.name, msg.effort)
+            tau = self._checked_feedforward(stamp, msg)
             if isinstance(tau, Dropped):
                 self.drop(f'feedforward_{tau.reason}', f'feedforward {stamp} ns: {tau.detail}')
                 return
@@ -228,6 +240,17 @@ class DBSimNode(ros_io.StageNode):
         self._ff_absent = False
         if self.params.mode == 'lockstep':
             self._process_pending()
+
+    def _checked_feedforward(self, stamp: int, msg: Any) -> np.ndarray | Dropped:
+        return ros_io.checked_frame(
+            self.ff_checker,
+            stamp,
+            msg.name,
+            msg.effort,
+            ros_io.MAX_ABS_JOINT_EFFORT,
+            'effort',
+            'N·m',
+        )
 
     def _take_feedforward(self, stamp: int) -> np.ndarray:
         tau = self.feedforward.pop(stamp, None)

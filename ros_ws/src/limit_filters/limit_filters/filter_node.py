@@ -1,8 +1,9 @@
 """The part the two limit-filter nodes share: frames in by name, a streaming filter, frames out.
 
 Input frames are checked by :class:`mocap_bridge.joint_stream.JointFrameChecker` (NaN,
-missing, unknown or duplicate joints, duplicate or out-of-order stamps: counted, logged,
-dropped). Accepted frames go through the streaming filter; each frame it releases is published
+missing, unknown or duplicate joints, duplicate or out-of-order stamps) and against the sanity
+range |q| <= :data:`~limit_filters.limits.MAX_ABS_ANGLE` [rad]: counted, logged, dropped.
+Accepted frames go through the streaming filter; each frame it releases is published
 with the stamp of the input frame it came from. The lookahead buffer is flushed as
 :class:`mocap_bridge.ros_io.StageNode` says (trial end, idle). A trial's start event resets
 the filter, at the trial's frame rate; the velocity limiter then starts from the last frame
@@ -15,10 +16,10 @@ from collections.abc import Callable
 from typing import Any, Protocol
 
 from mocap_bridge.joint_stream import Dropped, JointFrameChecker
-from mocap_bridge.ros_io import StageNode
+from mocap_bridge.ros_io import StageNode, checked_frame
 from mocap_bridge.trial import TrialEvent
 
-from .limits import LimitArrays
+from .limits import MAX_ABS_ANGLE, LimitArrays
 from .streaming import StreamFrame
 
 
@@ -55,7 +56,7 @@ class LimitFilterNode(StageNode):
         self.filter = make_filter(rate_hz)
 
     def on_frame(self, stamp: int, msg: Any) -> None:
-        q = self.checker.check(stamp, msg.name, msg.position)
+        q = checked_frame(self.checker, stamp, msg.name, msg.position, MAX_ABS_ANGLE)
         if isinstance(q, Dropped):
             self.drop(q.reason, f'frame {stamp} ns: {q.detail}')
             return

@@ -45,11 +45,19 @@ class ScalerParams:
     idle_timeout_s: float = 0.75
 
     def __post_init__(self) -> None:
+        seen: set[str] = set()
         for entry in self.modes:
-            if entry.count(':') != 1:
+            if entry.count(':') != 1 or not entry.partition(':')[0]:
                 raise LimitFiltersError(f"modes: expected 'JOINT:mode', got {entry!r}")
+            name = entry.partition(':')[0]
+            if name in seen:
+                raise LimitFiltersError(f'modes: joint {name!r} is given twice')
+            seen.add(name)
         if not (self.idle_timeout_s > 0 and math.isfinite(self.idle_timeout_s)):
-            raise LimitFiltersError(f'idle_timeout_s: expected > 0, got {self.idle_timeout_s}')
+            raise LimitFiltersError(
+                f'idle_timeout_s: expected a finite number > 0, got {self.idle_timeout_s}'
+            )
+        self.options(self.rate_hz)  # margin, default_mode, lookahead_s, rate_hz, recovery_s
 
     def options(self, rate_hz: float) -> ScalerOptions:
         return ScalerOptions(

@@ -24,7 +24,14 @@ import numpy.typing as npt
 
 from .errors import LimitFiltersError
 from .joint_limit_scaling import scale_trajectory
-from .limits import MODES, Mode, ScalerOptions, VelocityOptions, load_robot_limits
+from .limits import (
+    MAX_ABS_ANGLE,
+    MODES,
+    Mode,
+    ScalerOptions,
+    VelocityOptions,
+    load_robot_limits,
+)
 from .velocity_limiting import limit_trajectory_velocity
 
 FloatArray = npt.NDArray[np.float64]
@@ -67,9 +74,14 @@ def _parser() -> argparse.ArgumentParser:
 def read_trial(path: Path) -> tuple[tuple[str, ...], FloatArray, FloatArray]:
     """``names``, ``t`` [s] and ``q`` [rad] of a retargeted trial, checked.
 
+    ``t`` and ``q`` must be real numbers (not complex, text or objects), ``q`` finite and
+    within :data:`~limit_filters.limits.MAX_ABS_ANGLE` [rad] (a retargeted angle, before the
+    limits; the takes the project carries stay within 14.4 rad), ``t`` increasing.
+
     Raises:
-        LimitFiltersError: ``<file>: <what>`` for a missing file or key, a wrong shape, a
-            non-finite value, or stamps that do not increase.
+        LimitFiltersError: ``<file>: <what>`` for a missing file or key, no joints, a wrong
+            shape or type, a non-finite or out-of-range value (naming frame and joint), or
+            stamps that do not increase.
     """
     try:
         with np.load(path, allow_pickle=False) as data:
@@ -86,13 +98,18 @@ def read_trial(path: Path) -> tuple[tuple[str, ...], FloatArray, FloatArray]:
     if raw_names.ndim != 1 or raw_names.dtype.kind not in 'US':
         raise LimitFiltersError(f'{path}: names: expected a 1-D array of strings')
     names = tuple(str(n) for n in raw_names.astype(str))
+    if not names:
+        raise LimitFiltersError(f'{path}: names: no joints (expected at least one)')
     if len(set(names)) != len(names):
         raise LimitFiltersError(f'{path}: names: a joint is listed twice')
-    try:
-        t = np.asarray(arrays['t'], dtype=np.float64)
-        q = np.asarray(arrays['q'], dtype=np.float64)
-    except (TypeError, ValueError):
-        raise LimitFiltersError(f'{path}: t, q: expected numbers') from None
+    for key in ('t', 'q'):  # complex would lose its imaginary part, text would be parsed
+        kind = arrays[key].dtype.kind
+        if kind not in 'iuf':
+            raise LimitFiltersError(
+                f'{path}: {key}: expected real numbers, got {arrays[key].dtype} values'
+            )
+    t = np.asarray(arrays['t'], dtype=np.float64)
+    q = np.asarray(arrays['q'], dtype=np.float64)
     if q.ndim != 2 or q.shape[1] != len(names):
         raise LimitFiltersError(f'{path}: q: expected shape (N, {len(names)}), got {q.shape}')
     if t.shape != (q.shape[0],):
@@ -103,6 +120,13 @@ def read_trial(path: Path) -> tuple[tuple[str, ...], FloatArray, FloatArray]:
     if bad.any():
         frame, joint = np.argwhere(bad)[0]
         raise LimitFiltersError(f'{path}: q: not finite at frame {frame}, joint {names[joint]}')
+    big = np.abs(q) > MAX_ABS_ANGLE
+    if big.any():
+        frame, joint = np.argwhere(big)[0]
+        raise LimitFiltersError(
+            f'{path}: q: frame {frame}, joint {names[joint]}: {q[frame, joint]:.6g} rad is '
+            f'outside the sanity range |q| <= {MAX_ABS_ANGLE:g} rad'
+        )
     if not np.isfinite(t).all():
         raise LimitFiltersError(f'{path}: t: not finite at frame {int(np.argmin(np.isfinite(t)))}')
     steps = np.diff(t)

@@ -22,6 +22,8 @@ from typing import Literal, Protocol, cast, get_args
 import numpy as np
 import numpy.typing as npt
 
+from mocap_bridge.joint_stream import MAX_ABS_JOINT_ANGLE
+
 from .errors import LimitFiltersError
 
 FloatArray = npt.NDArray[np.float64]
@@ -36,6 +38,13 @@ MAX_K_S = (2.0 * math.sqrt(2.0) - 2.0) ** 2
 
 #: Default stiffness of the velocity filter [1/frame²] (the DB configuration's proposal).
 DEFAULT_K_S = 0.2
+
+#: Sanity range of a joint angle that enters the filters [rad]: |q| <= 8π (four turns either
+#: way). Retargeted angles are not wrapped, so they may exceed ±π (the HDM05 and CMU takes the
+#: project carries stay within 14.4 rad, a basketball throw), but an angle beyond this is a
+#: broken input, not a motion: one such frame would move the whole scaled trajectory. The
+#: streams use the same bound: it is defined once, with the streams' other sanity ranges.
+MAX_ABS_ANGLE = MAX_ABS_JOINT_ANGLE
 
 
 class JointLimitsLike(Protocol):

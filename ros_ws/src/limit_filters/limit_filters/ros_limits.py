@@ -12,10 +12,10 @@ from __future__ import annotations
 import math
 
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 
 from db_sim_robot.description import JointLimits
 from db_sim_robot.errors import DescriptionError
+from mocap_bridge import ros_io
 
 from .errors import LimitFiltersError
 from .limits import LimitArrays, RobotLimits, limit_arrays, load_robot_limits
@@ -31,10 +31,10 @@ LIMIT_FIELDS = (
 
 def declare_robot(node: Node) -> tuple[RobotLimits, list[str]]:
     """Declare ``robot_description_file``, ``robot_config_file`` and ``joints``; load the robot."""
-    urdf = node.declare_parameter('robot_description_file', '').value or None
-    config = node.declare_parameter('robot_config_file', '').value or None
+    urdf = ros_io.declare_value(node, 'robot_description_file', '') or None
+    config = ros_io.declare_value(node, 'robot_config_file', '') or None
     robot = load_robot_limits(urdf, config)
-    joints = node.declare_parameter('joints', Parameter.Type.STRING_ARRAY).value
+    joints: tuple[str, ...] = ros_io.declare_value(node, 'joints', ())
     names = list(joints) if joints else list(robot.limits.names)
     robot.limits.select(names)  # refuses a joint the robot does not have
     return robot, names
@@ -55,7 +55,7 @@ def declare_limits(node: Node, robot: RobotLimits, names: list[str]) -> LimitArr
             'max_velocity': vmax,
         }
         values = {
-            key: node.declare_parameter(f'joint_limits.{name}.{key}', default).value
+            key: ros_io.declare_value(node, f'joint_limits.{name}.{key}', default)
             for key, default in defaults.items()
         }
         try:

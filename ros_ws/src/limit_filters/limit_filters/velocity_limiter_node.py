@@ -15,7 +15,7 @@ from mocap_bridge import ros_io
 
 from .errors import LimitFiltersError
 from .filter_node import LimitFilterNode
-from .limits import VelocityOptions
+from .limits import MAX_K_S, VelocityOptions
 from .ros_limits import declare_limits, declare_robot
 from .streaming import StreamingVelocityLimiter
 
@@ -25,7 +25,8 @@ class VelocityParams:
     """Parameters of the node beyond the limits (see :class:`VelocityOptions`).
 
     Attributes:
-        default_k_s: stiffness of joints not in ``k_s`` [1/frame²] (0 = the robot's proposal).
+        default_k_s: stiffness of joints not in ``k_s`` [1/frame²]: 0 = the robot's proposal
+            per joint, else 0 < k_s < ``MAX_K_S`` (≈ 0.686, the filter's stability bound).
         k_s: per-joint stiffness, entries ``JOINT:value``.
         lookahead_s: lookahead [s] = the latency this node adds.
         rate_hz: frame rate until a trial start event gives it [Hz].
@@ -45,14 +46,29 @@ class VelocityParams:
     continue_across_trials: bool = True
 
     def __post_init__(self) -> None:
+        seen: set[str] = set()
         for entry in self.k_s:
-            name, _, value = entry.partition(':')
+            name, sep, value = entry.partition(':')
             try:
                 float(value)
             except ValueError:
                 raise LimitFiltersError(f"k_s: expected 'JOINT:value', got {entry!r}") from None
+            if not name or not sep:
+                raise LimitFiltersError(f"k_s: expected 'JOINT:value', got {entry!r}")
+            if name in seen:
+                raise LimitFiltersError(f'k_s: joint {name!r} is given twice')
+            seen.add(name)
+        k = self.default_k_s
+        if k != 0.0 and not 0.0 < k < MAX_K_S:  # NaN fails both
+            raise LimitFiltersError(
+                f"default_k_s: expected 0 (the robot's proposal) or 0 < k_s < {MAX_K_S:.4f} "
+                f'[1/frame²], got {k}'
+            )
         if not (self.idle_timeout_s > 0 and math.isfinite(self.idle_timeout_s)):
-            raise LimitFiltersError(f'idle_timeout_s: expected > 0, got {self.idle_timeout_s}')
+            raise LimitFiltersError(
+                f'idle_timeout_s: expected a finite number > 0, got {self.idle_timeout_s}'
+            )
+        VelocityOptions(lookahead_s=self.lookahead_s, rate_hz=self.rate_hz)  # their checks
 
 
 class VelocityLimiterNode(LimitFilterNode):
@@ -64,12 +80,12 @@ class VelocityLimiterNode(LimitFilterNode):
         robot, names = declare_robot(self)
         limits = declare_limits(self, robot, names)
         k_s = {name: robot.k_s[name] for name in names if name in robot.k_s}
-        if params.default_k_s > 0:
+        if params.default_k_s != 0.0:  # one stiffness for all (validated: 0 < k_s < MAX_K_S)
             k_s = {}
         k_s.update({e.split(':')[0]: float(e.split(':')[1]) for e in params.k_s})
 
         def options(rate: float) -> VelocityOptions:
-            kwargs = {'default_k_s': params.default_k_s} if params.default_k_s > 0 else {}
+            kwargs = {'default_k_s': params.default_k_s} if params.default_k_s != 0.0 else {}
             return VelocityOptions(k_s=k_s, lookahead_s=params.lookahead_s, rate_hz=rate, **kwargs)
 
         options(params.rate_hz).k_s_vector(names)  # refuse unknown joints at start-up

@@ -10,3 +10,4 @@ bag_replay:
     wait_for_event_subscribers: -1  # trial/events: wait for this many instead; -1 = as above
     wait_timeout: 10.0        # [s]
     exit_when_done: true
+    salvage: false            # true: play what is usable of a bag that does not check out

@@ -48,37 +48,44 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import os
 import re
+import stat
 import struct
 import sys
 import threading
 import time
+import warnings
+import zlib
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 from types import TracebackType
-from typing import IO, Any, Literal, Self
+from typing import IO, Any, Literal, Self, TypeGuard
 
 import yaml
 from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
 from mcap.opcode import Opcode
 from mcap.reader import make_reader
-from mcap.records import Channel, Chunk, Footer, Header, Message, Schema
+from mcap.records import Channel, Chunk, Footer, Header, Message, Metadata, Schema, Statistics
 from mcap.stream_reader import breakup_chunk
 from mcap.writer import CompressionType, IndexType
 from mcap.writer import Writer as McapWriter
 
-from mocap_bridge.errors import BagError
+from mocap_bridge.errors import BagCheckError, BagError, BagWarning
 
 __all__ = [
     'BagMessage',
     'BagWriter',
+    'CheckedBag',
     'bag_info',
+    'check_bag',
     'message_definition',
     'qos_profile',
+    'open_bag',
     'read_bag',
     'recover',
     'type_description_hash',
@@ -976,6 +983,12 @@ class _Scan:
     counts: dict[int, int] = field(default_factory=dict)
     start_ns: int | None = None
     end_ns: int | None = None
+    #: record damage as a finding and read on (the checked reader), instead of raising
+    skip_damage: bool = False
+    damage: list[str] = field(default_factory=list)
+    #: the last ``rosbag2`` metadata record's ``serialized_metadata`` (None: no record)
+    rosbag2: str | None = None
+    statistics: Statistics | None = None
 
     @property
     def message_count(self) -> int:
@@ -997,6 +1010,10 @@ def _parse_record(opcode: int, body: bytes, path: Path, offset: int) -> object:
             return Chunk.read(stream)
         if opcode == Opcode.FOOTER:
             return Footer.read(stream)
+        if opcode == Opcode.METADATA:
+            return Metadata.read(stream)
+        if opcode == Opcode.STATISTICS:
+            return Statistics.read(stream)
     except (McapError, struct.error, UnicodeDecodeError, ValueError) as err:
         raise BagError(
             f'{path}: corrupt MCAP record (opcode {opcode}) at byte {offset}: {err}'
@@ -1004,20 +1021,70 @@ def _parse_record(opcode: int, body: bytes, path: Path, offset: int) -> object:
     return None
 
 
+def _file_kind(mode: int) -> str:
+    """What a non-regular file is, for a message (``'a FIFO'``, ``'a folder'``, ...)."""
+    for test, kind in (
+        (stat.S_ISFIFO, 'a FIFO'),
+        (stat.S_ISCHR, 'a character device'),
+        (stat.S_ISBLK, 'a block device'),
+        (stat.S_ISSOCK, 'a socket'),
+        (stat.S_ISDIR, 'a folder'),
+    ):
+        if test(mode):
+            return kind
+    return 'a special file'
+
+
+def _open_regular(path: Path) -> IO[bytes]:
+    """Open a regular file for reading; never wait on a FIFO or a device.
+
+    The file is opened non-blocking (a FIFO without a writer would block a plain open) and
+    checked again after opening, so a file swapped in between is refused too.
+
+    Raises:
+        BagError: not a regular file, or an OS error; the message names the path.
+    """
+    try:
+        mode = os.stat(path).st_mode
+    except OSError as err:
+        raise BagError(f'{path}: cannot read: {err.strerror or err}') from None
+    if not stat.S_ISREG(mode):
+        raise BagError(f'{path}: is {_file_kind(mode)}, not a regular file (not opened)')
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
+    except OSError as err:
+        raise BagError(f'{path}: cannot read: {err.strerror or err}') from None
+    try:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):
+            raise BagError(f'{path}: is {_file_kind(mode)}, not a regular file (not read)')
+        os.set_blocking(fd, True)
+        return os.fdopen(fd, 'rb')
+    except BaseException:
+        os.close(fd)
+        raise
+
+
 def _iter_records(scan: _Scan) -> Iterator[Schema | Channel | Message]:
     """Yield the data section's schemas, channels and messages in file order.
 
     Reads top-level records one by one, each only once its full length is in the file, so a
     file cut anywhere (a killed writer) ends the iteration cleanly after the last complete
-    record. Records of the summary section are skipped; ``scan.finished`` tells whether the
-    footer and the closing magic were found.
+    record. Records of the summary section are skipped except the statistics;
+    ``scan.finished`` tells whether the footer and the closing magic were found. The last
+    ``rosbag2`` metadata record is kept in ``scan.rosbag2``.
     """
     path = scan.path
+    stream = _open_regular(path)
     try:
-        with path.open('rb') as stream:
+        with stream:
             yield from _read_records(stream, scan)
     except OSError as err:
         raise BagError(f'{path}: cannot read MCAP file: {err}') from None
+
+
+#: A file with more damaged records than this is not read further (its framing is lost).
+_MAX_DAMAGED_RECORDS = 20
 
 
 def _read_records(stream: IO[bytes], scan: _Scan) -> Iterator[Schema | Channel | Message]:
@@ -1030,6 +1097,10 @@ def _read_records(stream: IO[bytes], scan: _Scan) -> Iterator[Schema | Channel |
         raise BagError(f'{path}: not an MCAP file (starts with {magic!r})')
     scan.complete_bytes = offset = len(_MAGIC)
     in_data = True
+    # CRC32 of the data section (magic .. before Data End) and of the summary section (after
+    # Data End .. the footer's offsets), checked against what the file states when it is
+    # read by the checked reader (skip_damage): a flipped byte outside the chunks
+    running_crc = zlib.crc32(magic)
     while True:
         head = stream.read(9)
         if len(head) < 9:
@@ -1040,14 +1111,45 @@ def _read_records(stream: IO[bytes], scan: _Scan) -> Iterator[Schema | Channel |
         body = stream.read(length)
         if len(body) < length:
             return
-        wanted = in_data or opcode == Opcode.FOOTER
-        record = _parse_record(opcode, body, path, offset) if wanted else None
+        if scan.skip_damage:
+            if opcode == Opcode.DATA_END and in_data:
+                stated = struct.unpack('<I', body[:4])[0] if len(body) >= 4 else 0
+                if stated and stated != running_crc:
+                    scan.damage.append(
+                        f'{path}: data section CRC mismatch (the Data End record at byte '
+                        f'{offset} says {stated:#010x}, the bytes give {running_crc:#010x})'
+                    )
+                running_crc = 0
+            elif opcode == Opcode.FOOTER and len(body) >= 20:
+                summary_start, stated = struct.unpack('<Q8xI', body[:20])
+                computed = zlib.crc32(head + body[:16], running_crc)
+                if summary_start and stated and stated != computed:
+                    scan.damage.append(
+                        f'{path}: summary section CRC mismatch (the footer says '
+                        f'{stated:#010x}, the bytes give {computed:#010x})'
+                    )
+            else:
+                running_crc = zlib.crc32(body, zlib.crc32(head, running_crc))
+        wanted = in_data or opcode in (Opcode.FOOTER, Opcode.STATISTICS)
         inner: Sequence[object] = ()
-        if isinstance(record, Chunk):
-            try:
-                inner = breakup_chunk(record, validate_crc=True)
-            except Exception as err:  # zstd/lz4/crc/struct errors of a damaged chunk
-                raise BagError(f'{path}: corrupt chunk at byte {offset}: {err}') from None
+        try:
+            record = _parse_record(opcode, body, path, offset) if wanted else None
+            if isinstance(record, Chunk):
+                try:
+                    inner = breakup_chunk(record, validate_crc=True)
+                except Exception as err:  # zstd/lz4/crc/struct errors of a damaged chunk
+                    raise BagError(f'{path}: corrupt chunk at byte {offset}: {err}') from None
+        except BagError as err:
+            if not scan.skip_damage:
+                raise
+            scan.damage.append(str(err))
+            if len(scan.damage) > _MAX_DAMAGED_RECORDS:
+                scan.damage.append(
+                    f'{path}: more than {_MAX_DAMAGED_RECORDS} damaged records; '
+                    f'not read after byte {offset}'
+                )
+                return
+            record = None
         offset += 9 + length
         scan.complete_bytes = offset
         if opcode == Opcode.DATA_END:
@@ -1063,11 +1165,17 @@ def _read_records(stream: IO[bytes], scan: _Scan) -> Iterator[Schema | Channel |
                     yield item
         elif isinstance(record, (Schema, Channel, Message)):
             yield record
+        elif isinstance(record, Metadata):
+            if record.name == 'rosbag2':
+                scan.rosbag2 = record.metadata.get('serialized_metadata', '')
+        elif isinstance(record, Statistics):
+            scan.statistics = record
 
 
 def _iter_file_messages(
     scan: _Scan, topics: frozenset[str] | None
 ) -> Iterator[tuple[Channel, Message]]:
+    orphans: set[int] = set()
     for record in _iter_records(scan):
         if isinstance(record, Schema):
             scan.schemas[record.id] = record
@@ -1076,10 +1184,13 @@ def _iter_file_messages(
         else:
             channel = scan.channels.get(record.channel_id)
             if channel is None:
-                raise BagError(
-                    f'{scan.path}: message on channel {record.channel_id} before its channel '
-                    'record'
-                )
+                where = f'{scan.path}: message on channel {record.channel_id} before its channel'
+                if not scan.skip_damage:
+                    raise BagError(f'{where} record')
+                if record.channel_id not in orphans:
+                    orphans.add(record.channel_id)
+                    scan.damage.append(f'{where} record (not read)')
+                continue
             scan.counts[record.channel_id] = scan.counts.get(record.channel_id, 0) + 1
             t = record.log_time
             scan.start_ns = t if scan.start_ns is None else min(scan.start_ns, t)
@@ -1097,12 +1208,15 @@ def _schema_name(scan: _Scan, channel: Channel) -> str:
 
 def _load_metadata(folder: Path) -> dict[str, Any] | None:
     meta_path = folder / 'metadata.yaml'
-    if not meta_path.is_file():
+    if not os.path.lexists(meta_path):
         return None
     try:
-        loaded = yaml.safe_load(meta_path.read_text(encoding='utf-8'))
+        with _open_regular(meta_path) as stream:
+            text = stream.read().decode('utf-8')
+        loaded = yaml.safe_load(text)
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as err:
-        raise BagError(f'{meta_path}: cannot read rosbag2 metadata: {err}') from None
+        detail = ' '.join(str(err).split())
+        raise BagError(f'{meta_path}: cannot read rosbag2 metadata: {detail}') from None
     if not isinstance(loaded, dict) or not isinstance(
         info := loaded.get('rosbag2_bagfile_information'), dict
     ):
@@ -1110,76 +1224,707 @@ def _load_metadata(folder: Path) -> dict[str, Any] | None:
     return info
 
 
-def _bag_files(path: str | os.PathLike[str]) -> tuple[Path, list[Path], dict[str, Any] | None]:
-    """Resolve a bag folder (or a bare .mcap file) into its MCAP files and metadata."""
+def _is_int(value: object) -> TypeGuard[int]:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+@dataclass(frozen=True)
+class _Meta:
+    """What ``metadata.yaml`` states, validated (see :func:`_parse_meta`)."""
+
+    types: dict[str, str]  # topic -> type
+    counts: dict[str, int]  # topic -> message_count
+    message_count: int | None
+    start_ns: int | None
+    duration_ns: int | None
+    file_counts: dict[str, int]  # files[].path -> message_count
+
+
+def _nanoseconds(info: Mapping[str, Any], key: str, inner: str, where: str) -> int | None:
+    if key not in info:
+        return None
+    value = info[key]
+    ns = value.get(inner) if isinstance(value, Mapping) else None
+    if not _is_int(ns) or ns < 0:
+        raise BagError(f'{where}: {key}: expected {{{inner}: an int >= 0}}, got {value!r}')
+    return int(ns)
+
+
+def _parse_meta(meta_path: Path | str, info: Mapping[str, Any]) -> _Meta:
+    """Validate the parts of ``rosbag2_bagfile_information`` the checks compare with.
+
+    Raises:
+        BagError: a malformed entry; the message names ``metadata.yaml`` and the key.
+    """
+    where = str(meta_path)
+    items = info.get('topics_with_message_count')
+    if items is None:
+        items = []
+    if not isinstance(items, list):
+        raise BagError(f'{where}: topics_with_message_count: expected a list, got {items!r}')
+    types: dict[str, str] = {}
+    counts: dict[str, int] = {}
+    for i, item in enumerate(items):
+        meta = item.get('topic_metadata') if isinstance(item, Mapping) else None
+        name = meta.get('name') if isinstance(meta, Mapping) else None
+        msgtype = meta.get('type') if isinstance(meta, Mapping) else None
+        count = item.get('message_count') if isinstance(item, Mapping) else None
+        if not (isinstance(name, str) and isinstance(msgtype, str) and _is_int(count)):
+            raise BagError(
+                f'{where}: topics_with_message_count[{i}]: expected topic_metadata name and type '
+                f'(strings) and message_count (an int), got {str(item)[:120]}'
+            )
+        if count < 0:
+            raise BagError(f"{where}: topic '{name}': message_count {count}; expected >= 0")
+        if name in types:
+            raise BagError(f"{where}: topic '{name}' is listed twice")
+        types[name], counts[name] = msgtype, int(count)
+    total = info.get('message_count')
+    if total is not None and not (_is_int(total) and total >= 0):
+        raise BagError(f'{where}: message_count {total!r}; expected an int >= 0')
+    file_counts: dict[str, int] = {}
+    entries = info.get('files')
+    if entries is not None:
+        if not isinstance(entries, list):
+            raise BagError(f'{where}: files: expected a list, got {entries!r}')
+        for i, entry in enumerate(entries):
+            path = entry.get('path') if isinstance(entry, Mapping) else None
+            count = entry.get('message_count') if isinstance(entry, Mapping) else None
+            if not isinstance(path, str) or not (count is None or _is_int(count)):
+                raise BagError(
+                    f'{where}: files[{i}]: expected path (a string) and message_count (an int), '
+                    f'got {str(entry)[:120]}'
+                )
+            if count is not None:
+                file_counts[path] = int(count)
+    return _Meta(
+        types=types,
+        counts=counts,
+        message_count=None if total is None else int(total),
+        start_ns=_nanoseconds(info, 'starting_time', 'nanoseconds_since_epoch', where),
+        duration_ns=_nanoseconds(info, 'duration', 'nanoseconds', where),
+        file_counts=file_counts,
+    )
+
+
+def _resolve_bag(
+    path: str | os.PathLike[str],
+) -> tuple[Path, list[Path], dict[str, Any] | None, list[str]]:
+    """A bag folder (or a bare .mcap file): its readable MCAP files, metadata and findings.
+
+    The findings are file-list faults (a file listed twice, missing, not a regular file, or
+    outside the bag folder); those files are not in the list returned, and never opened.
+
+    Raises:
+        BagError: not a bag; metadata.yaml unreadable or not supported (storage, compression).
+    """
     target = Path(path)
-    if target.is_file():
+    try:
+        mode = os.stat(target).st_mode
+    except FileNotFoundError:
+        raise BagError(f'{target}: no such bag folder') from None
+    except OSError as err:
+        raise BagError(f'{target}: cannot read: {err.strerror or err}') from None
+    if stat.S_ISREG(mode):
         if target.suffix != '.mcap':
             raise BagError(f'{target}: not a bag folder or .mcap file')
-        return target.parent, [target], None
-    if not target.is_dir():
-        raise BagError(f'{target}: no such bag folder')
+        return target.parent, [target], None, []
+    if not stat.S_ISDIR(mode):
+        raise BagError(f'{target}: is {_file_kind(mode)}; expected a bag folder or a .mcap file')
     info = _load_metadata(target)
+    findings: list[str] = []
+    files: list[Path] = []
     if info is None:
-        files = sorted(target.glob('*.mcap'))
-        if not files:
+        candidates = sorted(target.glob('*.mcap'))
+        if not candidates:
             raise BagError(f'{target}: not a rosbag2 bag (no metadata.yaml, no .mcap file)')
-        return target, files, None
+        for candidate in candidates:
+            mode = os.stat(candidate).st_mode if candidate.exists() else 0
+            if stat.S_ISREG(mode):
+                files.append(candidate)
+            else:
+                kind = _file_kind(mode) if mode else 'a broken link'
+                findings.append(f'{candidate.name}: is {kind}, not a regular file (not opened)')
+        return target, files, None, findings
+    meta_path = target / 'metadata.yaml'
     storage = info.get('storage_identifier')
     if storage != 'mcap':
-        raise BagError(f'{target}: storage {storage!r} not supported; expected mcap')
-    if (info.get('compression_mode') or '').lower() not in ('', 'none'):
+        raise BagError(f'{meta_path}: storage_identifier {storage!r} not supported; expected mcap')
+    mode_value = info.get('compression_mode')
+    if mode_value is not None and not isinstance(mode_value, str):
         raise BagError(
-            f'{target}: compression_mode {info.get("compression_mode")!r} not supported'
+            f"{meta_path}: compression_mode {mode_value!r}; expected '' or 'none' "
+            "(MCAP chunk compression is the storage plugin's)"
+        )
+    if (mode_value or '').lower() not in ('', 'none'):
+        raise BagError(
+            f"{meta_path}: compression_mode {mode_value!r} not supported; expected '' or 'none'"
         )
     names = info.get('relative_file_paths')
     if not isinstance(names, list) or not names:
-        raise BagError(f'{target}/metadata.yaml: relative_file_paths missing or empty')
-    files = [target / Path(str(n)).name for n in names]
-    missing = [str(f) for f in files if not f.is_file()]
-    if missing:
-        raise BagError(f'{target}: bag files missing: {missing}')
-    return target, files, info
+        raise BagError(f'{meta_path}: relative_file_paths missing or empty')
+    root = target.resolve()
+    seen_names: dict[str, str] = {}
+    seen_inodes: dict[tuple[int, int], str] = {}
+    for i, name in enumerate(names):
+        label = f'relative_file_paths[{i}] {name!r}'
+        if not isinstance(name, str) or not name:
+            raise BagError(f'{meta_path}: {label}: expected a file name')
+        rel = Path(name)
+        if rel.is_absolute() or '..' in rel.parts:
+            findings.append(f'metadata.yaml: {label} points outside the bag folder (not read)')
+            continue
+        key = os.path.normpath(name)
+        if key in seen_names:
+            findings.append(f'metadata.yaml: {label} lists {seen_names[key]!r} again (read once)')
+            continue
+        seen_names[key] = name
+        candidate = target / rel
+        if not os.path.lexists(candidate):
+            findings.append(f'{name}: missing (listed in metadata.yaml)')
+            continue
+        if not candidate.resolve().is_relative_to(root):
+            findings.append(
+                f'{name}: a link to {candidate.resolve()}, outside the bag folder (not read)'
+            )
+            continue
+        try:
+            st = os.stat(candidate)
+        except OSError as err:
+            findings.append(f'{name}: cannot read: {err.strerror or err}')
+            continue
+        if not stat.S_ISREG(st.st_mode):
+            findings.append(
+                f'{name}: is {_file_kind(st.st_mode)}, not a regular file (not opened)'
+            )
+            continue
+        inode = (st.st_dev, st.st_ino)
+        if inode in seen_inodes:
+            findings.append(f'{name}: the same file as {seen_inodes[inode]!r} (read once)')
+            continue
+        seen_inodes[inode] = name
+        files.append(candidate)
+    return target, files, info, findings
+
+
+def _bag_files(path: str | os.PathLike[str]) -> tuple[Path, list[Path], dict[str, Any] | None]:
+    """Resolve a bag folder (or a bare .mcap file) into its MCAP files and metadata.
+
+    Raises:
+        BagError: see :func:`_resolve_bag`; also any file-list finding.
+    """
+    folder, files, info, findings = _resolve_bag(path)
+    if findings:
+        raise BagCheckError(folder, findings)
+    return folder, files, info
+
+
+@dataclass(frozen=True)
+class CheckedBag:
+    """A bag read in full and checked against itself (:func:`check_bag`, :func:`open_bag`).
+
+    Attributes:
+        path: the bag folder (for a bare ``.mcap`` file: its folder).
+        files: the MCAP files read, in listing order.
+        finished: every file read has its footer (none was cut or left by a killed writer).
+        metadata: ``rosbag2_bagfile_information`` of ``metadata.yaml``; None without one.
+        counts: topic → messages found in the files (damaged ones included).
+        metadata_counts: topic → ``message_count`` in ``metadata.yaml``; None without one.
+        types: topic → message type (the schema's, else metadata.yaml's).
+        start_ns: the recorded start: ``starting_time`` of metadata.yaml, else the files'
+            summary statistics, else the first usable log time [ns]; None without messages.
+        end_ns: the recorded end: start + ``duration`` (or as for ``start_ns``) [ns].
+        messages: the usable messages of the topics asked for, in file order (with findings:
+            those that passed every per-message check).
+        decoded: ``messages`` deserialized with the rosbags Jazzy typestore (same order).
+        findings: what does not check out, one located sentence each; empty: the bag is sound.
+        dropped: messages found but not usable (damaged, of an unknown or wrong type, or
+            logged outside the recorded time range).
+    """
+
+    path: Path
+    files: tuple[Path, ...]
+    finished: bool
+    metadata: dict[str, Any] | None = field(repr=False)
+    counts: dict[str, int]
+    metadata_counts: dict[str, int] | None
+    types: dict[str, str]
+    start_ns: int | None
+    end_ns: int | None
+    messages: tuple[BagMessage, ...] = field(repr=False)
+    decoded: tuple[Any, ...] = field(repr=False)
+    findings: tuple[str, ...]
+    dropped: int
+
+    @property
+    def ok(self) -> bool:
+        """Whether the bag checks out (no findings)."""
+        return not self.findings
+
+    @property
+    def message_count(self) -> int:
+        """Messages found in the files, every topic."""
+        return sum(self.counts.values())
+
+    @property
+    def duration_ns(self) -> int:
+        """``end_ns - start_ns`` [ns]; 0 without messages."""
+        if self.start_ns is None or self.end_ns is None:
+            return 0
+        return self.end_ns - self.start_ns
+
+    def error(self) -> BagCheckError:
+        """The findings as one exception (a one-line message)."""
+        return BagCheckError(self.path, self.findings)
+
+    def warning(self) -> str:
+        """One line for a salvaged bag: what is used and why it does not check out."""
+        shown = '; '.join(self.findings[:2])
+        more = len(self.findings) - 2
+        return (
+            f'{self.path}: salvaged: {self.message_count - self.dropped} of '
+            f'{self.message_count} messages usable, {self.dropped} dropped; {shown}'
+            + (f' (+{more} more)' if more > 0 else '')
+        )
+
+    def as_dict(self) -> dict[str, Any]:
+        """A JSON-ready description (what ``inspect BAG --json`` prints)."""
+        topics = sorted(set(self.counts) | set(self.metadata_counts or {}) | set(self.types))
+        return {
+            'path': str(self.path),
+            'files': [f.name for f in self.files],
+            'finished': self.finished,
+            'message_count': self.message_count,
+            'metadata_message_count': (
+                None if self.metadata_counts is None else sum(self.metadata_counts.values())
+            ),
+            'start_ns': self.start_ns,
+            'end_ns': self.end_ns,
+            'duration_s': self.duration_ns * 1e-9,
+            'topics': {
+                name: {
+                    'type': self.types.get(name, ''),
+                    'message_count': self.counts.get(name, 0),
+                    'metadata_message_count': (
+                        None if self.metadata_counts is None else self.metadata_counts.get(name)
+                    ),
+                }
+                for name in topics
+            },
+            'checks_out': self.ok,
+            'dropped': self.dropped,
+            'findings': list(self.findings),
+        }
+
+
+def _local(path: Path, text: str) -> str:
+    """A finding of one file: its name instead of its full path (the bag names the folder)."""
+    prefix = f'{path}: '
+    return f'{path.name}: {text[len(prefix) :]}' if text.startswith(prefix) else text
+
+
+def _rosbag2_record(text: str) -> tuple[dict[str, int], int | None, int | None] | None:
+    """Counts per topic, start and duration [ns] of a file's own rosbag2 metadata record."""
+    try:
+        loaded = yaml.safe_load(text)
+    except yaml.YAMLError:
+        return None
+    if isinstance(loaded, dict) and isinstance(loaded.get('rosbag2_bagfile_information'), dict):
+        loaded = loaded['rosbag2_bagfile_information']
+    if not isinstance(loaded, dict):
+        return None
+    try:
+        meta = _parse_meta('rosbag2 record', loaded)
+    except BagError:
+        return None
+    return meta.counts, meta.start_ns, meta.duration_ns
+
+
+def _type_problem(msgtype: str) -> str | None:
+    """Why messages of ``msgtype`` cannot be checked (None: the Jazzy typestore knows it)."""
+    try:
+        _typestore().get_msgdef(msgtype)
+    except Exception:  # rosbags raises several types for an unknown name
+        return f'type {msgtype} is not a ROS 2 Jazzy type (rosbags typestore)'
+    return None
+
+
+@dataclass
+class _TopicTally:
+    """Per-topic faults of single messages: how many, and the first one."""
+
+    count: int = 0
+    first: str = ''
+
+    def add(self, text: str) -> None:
+        if not self.count:
+            self.first = text
+        self.count += 1
+
+
+def _n(count: int, word: str) -> str:
+    """``'1 message'``, ``'3 messages'``."""
+    return f'{count} {word}' if count == 1 else f'{count} {word}s'
+
+
+def _ns_text(ns: int) -> str:
+    return f'{ns // 1_000_000_000}.{ns % 1_000_000_000:09d}'
+
+
+def _offset_text(t: int, lo: int, hi: int) -> str:
+    """How far a log time lies outside ``[lo, hi]``, in readable units."""
+    delta = (lo - t) if t < lo else (t - hi)
+    side = 'before the recorded start' if t < lo else 'after the recorded end'
+    seconds = delta * 1e-9
+    if seconds >= 86400:
+        amount = f'{seconds / 86400:.1f} days'
+    elif seconds >= 1:
+        amount = f'{seconds:.3f} s'
+    else:
+        amount = f'{delta} ns'
+    return f'{amount} {side}'
+
+
+_JOINT_STATE = 'sensor_msgs/msg/JointState'
+
+
+def _non_finite_joint(msg: Any) -> str | None:
+    """The first NaN or infinite position, velocity or effort of a JointState, named."""
+    names = list(getattr(msg, 'name', []))
+    for field_name in ('position', 'velocity', 'effort'):
+        for j, value in enumerate(getattr(msg, field_name, ())):
+            if not math.isfinite(float(value)):
+                joint = repr(names[j]) if j < len(names) else f'#{j}'
+                return f'{field_name}[{j}] of joint {joint} is {float(value)}'
+    return None
+
+
+def check_bag(
+    path: str | os.PathLike[str], *, topics: Iterable[str] | str | None = None
+) -> CheckedBag:
+    """Read a bag in full and check it against itself; never raise on what it finds.
+
+    The checks: the file list (no duplicates; every file present, a regular file — a FIFO or a
+    device is never opened — and inside the bag folder); every MCAP file finished (footer
+    present: a cut file or a killed writer's is a finding; :func:`recover` finishes the
+    latter), undamaged, its summary statistics equal to what it holds and, for a one-file bag,
+    its own ``rosbag2`` metadata record equal to ``metadata.yaml`` (a file of another bag, or
+    a stale ``metadata.yaml``); every channel's schema type equal to the topic's type in
+    ``metadata.yaml`` and known to the rosbags Jazzy typestore; messages read per topic, per
+    file and in total equal to ``metadata.yaml``'s counts; every log time inside
+    ``starting_time`` .. ``starting_time + duration`` (without metadata.yaml: the file's
+    summary statistics); every message deserializable as its type.
+
+    Args:
+        path: the bag folder, or a ``.mcap`` file.
+        topics: keep only these topics' messages in ``messages`` (every topic is checked).
+
+    Returns:
+        The :class:`CheckedBag`; ``findings`` lists what does not check out.
+
+    Raises:
+        BagError: not a bag at all, or a ``metadata.yaml`` that is unreadable, malformed or of
+            an unsupported storage or compression; the message names the path.
+    """
+    wanted = None if topics is None else frozenset([topics] if isinstance(topics, str) else topics)
+    folder, files, info, findings = _resolve_bag(path)
+    meta = None if info is None else _parse_meta(folder / 'metadata.yaml', info)
+    listed = len((info or {}).get('relative_file_paths') or files)
+    scans: list[tuple[_Scan, list[tuple[Channel, Message]]]] = []
+    for mcap_path in files:
+        scan = _Scan(mcap_path, skip_damage=True)
+        got: list[tuple[Channel, Message]] = []
+        try:
+            got.extend(_iter_file_messages(scan, None))
+        except BagError as err:  # not an MCAP file, unreadable
+            findings.append(_local(mcap_path, str(err)))
+        scans.append((scan, got))
+
+    counts: dict[str, int] = {}
+    types: dict[str, str] = dict(meta.types) if meta is not None else {}
+    bad_topics: set[tuple[Path, int]] = set()  # (file, channel id) whose messages are unusable
+    ranges: dict[Path, tuple[int, int]] = {}
+    range_source = "metadata.yaml's starting_time + duration"
+    if meta is not None and meta.start_ns is not None and meta.duration_ns is not None:
+        recorded = sum(meta.counts.values()) or meta.message_count or 0
+        if recorded or any(got for _, got in scans):
+            recorded_range = (meta.start_ns, meta.start_ns + meta.duration_ns)
+            ranges = {scan.path: recorded_range for scan, _ in scans}
+    for scan, got in scans:
+        name = scan.path.name
+        if not scan.finished and scan.size:
+            findings.append(
+                f'{name}: unfinished MCAP file (no footer: cut after byte {scan.complete_bytes} '
+                f'of {scan.size}, or its writer was killed); '
+                f'{_n(len(got), "complete message")} in it'
+            )
+        elif not scan.finished:
+            findings.append(f'{name}: empty file (no MCAP header)')
+        findings.extend(_local(scan.path, d) for d in scan.damage)
+        for cid, channel in scan.channels.items():
+            topic = channel.topic
+            schema = scan.schemas.get(channel.schema_id)
+            if schema is None:
+                findings.append(f'{name}: topic {topic}: schema {channel.schema_id} missing')
+                bad_topics.add((scan.path, cid))
+                continue
+            types.setdefault(topic, schema.name)
+            expected = meta.types.get(topic) if meta is not None else None
+            if meta is not None and expected is None:
+                findings.append(f'{name}: topic {topic} ({schema.name}) is not in metadata.yaml')
+            elif expected is not None and expected != schema.name:
+                findings.append(
+                    f"{name}: topic {topic}: the file's schema is {schema.name}, "
+                    f'metadata.yaml says {expected}'
+                )
+                bad_topics.add((scan.path, cid))
+            if channel.message_encoding != 'cdr':
+                findings.append(
+                    f'{name}: topic {topic}: message encoding {channel.message_encoding!r}; '
+                    "expected 'cdr'"
+                )
+                bad_topics.add((scan.path, cid))
+        for cid, n in scan.counts.items():
+            topic = scan.channels[cid].topic
+            counts[topic] = counts.get(topic, 0) + n
+        stats = scan.statistics
+        if scan.finished and stats is not None:
+            for cid, channel in scan.channels.items():
+                said, read = stats.channel_message_counts.get(cid, 0), scan.counts.get(cid, 0)
+                if said != read:
+                    findings.append(
+                        f'{name}: topic {channel.topic}: {_n(read, "message")} read, '
+                        f"the file's summary statistics say {said}"
+                    )
+            if stats.message_count and scan.start_ns is not None and scan.end_ns is not None:
+                if (stats.message_start_time, stats.message_end_time) != (
+                    scan.start_ns,
+                    scan.end_ns,
+                ):
+                    findings.append(
+                        f'{name}: log times {_ns_text(scan.start_ns)} .. {_ns_text(scan.end_ns)} '
+                        f"read, the file's summary statistics say "
+                        f'{_ns_text(stats.message_start_time)} .. '
+                        f'{_ns_text(stats.message_end_time)}'
+                    )
+            if scan.path not in ranges and stats.message_count:
+                ranges[scan.path] = (stats.message_start_time, stats.message_end_time)
+                range_source = "the file's summary statistics"
+        if (
+            meta is not None
+            and listed > 1
+            and scan.finished
+            and scan.rosbag2 is not None
+            and (record := _rosbag2_record(scan.rosbag2)) is not None
+            and record[1] != meta.start_ns
+        ):
+            findings.append(
+                f"{name}: the file's own rosbag2 metadata starts at {_ns_text(record[1] or 0)}, "
+                f'metadata.yaml at {_ns_text(meta.start_ns or 0)}: a file of another bag'
+            )
+        if (
+            meta is not None
+            and listed == 1
+            and scan.finished
+            and scan.rosbag2 is not None
+            and (record := _rosbag2_record(scan.rosbag2)) is not None
+        ):
+            own_counts, own_start, own_duration = record
+            if (own_counts, own_start, own_duration) != (
+                meta.counts,
+                meta.start_ns,
+                meta.duration_ns,
+            ):
+                findings.append(
+                    f"{name}: the file's own rosbag2 metadata ({sum(own_counts.values())} "
+                    f'messages, {len(own_counts)} topics, from '
+                    f'{_ns_text(own_start or 0)}) is not what metadata.yaml says '
+                    f'({sum(meta.counts.values())} messages, {len(meta.counts)} topics, from '
+                    f'{_ns_text(meta.start_ns or 0)}): a file of another bag, or a stale '
+                    'metadata.yaml (recover() rewrites it)'
+                )
+
+    prefix = f'{files[0].name}: ' if len(files) == 1 else ''
+    if meta is not None:
+        for topic in [*meta.counts, *(t for t in counts if t not in meta.counts)]:
+            read, said = counts.get(topic, 0), meta.counts.get(topic, 0)
+            if read != said:
+                findings.append(
+                    f'{prefix}topic {topic}: {_n(read, "message")} read, metadata.yaml says {said}'
+                )
+        total = sum(counts.values())
+        if meta.message_count is not None and meta.message_count != total:
+            findings.append(
+                f'{prefix}{_n(total, "message")} read, '
+                f'metadata.yaml says {meta.message_count} in all'
+            )
+        for scan, _ in scans:
+            said_file = meta.file_counts.get(scan.path.name)
+            if said_file is not None and said_file != scan.message_count:
+                findings.append(
+                    f'{scan.path.name}: {_n(scan.message_count, "message")} read, metadata.yaml '
+                    f'files[] says {said_file}'
+                )
+
+    store = _typestore()
+    type_problems: dict[str, str | None] = {}
+    outside: dict[str, _TopicTally] = {}
+    broken: dict[str, _TopicTally] = {}
+    non_finite: dict[str, _TopicTally] = {}
+    unknown: dict[str, int] = {}
+    messages: list[BagMessage] = []
+    decoded: list[Any] = []
+    dropped = 0
+    seen: dict[str, int] = {}
+    for scan, got in scans:
+        bounds = ranges.get(scan.path)
+        for channel, message in got:
+            topic = channel.topic
+            index = seen[topic] = seen.get(topic, -1) + 1
+            if (scan.path, channel.id) in bad_topics:
+                dropped += 1
+                continue
+            msgtype = scan.schemas[channel.schema_id].name
+            t = message.log_time
+            if bounds is not None and not bounds[0] <= t <= bounds[1]:
+                outside.setdefault(topic, _TopicTally()).add(
+                    f'message {index} at {_ns_text(t)}, {_offset_text(t, *bounds)}'
+                )
+                dropped += 1
+                continue
+            if msgtype not in type_problems:
+                type_problems[msgtype] = _type_problem(msgtype)
+            if type_problems[msgtype] is not None:
+                unknown[topic] = unknown.get(topic, 0) + 1
+                dropped += 1
+                continue
+            data = bytes(message.data)
+            try:
+                value = store.deserialize_cdr(data, msgtype)
+            except Exception as err:  # rosbags' SerdeError, and anything a bad buffer raises
+                detail = ' '.join(str(err).split())[:160]
+                broken.setdefault(topic, _TopicTally()).add(
+                    f'message {index} at {_ns_text(t)}: {detail}'
+                )
+                dropped += 1
+                continue
+            problem = _non_finite_joint(value) if msgtype == _JOINT_STATE else None
+            if problem is not None:
+                non_finite.setdefault(topic, _TopicTally()).add(
+                    f'message {index} at {_ns_text(t)}: {problem}'
+                )
+                dropped += 1
+                continue
+            if wanted is None or topic in wanted:
+                messages.append(BagMessage(topic, msgtype, t, message.publish_time, data))
+                decoded.append(value)
+    for topic, tally in outside.items():
+        findings.append(
+            f'{prefix}topic {topic}: {_n(tally.count, "message")} logged outside the '
+            f'recorded time range ({range_source}); first: {tally.first}'
+        )
+    for topic, n in unknown.items():
+        findings.append(
+            f'{prefix}topic {topic}: {type_problems[types[topic]]}; {_n(n, "message")}'
+        )
+    for topic, tally in non_finite.items():
+        findings.append(
+            f'{prefix}topic {topic}: {_n(tally.count, "message")} with a NaN or infinite '
+            f'joint value; first: {tally.first}'
+        )
+    for topic, tally in broken.items():
+        findings.append(
+            f'{prefix}topic {topic}: {_n(tally.count, "message")} not deserializable as '
+            f'{types.get(topic, "?")}; first: {tally.first}'
+        )
+
+    if ranges and ranges.keys() == {scan.path for scan, _ in scans}:
+        start_ns: int | None = min(lo for lo, _ in ranges.values())
+        end_ns: int | None = max(hi for _, hi in ranges.values())
+    else:
+        times = [m.log_time_ns for m in messages]
+        start_ns, end_ns = (min(times), max(times)) if times else (None, None)
+    return CheckedBag(
+        path=folder,
+        files=tuple(files),
+        finished=bool(scans) and all(scan.finished for scan, _ in scans),
+        metadata=info,
+        counts=counts,
+        metadata_counts=None if meta is None else dict(meta.counts),
+        types=types,
+        start_ns=start_ns,
+        end_ns=end_ns,
+        messages=tuple(messages),
+        decoded=tuple(decoded),
+        findings=tuple(findings),
+        dropped=dropped,
+    )
+
+
+def open_bag(
+    path: str | os.PathLike[str],
+    *,
+    topics: Iterable[str] | str | None = None,
+    salvage: bool = False,
+) -> CheckedBag:
+    """The checked reader: :func:`check_bag`, and an error if the bag does not check out.
+
+    Args:
+        path: the bag folder, or a ``.mcap`` file.
+        topics: keep only these topics' messages (every topic is checked).
+        salvage: a bag that does not check out is returned anyway, with its usable messages;
+            its ``findings`` (and :meth:`CheckedBag.warning`) say what was wrong and what was
+            dropped. The caller reports them.
+
+    Returns:
+        The :class:`CheckedBag`.
+
+    Raises:
+        BagCheckError: (without ``salvage``) the findings, as one line naming the bag folder,
+            the file and the topic, with the counts.
+        BagError: not a bag, or an unreadable or unsupported ``metadata.yaml``.
+    """
+    checked = check_bag(path, topics=topics)
+    if checked.findings and not salvage:
+        raise checked.error()
+    return checked
 
 
 def read_bag(
-    path: str | os.PathLike[str], *, topics: Iterable[str] | None = None
+    path: str | os.PathLike[str],
+    *,
+    topics: Iterable[str] | str | None = None,
+    salvage: bool = False,
 ) -> Iterator[BagMessage]:
-    """Yield the messages of a bag in file (write) order, finished or not.
+    """Yield the messages of a bag in file (write) order, once it checks out.
 
-    The file is read sequentially, record by record; an unfinished file (a killed writer:
-    no summary, no footer, maybe a cut record at the end) yields every complete message and
-    then stops cleanly.
+    The bag is read in full and checked first (:func:`open_bag`): counts, file list, finished
+    files, log times, types and contents. An unfinished file (a killed writer or a cut copy)
+    is an error unless ``salvage`` is set; :func:`recover` finishes a killed writer's bag.
 
     Args:
         path: the bag folder (``metadata.yaml`` + ``.mcap``), or a ``.mcap`` file.
         topics: only these topics; ``None`` for all.
+        salvage: yield the usable messages of a bag that does not check out, after a
+            :class:`mocap_bridge.errors.BagWarning` with the findings and numbers.
 
     Yields:
         :class:`BagMessage` per message.
 
     Raises:
-        BagError: not a bag, an unsupported bag or a damaged (not merely cut) record; the
-            message names the path and, where known, the topic.
+        BagError: not a bag, an unsupported bag, or (without ``salvage``) one that does not
+            check out; the message names the bag folder, the file and the topic.
     """
-    _, files, _ = _bag_files(path)
-    wanted = None if topics is None else frozenset([topics] if isinstance(topics, str) else topics)
-    for mcap_path in files:
-        scan = _Scan(mcap_path)
-        for channel, message in _iter_file_messages(scan, wanted):
-            yield BagMessage(
-                topic=channel.topic,
-                msgtype=_schema_name(scan, channel),
-                log_time_ns=message.log_time,
-                publish_time_ns=message.publish_time,
-                data=bytes(message.data),
-            )
+    checked = open_bag(path, topics=topics, salvage=salvage)
+    if checked.findings:
+        warnings.warn(checked.warning(), BagWarning, stacklevel=2)
+    yield from checked.messages
 
 
 def _summary_scan(mcap_path: Path) -> _Scan | None:
     """A scan filled from the summary of a finished file; None if it has no usable summary."""
     try:
-        with mcap_path.open('rb') as stream:
+        with _open_regular(mcap_path) as stream:
             size = os.fstat(stream.fileno()).st_size
             if size < 2 * len(_MAGIC):
                 return None

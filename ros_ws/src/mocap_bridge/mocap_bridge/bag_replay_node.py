@@ -3,6 +3,13 @@
 Messages are re-published as recorded (CDR bytes, header stamps untouched) at the recorded
 receive times, scaled by ``rate_scale``; the bag's trial events come along, so the graph
 downstream sees the same trials. Descriptions are published latched.
+
+The bag goes through the checked reader (:func:`mocap_bridge.bag.open_bag`) at start-up: a bag
+that does not check out (cut, unfinished, a file list that repeats or lacks a file, counts,
+times or types that disagree with ``metadata.yaml``, a message that does not deserialize) is
+refused with one line naming the bag, the file and the topic (exit code 2), unless
+``salvage: true``, which plays the usable messages after a warning with the numbers. No
+message is ever waited for outside the bag's recorded time range.
 """
 
 from __future__ import annotations
@@ -16,7 +23,7 @@ from rclpy.duration import Duration
 from rclpy.node import Node
 
 from . import ros_io
-from .bag import read_bag
+from .bag import open_bag
 from .errors import MocapBridgeError
 
 
@@ -39,6 +46,8 @@ class BagReplayOptions:
             instead (every buffering stage listens to events; -1 = ``wait_for_subscribers``).
         wait_timeout: give up waiting after this long [s] (then start, with a warning).
         exit_when_done: end the process after the last message.
+        salvage: play the usable messages of a bag that does not check out (after a
+            warning with what was found) instead of refusing it.
     """
 
     bag: str = ''
@@ -50,6 +59,7 @@ class BagReplayOptions:
     wait_for_event_subscribers: int = -1
     wait_timeout: float = 10.0
     exit_when_done: bool = True
+    salvage: bool = False
 
     def __post_init__(self) -> None:
         if not self.bag:
@@ -82,11 +92,21 @@ class BagReplayNode(Node):
         self.options = ros_io.declare_options(self, BagReplayOptions)
         ros_io.freeze_parameters(self)
         wanted = set(t.lstrip('/') for t in self.options.topics)
+        checked = open_bag(self.options.bag, salvage=self.options.salvage)
+        if checked.findings:  # salvage: true (else open_bag raised)
+            self.get_logger().warning(checked.warning())
         self.messages = [
-            m for m in read_bag(self.options.bag) if not wanted or m.topic.lstrip('/') in wanted
+            m for m in checked.messages if not wanted or m.topic.lstrip('/') in wanted
         ]
         if not self.messages:
             raise BagReplayOptionsError(f'{self.options.bag}: no messages to replay')
+        # the checked range of log times [ns]: every kept message is inside it
+        first, last = checked.start_ns, checked.end_ns
+        self.time_range = (
+            first if first is not None else min(m.log_time_ns for m in self.messages),
+            last if last is not None else max(m.log_time_ns for m in self.messages),
+        )
+        self.skipped = 0
         self.publishers_by_topic = {}
         for message in self.messages:
             if message.topic not in self.publishers_by_topic:
@@ -124,7 +144,13 @@ class BagReplayNode(Node):
             return
         t0_log = self.messages[0].log_time_ns
         t0 = time.monotonic()
+        low, high = self.time_range
         for message in self.messages:
+            if not low <= message.log_time_ns <= high:
+                # never wait towards a time the bag did not record (the checked reader keeps
+                # none such; this holds whatever it hands over)
+                self.skipped += 1
+                continue
             if not math.isinf(opts.rate_scale):
                 delay = t0 + (message.log_time_ns - t0_log) * 1e-9 / opts.rate_scale
                 if self._stop.wait(max(0.0, delay - time.monotonic())):
@@ -140,7 +166,10 @@ class BagReplayNode(Node):
                 publisher.wait_for_all_acked(timeout=Duration(seconds=2))
                 t0 += time.monotonic() - waited
         self.sender.deliver_all(list(self.publishers_by_topic.values()))
-        self.get_logger().info(f'sent {self.sent} messages')
+        skipped = (
+            f', skipped {self.skipped} outside the recorded time range' if self.skipped else ''
+        )
+        self.get_logger().info(f'sent {self.sent} messages{skipped}')
         self.finished = opts.exit_when_done
 
     def close(self) -> None:

@@ -1,8 +1,14 @@
-"""``inspect FILE [--asf SKELETON.asf] [--json]``: what a motion file holds.
+"""``inspect FILE [--asf SKELETON.asf] [--json]``: what a motion file or a bag holds.
 
-Prints frames, rate, duration, joints or markers, units and the marker gaps found. Exit code 0
-on success; on a malformed file, 2 with ``<file>:<line or frame>: <what was expected>`` on
-stderr and no traceback.
+For a motion file: frames, rate, duration, joints or markers, units and the marker gaps found.
+Exit code 0 on success; on a malformed file, 2 with ``<file>:<line or frame>: <what was
+expected>`` on stderr and no traceback.
+
+For a bag (a rosbag2 folder, or its ``.mcap`` file): its files, topics with their types and
+message counts (read, and what ``metadata.yaml`` says), the recorded time range and whether it
+checks out, through the same checked reader as ``bag_replay`` and ``report``
+(:func:`mocap_bridge.bag.check_bag`). A bag that does not check out is still described, with
+every finding; then exit code 2 and the findings as one line on stderr.
 """
 
 from __future__ import annotations
@@ -11,7 +17,9 @@ import argparse
 import json
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
+from .bag import CheckedBag, check_bag
 from .errors import MocapBridgeError
 from .motion import Motion
 from .readers import read_motion
@@ -75,14 +83,67 @@ def _text(report: dict[str, object]) -> str:
     return '\n'.join(lines)
 
 
+def _bag_text(checked: CheckedBag) -> str:
+    report = checked.as_dict()
+    said = report['metadata_message_count']
+    files = ', '.join(report['files']) or '(none readable)'
+    lines = [
+        f'{report["path"]}',
+        f'  files     {files} ({"finished" if report["finished"] else "NOT finished"})',
+        f'  messages  {report["message_count"]}'
+        + (f' (metadata.yaml: {said})' if said is not None else ' (no metadata.yaml)'),
+    ]
+    if checked.start_ns is not None:
+        lines.append(
+            f'  duration  {report["duration_s"]:.3f} s  from '
+            f'{checked.start_ns // 10**9}.{checked.start_ns % 10**9:09d} s (log time)'
+        )
+    topics = report['topics']
+    lines.append(f'  topics    {len(topics)}')
+    width = max((len(name) for name in topics), default=0)
+    for name, entry in topics.items():
+        count = f'{entry["message_count"]}'
+        if entry['metadata_message_count'] not in (None, entry['message_count']):
+            count += f' (metadata.yaml: {entry["metadata_message_count"]})'
+        lines.append(f'    {name:<{width}}  {entry["type"]:<28}  {count}')
+    if checked.ok:
+        lines.append('  check     checks out')
+    else:
+        lines.append(f'  check     does NOT check out: {len(checked.findings)} findings')
+        lines.extend(f'    - {finding}' for finding in checked.findings)
+    return '\n'.join(lines)
+
+
+def _inspect_bag(path: str, as_json: bool) -> int:
+    try:
+        checked = check_bag(path)
+    except MocapBridgeError as exc:
+        print(f'inspect: {exc}', file=sys.stderr)
+        return 2
+    print(json.dumps(checked.as_dict(), indent=2) if as_json else _bag_text(checked))
+    if not checked.ok:
+        print(f'inspect: {checked.error()}', file=sys.stderr)
+        return 2
+    return 0
+
+
+def _is_bag(path: str) -> bool:
+    target = Path(path)
+    return target.suffix == '.mcap' or target.is_dir()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='inspect', description=__doc__.splitlines()[0])
-    parser.add_argument('file', help='a .bvh, .amc or .c3d motion file')
+    parser.add_argument(
+        'file', help='a .bvh, .amc or .c3d motion file, or a bag folder (or its .mcap file)'
+    )
     parser.add_argument('--asf', help="the AMC file's skeleton (default: found by file name)")
     parser.add_argument('--json', action='store_true', help='print JSON')
     parser.add_argument('--length-unit', type=float, help='BVH: metres per file unit')
     parser.add_argument('--max-gap', type=float, default=0.1, help='C3D: longest gap filled [s]')
     args = parser.parse_args(argv)
+    if _is_bag(args.file):
+        return _inspect_bag(args.file, args.json)
     try:
         motion = read_motion(
             args.file, asf=args.asf, length_unit=args.length_unit, max_gap_s=args.max_gap

@@ -8,6 +8,7 @@ is fine. Anything else is dropped and counted by reason — never a crash, never
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -27,12 +28,43 @@ DROP_REASONS = (
 )
 
 
+#: Sanity ranges of what a stage takes from a joint-state stream; a frame beyond one is a
+#: counted, logged drop (``out_of_range``), never used: one absurd frame would otherwise move
+#: a whole lookahead window (the limit filters), a simulated robot or a learned feedforward.
+#: A human's channel values [m or rad]: root translation within a 1 km room, joint angles
+#: unwrapped (the takes the project carries stay within 40).
+MAX_ABS_HUMAN_CHANNEL = 1000.0
+#: A robot joint angle [rad], retargeted (not wrapped; the carried takes stay within 14.4 rad)
+#: or commanded: |q| <= 8π, four turns either way (the limit filters' ``MAX_ABS_ANGLE`` too).
+MAX_ABS_JOINT_ANGLE = 8 * math.pi
+#: A joint velocity [rad/s]: 400 times the DB's fastest limit (2.6 rad/s).
+MAX_ABS_JOINT_VELOCITY = 1000.0
+#: A joint torque [N·m]: over thirty times the DB's largest effort limit (300 N·m).
+MAX_ABS_JOINT_EFFORT = 1e4
+
+
 @dataclass(frozen=True)
 class Dropped:
     """Why a frame was not used, in words for the log."""
 
     reason: str
     detail: str
+
+
+def out_of_range(
+    values: FloatArray, names: Sequence[str], bound: float, what: str, unit: str
+) -> Dropped | None:
+    """Why a frame's ``values`` (in ``names`` order) are unusable: the first joint whose
+    magnitude exceeds ``bound`` [``unit``]; None if all are within it."""
+    big = np.abs(values) > bound
+    if not big.any():
+        return None
+    j = int(np.flatnonzero(big)[0])
+    return Dropped(
+        'out_of_range',
+        f'{what} of {names[j]}: {float(values[j]):.6g} {unit} is outside |{what}| <= '
+        f'{bound:g} {unit}',
+    )
 
 
 class JointFrameChecker:

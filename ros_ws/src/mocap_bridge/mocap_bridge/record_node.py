@@ -44,6 +44,7 @@ class RecordNode(Node):
                 if ros_io.qos_for(t) is ros_io.LATCHED_QOS
             ),
             qos_of=ros_io.offered_qos,
+            report=self.get_logger().error,
         )
         self.subscriptions_by_topic: dict[str, object] = {}
         self.bad_events = 0
@@ -114,6 +115,12 @@ class RecordNode(Node):
         self.recorder.close()
         self.get_logger().info(
             f'closed; {self.recorder.messages} messages in {len(self.recorder.bags)} bags'
+            + (
+                f'; {len(self.recorder.refused)} trials refused (bag name taken), '
+                f'{self.recorder.dropped} of their messages dropped'
+                if self.recorder.refused
+                else ''
+            )
         )
 
 

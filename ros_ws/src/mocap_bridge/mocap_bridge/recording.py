@@ -14,11 +14,16 @@ DDS orders messages per topic, not across topics: a trial's first frames can arr
 its ``start`` event. So messages that arrive outside any trial are held for ``preroll_s``;
 a ``start`` within that time takes them into its bag. Held longer, they go into a
 ``live_<time>`` bag (a live source that sends no events), which is closed after
-``idle_timeout_s`` without messages. Nothing received is dropped.
+``idle_timeout_s`` without messages. Nothing received is dropped — except a trial whose bag
+name is taken already (a folder of that name in ``output_dir``: an earlier recording, or
+another source playing the same trial): that is an error, reported and counted, and the
+trial is not recorded (its messages are counted in ``dropped``); it never goes to a renamed
+bag that nobody would look for.
 """
 
 from __future__ import annotations
 
+import logging
 import math
 import time
 from collections.abc import Callable
@@ -92,6 +97,25 @@ def header_stamp_ns(cdr: bytes) -> int | None:
     return sec * 1_000_000_000 + int.from_bytes(cdr[8:12], order)
 
 
+class _Refused:
+    """The writer of a trial whose bag name is taken: its messages are counted, not written."""
+
+    def __init__(self) -> None:
+        self.messages = 0
+
+    def add_topic(self, name: str, msgtype: str, *, qos_profiles: Any = None) -> None:
+        pass
+
+    def write(self, topic: str, log_time_ns: int, cdr: bytes) -> None:
+        self.messages += 1
+
+    def flush_if_due(self) -> bool:
+        return False
+
+    def close(self) -> None:
+        pass
+
+
 class TrialRecorder:
     """Routes messages to per-trial bags.
 
@@ -100,6 +124,13 @@ class TrialRecorder:
         open_writer: makes a writer for a new bag folder.
         latched: topics whose last message is repeated at the start of each bag.
         qos_of: the offered QoS of a topic, for the bag's metadata.
+        report: takes the one-line message of an error that costs a recording (a trial
+            whose bag name is taken); default: this module's logger (stderr).
+
+    Attributes:
+        bags: the bags written, in order.
+        refused: the bag folders of trials not recorded because the name was taken.
+        messages: messages written; ``dropped``: messages of refused trials.
     """
 
     def __init__(
@@ -108,7 +139,11 @@ class TrialRecorder:
         open_writer: Callable[[Path], Writer],
         latched: frozenset[str],
         qos_of: Callable[[str], Any],
+        report: Callable[[str], object] | None = None,
     ) -> None:
+        self.report = report or logging.getLogger(__name__).error
+        self.refused: list[Path] = []
+        self.dropped = 0
         self.options = options
         self.output = Path(options.output_dir)
         self.open_writer = open_writer
@@ -128,17 +163,27 @@ class TrialRecorder:
         self.counts: dict[str, int] = {}  # frames per stream within the window
         self.awaited: tuple[int, frozenset[str]] | None = None  # after the end: frames, streams
 
-    def _open(self, name: str) -> None:
+    def _open(self, name: str, *, trial: bool = True) -> None:
+        """Open the bag ``name``; a trial's whose name is taken is refused (its messages are
+        dropped until it closes); a live bag's gets a ``_<n>`` suffix."""
         self._close()
         self.output.mkdir(parents=True, exist_ok=True)
         path = self.output / name
         n = 1
-        while path.exists():
+        while path.exists() and not trial:
             path = self.output / f'{name}_{n}'
             n += 1
-        self.writer = self.open_writer(path)
-        self.bag = path
-        self.bags.append(path)
+        if path.exists():
+            self.writer = _Refused()
+            self.refused.append(path)
+            self.report(
+                f'{path}: a bag of this name exists already: trial {name} not recorded '
+                f'({len(self.refused)} trials refused so far)'
+            )
+        else:
+            self.writer = self.open_writer(path)
+            self.bag = path
+            self.bags.append(path)
         self.topics_in_bag = set()
         self.close_at_ns = None
         self.counts = {}
@@ -162,7 +207,10 @@ class TrialRecorder:
             stamp = header_stamp_ns(cdr)
             if stamp is not None and self.window[0] <= stamp <= self.window[1]:
                 self.counts[topic] = self.counts.get(topic, 0) + 1
-        self.messages += 1
+        if isinstance(self.writer, _Refused):
+            self.dropped += 1
+        else:
+            self.messages += 1
 
     def on_event(
         self,
@@ -202,7 +250,7 @@ class TrialRecorder:
             self._close()
 
     def _open_live(self) -> None:
-        self._open('live_' + time.strftime('%Y%m%d-%H%M%S'))
+        self._open('live_' + time.strftime('%Y%m%d-%H%M%S'), trial=False)
         self.live = True
         first = self.held[0][3] if self.held else self.last_message_ns
         for latched_topic, (latched_type, data, _) in self.latest.items():

@@ -84,14 +84,17 @@ class ReplayOptions:
                 raise ReplayOptionsError(
                     f'parameter {name!r} must be finite and >= 0, got {value}'
                 )
-        if self.first_iteration < 0:
-            raise ReplayOptionsError("parameter 'first_iteration' must be >= 0")
-        if self.wait_for_subscribers < 0:
-            raise ReplayOptionsError("parameter 'wait_for_subscribers' must be >= 0")
-        if self.wait_for_event_subscribers < -1:
-            raise ReplayOptionsError("parameter 'wait_for_event_subscribers' must be >= -1")
-        if not self.max_gap_s >= 0:
-            raise ReplayOptionsError("parameter 'max_gap_s' must be >= 0")
+        for name, low in (
+            ('first_iteration', 0),
+            ('wait_for_subscribers', 0),
+            ('wait_for_event_subscribers', -1),
+        ):
+            if getattr(self, name) < low:
+                raise ReplayOptionsError(
+                    f'parameter {name!r} must be >= {low}, got {getattr(self, name)}'
+                )
+        if not self.max_gap_s >= 0:  # .inf = fill every gap
+            raise ReplayOptionsError(f"parameter 'max_gap_s' must be >= 0, got {self.max_gap_s}")
 
 
 def frame_stamp_ns(t0_ns: int, index: int, rate_hz: float) -> int:

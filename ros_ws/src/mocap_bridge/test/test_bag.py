@@ -11,6 +11,7 @@ import tempfile
 import textwrap
 import threading
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -41,7 +42,7 @@ from mocap_bridge.bag import (
     recover,
     type_description_hash,
 )
-from mocap_bridge.errors import BagError
+from mocap_bridge.errors import BagError, BagWarning
 
 TS = get_typestore(Stores.ROS2_JAZZY)
 JOINT_STATE = 'sensor_msgs/msg/JointState'
@@ -115,6 +116,15 @@ def metadata(path: Path) -> dict[str, Any]:
 def the_mcap(path: Path) -> Path:
     (file,) = path.glob('*.mcap')
     return file
+
+
+def salvaged(path: Path) -> list[Any]:
+    """``read_bag(path, salvage=True)``: the messages, after a BagWarning if it is damaged."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter('always')
+        got = list(read_bag(path, salvage=True))
+    assert all(issubclass(w.category, BagWarning) for w in caught), caught
+    return got
 
 
 # --- message definitions -----------------------------------------------------------------------
@@ -280,22 +290,24 @@ def test_chunks_reach_the_file_by_period_size_and_flush(tmp_path: Path) -> None:
     bag.add_topic('/a', STRING)
     bag.write('/a', 1, string('one'))
     assert bag.pending_messages == 1
-    assert list(read_bag(path)) == []  # still in the chunk in progress
+    assert salvaged(path) == []  # still in the chunk in progress
+    with pytest.raises(BagError, match='unfinished'):
+        list(read_bag(path))  # an open writer's file has no footer yet: salvage only
     time.sleep(0.06)
     bag.write('/a', 2, string('two'))  # the period has elapsed: this write flushes
     assert bag.pending_messages == 0
-    assert [m.log_time_ns for m in read_bag(path)] == [1, 2]
+    assert [m.log_time_ns for m in salvaged(path)] == [1, 2]
     assert metadata(path)['message_count'] == 2
     bag.write('/a', 3, string('three'))
     assert not bag.flush_if_due()
     time.sleep(0.06)
     assert bag.flush_if_due()  # a node's timer
-    assert len(list(read_bag(path))) == 3
+    assert len(salvaged(path)) == 3
     for i in range(4, 30):  # ~200 B each: the 4000 B chunk size triggers before the period
         bag.write('/a', i, string('x' * 190))
     assert 0 < bag.pending_messages < 26
     bag.flush()
-    assert len(list(read_bag(path))) == 29
+    assert len(salvaged(path)) == 29
     info = bag_info(path)
     assert not info['finished'] and info['message_count'] == 29
     assert info['metadata_message_count'] == 29 and info['truncated_bytes'] == 0
@@ -304,6 +316,7 @@ def test_chunks_reach_the_file_by_period_size_and_flush(tmp_path: Path) -> None:
     bag.flush()  # harmless after close
     info = bag_info(path)
     assert info['finished'] and info['message_counts'] == {'/a': 29}
+    assert len(list(read_bag(path))) == 29  # finished: it checks out
     assert info['types'] == {'/a': STRING} and info['messages_recovered'] == 0
 
 
@@ -436,8 +449,10 @@ def test_sigkilled_writer_leaves_a_readable_prefix_and_recover_finishes_it(
     log_time = dict(printed)
     last_printed = printed[-1][0]
 
-    # Read the unfinished bag directly: a contiguous prefix 0..k.
-    counters = [TS.deserialize_cdr(m.data, m.msgtype).header.stamp.sec for m in read_bag(bag)]
+    # Read the unfinished bag directly (salvage): a contiguous prefix 0..k.
+    counters = [TS.deserialize_cdr(m.data, m.msgtype).header.stamp.sec for m in salvaged(bag)]
+    with pytest.raises(BagError, match='unfinished'):
+        list(read_bag(bag))
     k = counters[-1]
     assert counters == list(range(k + 1))
     lost = list(range(k + 1, last_printed + 1))
@@ -471,6 +486,7 @@ def test_sigkilled_writer_leaves_a_readable_prefix_and_recover_finishes_it(
         assert summary.statistics.message_count == k + 1
         assert [m.header.stamp.sec for *_, m in mcap_reader.iter_decoded_messages()] == secs
     assert not recover(bag)['recovered']  # a finished bag is left alone
+    assert len(list(read_bag(bag))) == k + 1  # recovered: it checks out
 
 
 # --- truncation and bad input ------------------------------------------------------------------
@@ -501,14 +517,18 @@ def test_truncated_file_reads_as_a_prefix_and_recovers(
     size = round(fraction * the_mcap(reference).stat().st_size)
     with tempfile.TemporaryDirectory() as where:
         bag = cut_copy(reference, size, Path(where))
-        # A cut is not damage: no error at all (BagError is the only one ever allowed).
-        got = [(m.topic, m.log_time_ns) for m in read_bag(bag)]
+        # A cut file is damage: a BagError naming the file, unless salvaging, which reads
+        # the complete prefix (BagError is the only error ever allowed).
+        if size < the_mcap(reference).stat().st_size:
+            with pytest.raises(BagError, match=the_mcap(reference).name):
+                list(read_bag(bag))
+        got = [(m.topic, m.log_time_ns) for m in salvaged(bag)]
         assert got == full[: len(got)]
         info = bag_info(bag)
         assert info['message_count'] == len(got)
         result = recover(bag)
         assert result['finished'] and result['message_count'] == len(got)
-        assert [(m.topic, m.log_time_ns) for m in read_bag(bag)] == got
+        assert [(m.topic, m.log_time_ns) for m in read_bag(bag)] == got  # recovered: sound
         with Reader(bag) as reader:
             assert reader.message_count == len(got)
             assert [(c.topic, t) for c, t, _ in reader.messages()] == got
@@ -519,7 +539,9 @@ def test_cut_before_the_closing_magic_keeps_everything(
 ) -> None:
     reference, full = reference_bag
     bag = cut_copy(reference, the_mcap(reference).stat().st_size - 1, tmp_path)
-    assert [(m.topic, m.log_time_ns) for m in read_bag(bag)] == full
+    with pytest.raises(BagError, match='unfinished'):
+        list(read_bag(bag))
+    assert [(m.topic, m.log_time_ns) for m in salvaged(bag)] == full
     info = bag_info(bag)
     assert not info['finished'] and info['messages_recovered'] == len(full)
     assert recover(bag)['finished']

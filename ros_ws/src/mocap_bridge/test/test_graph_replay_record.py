@@ -11,10 +11,12 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
 from mocap_bridge.bag import read_bag
+from mocap_bridge.errors import BagCheckError, BagWarning
 from mocap_bridge.graph import NodeProcess, child_env, wait_until
 from mocap_bridge.readers import read_motion
 from mocap_bridge.trial import TrialEvent, description_digest
@@ -55,9 +57,11 @@ def start_graph(
     return record, replay
 
 
-def joint_messages(bag: Path) -> list[tuple[int, object]]:
+def joint_messages(bag: Path, *, salvage: bool = False) -> list[tuple[int, object]]:
+    """The human frames of a bag; ``salvage`` for a killed recorder's unfinished bag, which the
+    checked read refuses."""
     out = []
-    for message in read_bag(bag):
+    for message in read_bag(bag, salvage=salvage):
         if message.topic == '/human/joint_states':
             msg = TYPESTORE.deserialize_cdr(message.data, message.msgtype)
             out.append((message.log_time_ns, msg))
@@ -147,7 +151,10 @@ def test_sigkilled_recorder_leaves_a_readable_bag(tmp_path: Path, ros_domain: in
     finally:
         record.stop()
         replay.stop()
-    frames = joint_messages(bag_dir)
+    with pytest.raises(BagCheckError, match='unfinished'):
+        joint_messages(bag_dir)  # a killed recorder's bag is damage to a checked read
+    with pytest.warns(BagWarning):
+        frames = joint_messages(bag_dir, salvage=True)
     assert len(frames) > 100, 'about 2 s at 120 Hz were recorded before the kill'
     stamps = np.array([stamp_ns(m) for _, m in frames])
     assert np.all(np.diff(stamps) > 0)

@@ -110,11 +110,17 @@ def test_another_performers_description_is_not_carried_into_a_trial(tmp_path: Pa
     assert [m[2] for m in writers[0].messages] == [b's', b'new urdf']
 
 
-def test_existing_bag_folder_is_never_overwritten(tmp_path: Path) -> None:
+def test_a_trial_whose_bag_exists_is_refused_never_renamed(tmp_path: Path) -> None:
     (tmp_path / 'take_1_iter0').mkdir()
     recorder, writers = make_recorder(tmp_path)
+    said: list[str] = []
+    recorder.report = said.append
     recorder.on_event(event('start'), 'ev', 'std_msgs/msg/String', b's', 0)
-    assert writers[0].path.name == 'take_1_iter0_1'
+    assert writers == []  # no take_1_iter0_1 that nobody would look for
+    assert recorder.refused == [tmp_path / 'take_1_iter0']
+    assert len(said) == 1 and 'take_1_iter0: a bag of this name exists already' in said[0]
+    assert recorder.dropped == 1 and recorder.messages == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['take_1_iter0']
 
 
 def test_trial_event_round_trip_and_refusals() -> None:

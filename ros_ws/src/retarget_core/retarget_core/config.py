@@ -79,10 +79,15 @@ def _read_yaml(path: Path) -> Any:
             return yaml.safe_load(stream)
     except FileNotFoundError:
         raise RetargetConfigError(f'{path}: no such file') from None
-    except yaml.YAMLError as err:
+    except UnicodeDecodeError:
+        raise RetargetConfigError(f'{path}: not a text file (a YAML map expected)') from None
+    except OSError as err:
+        raise RetargetConfigError(f'{path}: cannot read it ({err.strerror or err})') from None
+    except yaml.YAMLError as err:  # one line: where, and what the parser found
         mark = getattr(err, 'problem_mark', None)
         where = f':{mark.line + 1}' if mark is not None else ''
-        raise RetargetConfigError(f'{path}{where}: not valid YAML: {err}') from None
+        problem = ' '.join(str(getattr(err, 'problem', None) or err).split())
+        raise RetargetConfigError(f'{path}{where}: not valid YAML ({problem})') from None
 
 
 # --- small validators -----------------------------------------------------------------------

@@ -8,7 +8,8 @@ for the singular-region interpolation. Output frames keep the input frames' stam
 Frames that arrive before the performer's URDF — or while the node still holds another
 performer's (a trial's start event names the one it needs by digest) — wait, up to
 ``hold_s``; older ones are dropped and counted. Frames with unknown, missing or duplicate
-joints, NaN, or stale stamps are dropped and counted (:mod:`mocap_bridge.joint_stream`).
+joints, NaN, values beyond the sanity range (|value| <= ``ros_io.MAX_ABS_HUMAN_CHANNEL``,
+m or rad), or stale stamps are dropped and counted (:mod:`mocap_bridge.joint_stream`).
 """
 
 from __future__ import annotations
@@ -73,10 +74,25 @@ class IkParams:
     publish_robot_description: bool = True
 
     def __post_init__(self) -> None:
-        for name in ('lookahead_s', 'kinematics_delay_s', 'idle_timeout_s', 'hold_s', 'rate_hz'):
+        checks = {
+            'lookahead_s': (0.0, False),
+            'kinematics_delay_s': (0.0, False),
+            'idle_timeout_s': (0.0, True),
+            'hold_s': (0.0, False),
+            'rate_hz': (0.0, True),
+        }
+        for name, (low, strict) in checks.items():
             value = getattr(self, name)
-            if not (value >= 0 and math.isfinite(value)) or (name == 'rate_hz' and value == 0):
-                raise RetargetConfigError(f'{name}: expected a finite number >= 0, got {value}')
+            if not (math.isfinite(value) and (value > low if strict else value >= low)):
+                raise RetargetConfigError(
+                    f'{name}: expected a finite number {">" if strict else ">="} {low:g}, '
+                    f'got {value}'
+                )
+        t = self.singular_threshold_deg
+        if not 0.0 < t < 45.0:
+            raise RetargetConfigError(
+                f'singular_threshold_deg: expected an angle in (0, 45) [deg], got {t}'
+            )
 
     def lookahead_frames(self, rate_hz: float) -> int:
         return max(0, math.ceil(self.lookahead_s * rate_hz - 1e-9))
@@ -193,7 +209,15 @@ class IkMapperNode(ros_io.StageNode):
 
     def _process(self, stamp: int, msg: Any) -> None:
         assert self.checker is not None and self.human is not None and self.stream is not None
-        q = self.checker.check(stamp, msg.name, msg.position)
+        q = ros_io.checked_frame(
+            self.checker,
+            stamp,
+            msg.name,
+            msg.position,
+            ros_io.MAX_ABS_HUMAN_CHANNEL,
+            'value',
+            'm/rad',
+        )
         if isinstance(q, Dropped):
             self.drop(q.reason, f'frame {stamp} ns: {q.detail}')
             return

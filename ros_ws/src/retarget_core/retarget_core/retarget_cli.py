@@ -55,7 +55,9 @@ def _parser() -> argparse.ArgumentParser:
         help='judge each run on its first N frames [frames] (default: the whole run); the '
         'ik_mapper node judges on its lookahead, so N = lookahead + 1 reproduces it',
     )
-    p.add_argument('--out', type=Path, required=True, help='output .npz')
+    p.add_argument(
+        '--out', type=Path, required=True, help="output file ('.npz' is added if missing)"
+    )
     return p
 
 
@@ -65,6 +67,25 @@ def main(argv: Sequence[str] | None = None) -> int:
     from mocap_bridge.errors import MocapBridgeError
     from mocap_bridge.readers import read_motion
 
+    # np.savez adds '.npz' to a name without it: the file written is the one reported
+    out = args.out if args.out.suffix == '.npz' else args.out.with_name(args.out.name + '.npz')
+    if args.out.is_dir() or out.is_dir():
+        print(f'{args.out}: is a folder; expected an output file name (.npz)', file=sys.stderr)
+        return 2
+    if not 0.0 < args.threshold_deg < 45.0:  # NaN fails too
+        print(
+            f'retarget: --threshold-deg: expected an angle in (0, 45) [deg], '
+            f'got {args.threshold_deg:g}',
+            file=sys.stderr,
+        )
+        return 2
+    if args.track_window is not None and args.track_window < 1:
+        print(
+            f'retarget: --track-window: expected an integer >= 1 [frames], '
+            f'got {args.track_window}',
+            file=sys.stderr,
+        )
+        return 2
     try:
         motion = read_motion(args.file, asf=args.asf)
         options = RetargetOptions(
@@ -87,9 +108,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f'{args.file}: {err}', file=sys.stderr)
         return 2
     try:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
+        out.parent.mkdir(parents=True, exist_ok=True)
         np.savez(
-            args.out,
+            out,
             names=np.array(result.names),
             t=motion.times,
             q=result.q,
@@ -107,7 +128,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             track_window=np.array(-1 if options.track_window is None else options.track_window),
         )
     except OSError as err:
-        print(f'{args.out}: cannot write: {err.strerror or err}', file=sys.stderr)
+        print(f'{out}: cannot write: {err.strerror or err}', file=sys.stderr)
         return 2
     sing = ', '.join(
         f'{g} {100 * f:.0f}%'
@@ -116,7 +137,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     print(
         f'{args.file}: {motion.frames} frames at {motion.rate_hz:g} Hz, map {smap.family}, '
-        f'{len(result.names)} joints of {robot.robot_map.name} -> {args.out}'
+        f'{len(result.names)} joints of {robot.robot_map.name} -> {out}'
         + (f' (singular periods: {sing})' if sing else '')
     )
     return 0

@@ -22,6 +22,7 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -68,6 +69,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         options = LearningOptions() if args.paper_rule else learning_options(args.params)
         start = time.perf_counter()
         trial = limited_trial(args.file, args.asf)
+        _output_folder(args.out)  # before the trials run, not after
         runs = learn(trial, args.iterations, options)
         wall = time.perf_counter() - start
         eight = [trial.names.index(j) for j in load_robot_config().assessment_joints]
@@ -80,7 +82,39 @@ def main(argv: Sequence[str] | None = None) -> int:
     ) as err:
         print(f'learn: {err}', file=sys.stderr)
         return 2
-    args.out.mkdir(parents=True, exist_ok=True)
+    try:
+        _write(args, trial, runs, options, wall, eight)
+    except OSError as err:
+        print(f'learn: {args.out}: cannot write ({err.strerror or err})', file=sys.stderr)
+        return 2
+    rms = ', '.join(f'{v:.4f}' for v in (rms_error(trial.q_desired, r.position) for r in runs))
+    print(f'{args.file.name}: rms_rad per iteration [{rms}] -> {args.out}')
+    return 0
+
+
+def _output_folder(out: Path) -> None:
+    """Create the output folder ``out``.
+
+    Raises:
+        LearningError: ``--out <path>: <why>`` if it is a file or cannot be created.
+    """
+    if out.exists() and not out.is_dir():
+        raise LearningError(f'--out {out}: is a file; expected a folder')
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise LearningError(f'--out {out}: cannot create the folder ({err.strerror})') from None
+
+
+def _write(
+    args: argparse.Namespace,
+    trial: Any,
+    runs: Sequence[Any],
+    options: LearningOptions,
+    wall: float,
+    eight: list[int],
+) -> None:
+    """``iteration_<k>.npz`` per run and ``summary.json`` into ``args.out``."""
     t = np.arange(len(trial.q_desired)) / trial.rate_hz
     for k, run in enumerate(runs):
         np.savez_compressed(
@@ -109,9 +143,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         'wall_s': round(wall, 3),
     }
     (args.out / 'summary.json').write_text(json.dumps(summary, indent=1) + '\n', encoding='utf-8')
-    rms = ', '.join(f'{v:.4f}' for v in summary['rms_rad'])
-    print(f'{args.file.name}: rms_rad per iteration [{rms}] -> {args.out}')
-    return 0
 
 
 if __name__ == '__main__':

@@ -7,7 +7,9 @@ again it publishes that feedforward, one frame per trial frame stamped in the ne
 time (zeros the first time), so the simulator matches each command with its torque.
 
 A trial is over at its end event once every frame it announced has been recorded, at the
-next trial's start, or ``idle_timeout_s`` after the last frame.
+next trial's start, or ``idle_timeout_s`` after the last frame. Frames with NaN, unknown or
+missing joints, or values beyond the sanity ranges (``ros_io.MAX_ABS_JOINT_ANGLE``,
+``MAX_ABS_JOINT_EFFORT``) are not learned from: counted, logged, and listed at exit.
 """
 
 from __future__ import annotations
@@ -54,8 +56,11 @@ class LearnerParams:
     idle_timeout_s: float = 1.0
 
     def __post_init__(self) -> None:
+        self.options  # noqa: B018  (LearningOptions checks the first four)
         if not (self.idle_timeout_s > 0 and math.isfinite(self.idle_timeout_s)):
-            raise LearningError(f'idle_timeout_s: expected > 0, got {self.idle_timeout_s}')
+            raise LearningError(
+                f'idle_timeout_s: expected a finite number > 0, got {self.idle_timeout_s}'
+            )
 
     @property
     def options(self) -> LearningOptions:
@@ -140,7 +145,9 @@ class LearnerNode(rclpy.node.Node):
                     f'({self.outside} so far; not learned from)'
                 )
             return
-        q = checker.check(stamp, msg.name, getattr(msg, field))
+        q = ros_io.checked_frame(
+            checker, stamp, msg.name, getattr(msg, field), ros_io.MAX_ABS_JOINT_ANGLE
+        )
         if isinstance(q, Dropped):
             self._drop(f'{into}_{q.reason}', f'{into} {stamp} ns: {q.detail}')
             return
@@ -155,6 +162,13 @@ class LearnerNode(rclpy.node.Node):
         i = trial.index(ros_io.stamp_ns(msg.header.stamp))
         if i is not None and not math.isnan(trial.position[i, 0]):
             effort = self.robot_checker.field(msg.name, msg.effort, 'efforts')
+            if not isinstance(effort, Dropped):
+                effort = (
+                    ros_io.out_of_range(
+                        effort, self.names, ros_io.MAX_ABS_JOINT_EFFORT, 'effort', 'N·m'
+                    )
+                    or effort
+                )
             if isinstance(effort, Dropped):
                 self._drop(f'effort_{effort.reason}', effort.detail)
             else:

@@ -64,11 +64,13 @@ class LearningOptions:
         if not (0.0 < self.gain < 2.0):
             raise LearningError(f'gain: expected 0 < gain < 2, got {self.gain}')
         if not (self.lowpass_hz >= 0.0 and math.isfinite(self.lowpass_hz)):
-            raise LearningError(f'lowpass_hz: expected >= 0, got {self.lowpass_hz}')
+            raise LearningError(
+                f'lowpass_hz: expected a finite number >= 0, got {self.lowpass_hz}'
+            )
         for key in ('actuator_lag_s', 'model_gain'):
             value = getattr(self, key)
             if not (value >= 0.0 and math.isfinite(value)):
-                raise LearningError(f'{key}: expected a number >= 0, got {value}')
+                raise LearningError(f'{key}: expected a finite number >= 0, got {value}')
 
 
 def _rate(x: FloatArray, rate_hz: float) -> FloatArray:

@@ -40,7 +40,6 @@ import time
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from functools import lru_cache
 from pathlib import Path
 from typing import Any, Literal
 
@@ -50,7 +49,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
-from mocap_bridge.bag import read_bag
+from mocap_bridge.bag import open_bag
+from mocap_bridge.errors import BagError
 
 from .assessment import lag_ms, rms_error
 from .errors import LearningError
@@ -116,6 +116,8 @@ class TrialRun:
         human: ``(N, H)`` the performer's joint values (``<segment>_<channel>``).
         human_description: the performer's URDF, or None.
         robot_description: the robot's URDF as recorded, or None.
+        salvaged: the bag's findings when it was read with ``salvage`` although it does not
+            check out (:meth:`mocap_bridge.bag.CheckedBag.warning`); None for a sound bag.
     """
 
     bag: Path
@@ -136,6 +138,7 @@ class TrialRun:
     human: FloatArray
     human_description: str | None
     robot_description: str | None
+    salvaged: str | None = None
 
     @property
     def frames(self) -> int:
@@ -186,13 +189,6 @@ class _JointFrame:
     effort: tuple[float, ...]
 
 
-@lru_cache(maxsize=1)
-def _typestore() -> Any:
-    from rosbags.typesys import Stores, get_typestore
-
-    return get_typestore(Stores.ROS2_JAZZY)
-
-
 def _is_bag(path: Path) -> bool:
     return path.is_dir() and ((path / 'metadata.yaml').is_file() or any(path.glob('*.mcap')))
 
@@ -223,8 +219,15 @@ def _table(
     names: Sequence[str],
     field: str,
     where: str,
+    finite: bool = True,
 ) -> FloatArray:
-    """``(N, len(names))`` values of ``field`` at ``stamps``, columns by joint name."""
+    """``(N, len(names))`` values of ``field`` at ``stamps``, columns by joint name.
+
+    Raises:
+        ReportError: a frame without a joint, or without a value per joint.
+        mocap_bridge.errors.BagError: (``finite``) a NaN or infinite value: the message names
+            ``where`` (bag and topic), the frame and the joint.
+    """
     out = np.empty((len(stamps), len(names)), dtype=np.float64)
     index_cache: dict[tuple[str, ...], list[int]] = {}
     for row, stamp in enumerate(stamps):
@@ -244,26 +247,41 @@ def _table(
                 f'in the frame at {stamp} ns'
             )
         out[row] = [values[c] for c in columns]
+    if finite and not np.all(np.isfinite(out)):
+        bad = np.argwhere(~np.isfinite(out))
+        row, col = (int(i) for i in bad[0])
+        raise BagError(
+            f'{where}: frame {row} (stamp {stamps[row]} ns): {field} of joint {names[col]!r} '
+            f'is {out[row, col]}; expected a finite number ({len(bad)} non-finite values)'
+        )
     return out
 
 
-def read_trial(bag: str | os.PathLike[str]) -> TrialRun:
+def read_trial(bag: str | os.PathLike[str], salvage: bool = False) -> TrialRun:
     """Read one bag: the stages' arrays matched by frame stamp, joints by name.
 
-    The label and iteration come from the folder name ``<label>_iter<k>``, else from the
-    bag's trial start event.
+    The bag goes through the checked reader (:func:`mocap_bridge.bag.open_bag`): one that does
+    not check out (cut, unfinished, counts, files, times or types that disagree with its
+    ``metadata.yaml``, a message that does not deserialize) is an error unless ``salvage``,
+    which reads its usable messages and keeps the findings in ``TrialRun.salvaged``. The
+    label and iteration come from the folder name ``<label>_iter<k>``, else from the bag's
+    trial start event.
+
+    Args:
+        bag: the bag folder.
+        salvage: report a bag that does not check out from its usable messages.
 
     Raises:
         ReportError: a needed topic without messages, a frame without a needed joint or
             field, no frame that every stage holds (each names the bag and the topic).
-        mocap_bridge.errors.BagError: not a bag, or a damaged one.
+        mocap_bridge.errors.BagError: not a bag, a damaged one (without ``salvage``), or a
+            non-finite value in a scored stage (naming the bag, topic, frame and joint).
     """
     path = Path(bag)
-    store = _typestore()
+    checked = open_bag(path, topics=(*_JOINT_TOPICS, *_STRING_TOPICS), salvage=salvage)
     frames: dict[str, dict[int, _JointFrame]] = {t: {} for t in _JOINT_TOPICS}
     strings: dict[str, list[str]] = {t: [] for t in _STRING_TOPICS}
-    for message in read_bag(path, topics=(*_JOINT_TOPICS, *_STRING_TOPICS)):
-        msg = store.deserialize_cdr(message.data, message.msgtype)
+    for message, msg in zip(checked.messages, checked.decoded, strict=True):
         if message.topic in frames:
             stamp = int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
             frames[message.topic][stamp] = _JointFrame(
@@ -291,7 +309,8 @@ def read_trial(bag: str | os.PathLike[str]) -> TrialRun:
     human_joints = frames[HUMAN][stamps[0]].names
 
     def table(topic: str, field: str = 'position', names: Sequence[str] = joints) -> FloatArray:
-        return _table(frames[topic], stamps, names, field, f'{path}: {topic}')
+        # the performer's values are drawn, not scored: a gap may be NaN there
+        return _table(frames[topic], stamps, names, field, f'{path}: {topic}', topic != HUMAN)
 
     feedforward = None
     if frames[FEEDFORWARD] and common <= set(frames[FEEDFORWARD]):
@@ -315,6 +334,7 @@ def read_trial(bag: str | os.PathLike[str]) -> TrialRun:
         human=table(HUMAN, names=human_joints),
         human_description=strings[HUMAN_DESCRIPTION][-1] if strings[HUMAN_DESCRIPTION] else None,
         robot_description=strings[ROBOT_DESCRIPTION][-1] if strings[ROBOT_DESCRIPTION] else None,
+        salvaged=checked.warning() if checked.findings else None,
     )
 
 
@@ -351,8 +371,13 @@ def _rate_hz(start: Mapping[str, Any] | None, stamps: Sequence[int]) -> float:
     return 1.0
 
 
-def load_run(directory: str | os.PathLike[str]) -> Run:
+def load_run(directory: str | os.PathLike[str], salvage: bool = False) -> Run:
     """Every bag of a run (:func:`find_bags`), grouped by trial label and iteration.
+
+    Args:
+        directory: the run directory (``DIR/bags/*``) or a folder of bag folders.
+        salvage: read bags that do not check out from their usable messages
+            (:func:`read_trial`).
 
     Raises:
         ReportError: see :func:`find_bags` and :func:`read_trial`; two bags of one trial
@@ -361,7 +386,7 @@ def load_run(directory: str | os.PathLike[str]) -> Run:
     bags = find_bags(directory)
     by_label: dict[str, dict[int, TrialRun]] = {}
     for bag in bags:
-        trial = read_trial(bag)
+        trial = read_trial(bag, salvage)
         iterations = by_label.setdefault(trial.label, {})
         if trial.iteration in iterations:
             raise ReportError(
@@ -670,6 +695,7 @@ def summarize(
         'rms_rad_eight': rms_eight,
         'lag_ms': lags,
         'bags': {a: [t.bag.name for t in run.trials[a]] for a in labels},
+        'salvaged': [t.salvaged for a in labels for t in run.trials[a] if t.salvaged],
     }
 
 
@@ -1068,6 +1094,10 @@ def write_html(summary: Mapping[str, Any], figures: Sequence[Path], path: Path) 
         f'<p>Bags: <code>{esc(str(summary["source"]))}</code>; {len(labels)} trials; '
         f'alignment <code>{esc(str(summary["align"]))}</code>; joints '
         f'{esc(", ".join(summary["joints"]))}.</p>',
+        *(
+            f'<p style="color:#b00">Salvaged (does not check out): {esc(text)}</p>'
+            for text in summary.get('salvaged', [])
+        ),
         '<h2>Error matrix (SPEC §2.5)</h2>',
         '<p>E[a, b] in tenths of rad²: mean over frames of the sum over the eight joints of '
         '(θ<sub>human,a</sub> − θ<sub>robot,b</sub>)², human = IK output (/retarget) of trial '
@@ -1152,11 +1182,29 @@ class Report:
     wall_s: float
 
 
+def _non_finite(value: object, where: str = 'summary') -> str | None:
+    """Where a JSON-ready value holds a NaN or infinity (e.g. ``"rms_rad['x'][1]"``)."""
+    if isinstance(value, float):
+        return None if math.isfinite(value) else f'{where} = {value}'
+    if isinstance(value, Mapping):
+        items: Sequence[tuple[object, object]] = list(value.items())
+    elif isinstance(value, list | tuple):
+        items = list(enumerate(value))
+    else:
+        return None
+    for key, item in items:
+        found = _non_finite(item, f'{where}[{key!r}]')
+        if found is not None:
+            return found
+    return None
+
+
 def make_report(
     directory: str | os.PathLike[str],
     align: Align = 'common',
     performer_regex: str = DEFAULT_PERFORMER_REGEX,
     filmstrip_all: bool = False,
+    salvage: bool = False,
 ) -> Report:
     """Read a run's bags and write ``DIR/report/``: index.html, summary.json and the figures.
 
@@ -1165,17 +1213,21 @@ def make_report(
         align: ``'common'`` (first ``min(Na, Nb)`` frames) or ``'dtw'``.
         performer_regex: how a trial label names its performer (:func:`performer_of`).
         filmstrip_all: a filmstrip for every trial (default: the first only).
+        salvage: report bags that do not check out from their usable messages; their
+            findings are in ``summary['salvaged']`` and on the page.
 
     Raises:
-        ReportError: see :func:`load_run` and :func:`summarize`.
-        mocap_bridge.errors.BagError: a damaged bag.
+        ReportError: see :func:`load_run` and :func:`summarize`; a number of the summary
+            that is not finite.
+        mocap_bridge.errors.BagError: a damaged bag (without ``salvage``), or a non-finite
+            value in a scored stage.
     """
     start = time.perf_counter()
     _performer_match('', performer_regex)  # a bad regex fails before the bags are read
     if align not in ALIGNS:
         raise ReportError(f'align: expected one of {ALIGNS}, got {align!r}')
     root = Path(directory)
-    run = load_run(root)
+    run = load_run(root, salvage)
     summary = summarize(run, align, performer_regex)
     out = root / 'report'
     out.mkdir(parents=True, exist_ok=True)
@@ -1194,6 +1246,9 @@ def make_report(
             stale.unlink()
     summary['figures'] = [f.name for f in figures]
     summary['wall_s'] = round(time.perf_counter() - start, 3)
+    bad = _non_finite(summary)
+    if bad is not None:
+        raise ReportError(f'{root}: summary.json: {bad} is not a finite number')
     (out / 'summary.json').write_text(
         json.dumps(summary, indent=1, allow_nan=False) + '\n', encoding='utf-8'
     )

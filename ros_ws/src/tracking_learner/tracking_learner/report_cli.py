@@ -1,12 +1,19 @@
-"""``report DIR [--align common|dtw] [--performer-regex R] [--filmstrip-all]``: a run's report.
+"""``report DIR [--align common|dtw] [--performer-regex R] [--filmstrip-all] [--salvage]``.
 
 Reads the bags of a run (``DIR/bags/<trial>_iter<k>/``, or ``DIR/<trial>_iter<k>/``) and
 writes ``DIR/report/``: ``index.html`` (the error matrix, its row counts, RMS per iteration
 and every figure), ``summary.json`` (the numbers) and the PNG figures (see
 :mod:`tracking_learner.report`). Prints where the report is.
 
-Errors — no bags, a bag without a needed topic (named with the bag), a bad option — are one
-line on stderr and exit status 2.
+Every bag goes through the checked reader (:func:`mocap_bridge.bag.open_bag`): a bag that
+does not check out (cut, unfinished, a file list that repeats or lacks a file, counts, times
+or types that disagree with its ``metadata.yaml``, a message that does not deserialize) is an
+error; ``--salvage`` reports it from its usable messages instead, with one warning line per
+such bag on stderr (and on the page).
+
+Errors — no bags, a bag without a needed topic or that does not check out (named with the
+bag, file and topic), a NaN in a scored stage (bag, topic, frame, joint), a bad option — are
+one line on stderr and exit status 2.
 """
 
 from __future__ import annotations
@@ -40,6 +47,11 @@ def _parser() -> argparse.ArgumentParser:
         action='store_true',
         help='a filmstrip for every trial (not only the first)',
     )
+    parser.add_argument(
+        '--salvage',
+        action='store_true',
+        help='report bags that do not check out from their usable messages (with a warning)',
+    )
     return parser
 
 
@@ -48,11 +60,18 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     args = _parser().parse_args(argv)
     try:
-        report = make_report(args.dir, args.align, args.performer_regex, args.filmstrip_all)
+        report = make_report(
+            args.dir, args.align, args.performer_regex, args.filmstrip_all, args.salvage
+        )
     except (ReportError, MocapBridgeError) as err:
-        print(f'report: {err}', file=sys.stderr)
+        print(f'report: {" ".join(str(err).split())}', file=sys.stderr)
+        return 2
+    except OSError as err:  # the report folder cannot be written
+        print(f'report: {err.filename or args.dir}: {err.strerror or err}', file=sys.stderr)
         return 2
     summary = report.summary
+    for text in summary.get('salvaged', []):
+        print(f'report: warning: {text}', file=sys.stderr)
     print(
         f'{len(summary["labels"])} trials, align {summary["align"]}: '
         f'{counts_sentence(summary)} ({report.wall_s:.1f} s)'

@@ -13,10 +13,18 @@ every stage holds every frame. One bag per trial and iteration lands in ``DIR/ba
 learned feedforward in ``DIR/feedforward/``, node logs in ``DIR/logs/``, and ``DIR/run.json``
 lists the trials with their RMS tracking error per iteration.
 
-Every process is stopped with SIGINT at the end and must exit 0. A node that dies, or a
-stage that loses frames, ends the run with exit code 1, naming the node and showing its log
-tail. Bad arguments, or a ``DIR`` whose ``bags/`` or ``feedforward/`` hold an earlier run's
-files: one line and exit code 2.
+Every process is stopped with SIGINT at the end and must exit 0. A node that dies, a stage
+that loses frames, a trial whose bag holds no frame or already exists, or a wait that times
+out (naming the trial and bag it waited for) ends the run with exit code 1, naming the node
+and showing its log tail; SIGINT ends it with 130, SIGTERM with 143. Bad arguments, a
+recorded trial bag that does not read (checked before the graph starts), two plays of the
+same trial and iteration, a ``DIR`` whose ``bags/`` or ``feedforward/`` hold an earlier run's
+files, or a graph of the project's nodes already running on the same ``ROS_DOMAIN_ID``: one
+line and exit code 2.
+
+The graph runs in a process group of its own (:class:`mocap_bridge.graph.ProcessGroup`,
+printed at the start and kept in ``run.json``): on every way out — an error, a timeout,
+SIGINT, SIGTERM — what the polite stop left of it is killed, so no process outlives the run.
 """
 
 from __future__ import annotations
@@ -26,9 +34,11 @@ import glob
 import json
 import math
 import os
+import signal
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -38,7 +48,16 @@ from rosbags.typesys import Stores, get_typestore
 
 from mocap_bridge import ros_io
 from mocap_bridge.bag import read_bag
-from mocap_bridge.graph import NodeProcess, NodeProcessError, child_env, clean_shm
+from mocap_bridge.errors import BagError
+from mocap_bridge.graph import (
+    NodeProcess,
+    NodeProcessError,
+    ProcessGroup,
+    child_env,
+    clean_shm,
+    executable,
+    running_executables,
+)
 from mocap_bridge.trial import TrialEvent, TrialRequest
 
 from . import graph_spec
@@ -89,8 +108,20 @@ class GraphFailed(Exception):
     """A node died, exited badly or a stage lost frames (the message says which)."""
 
 
+class Interrupted(BaseException):
+    """SIGTERM (or SIGINT) arrived: the run ends (the graph is stopped first)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
 def frames_of(bag: Path, topics: Sequence[str]) -> dict[str, list[object]]:
-    """The deserialized messages per topic of a bag."""
+    """The deserialized messages per topic of a bag.
+
+    Raises:
+        BagError: the bag does not read (names it).
+    """
     out: dict[str, list[object]] = {topic: [] for topic in topics}
     for message in read_bag(bag):
         if message.topic in out:
@@ -103,11 +134,19 @@ def check_bag(bag: Path) -> tuple[int, float]:
     of those frames and the RMS tracking error [rad].
 
     Raises:
-        GraphFailed: naming the topic that is short of frames.
+        GraphFailed: the bag does not read, holds no human frame, a topic is short of
+            frames, or the RMS error is not a number (each naming the bag).
     """
-    msgs = frames_of(bag, STAGE_TOPICS)
+    try:
+        msgs = frames_of(bag, STAGE_TOPICS)
+    except BagError as err:
+        raise GraphFailed(str(err)) from None
+    except Exception as err:  # content that does not deserialize
+        raise GraphFailed(f'{bag}: a message does not deserialize: {err}') from None
     stamps = {ros_io.stamp_ns(m.header.stamp) for m in msgs['/human/joint_states']}  # type: ignore[attr-defined]
     frames = len(msgs['/human/joint_states'])
+    if frames == 0:
+        raise GraphFailed(f'{bag}: /human/joint_states holds no frame (expected the trial)')
     for topic in STAGE_TOPICS:
         have = {ros_io.stamp_ns(m.header.stamp) for m in msgs[topic]}  # type: ignore[attr-defined]
         if len(have & stamps) < frames:
@@ -117,7 +156,81 @@ def check_bag(bag: Path) -> tuple[int, float]:
     }  # type: ignore[attr-defined]
     robot = [(ros_io.stamp_ns(m.header.stamp), m.position) for m in msgs['/db/joint_states']]  # type: ignore[attr-defined]
     pairs = [(command[s], q) for s, q in robot if s in command]
-    return frames, rms_error(np.array([c for c, _ in pairs]), np.array([q for _, q in pairs]))
+    error = rms_error(np.array([c for c, _ in pairs]), np.array([q for _, q in pairs]))
+    if not math.isfinite(error):
+        raise GraphFailed(f'{bag}: the RMS tracking error is {error} (expected a number)')
+    return frames, error
+
+
+#: The topics of a recorded trial bag that ``run_trials`` plays (``bag_replay``), and their types.
+PLAYED_TOPICS = {
+    f'/{topic}': ros_io.GRAPH_TOPICS[topic] for topic in graph_spec.BAG_REPLAY.publishes
+}
+
+
+def check_input_bag(bag: Path) -> TrialEvent:
+    """Read a recorded trial bag given to ``--trials`` through the checked reader, before
+    the graph starts: every message it plays must be of its topic's type and deserialize,
+    and it must hold frames and a trial start event. That event.
+
+    Raises:
+        LearningError: naming the bag (and the topic and message where it is at fault).
+    """
+    start: TrialEvent | None = None
+    frames = 0
+    counts: dict[str, int] = {}
+    try:
+        for message in read_bag(bag):
+            expected = PLAYED_TOPICS.get(message.topic)
+            if expected is None:
+                continue
+            n = counts[message.topic] = counts.get(message.topic, 0) + 1
+            where = f'{bag}: {message.topic} message {n}'
+            if message.msgtype != expected:
+                raise LearningError(f'{where}: expected {expected}, got {message.msgtype}')
+            try:
+                msg = TYPESTORE.deserialize_cdr(message.data, message.msgtype)
+                if message.topic == f'/{graph_spec.TRIAL_EVENTS}':
+                    event = TrialEvent.from_json(msg.data)
+                    if event.kind == 'start' and start is None:
+                        start = event
+            except LearningError:
+                raise
+            except Exception as err:  # damaged content: its CDR, or the event's JSON
+                raise LearningError(
+                    f'{where}: does not deserialize as {expected}: {err}'
+                ) from None
+            frames += message.topic == f'/{ros_io.HUMAN_JOINT_STATES}'
+    except BagError as err:
+        raise LearningError(str(err)) from None
+    if start is None:
+        raise LearningError(f'{bag}: no trial start event on /{graph_spec.TRIAL_EVENTS}')
+    if frames == 0:
+        raise LearningError(f'{bag}: /{ros_io.HUMAN_JOINT_STATES} holds no frame')
+    return start
+
+
+#: The magic bytes an MCAP file ends with once its writer has finished it.
+MCAP_MAGIC = b'\x89MCAP0\r\n'
+
+
+def bag_closed(bag: Path) -> bool:
+    """Whether the recorder has closed a trial's bag: every MCAP file of it is finished (ends
+    with the closing magic) and ``metadata.yaml`` was written after them (the writer rewrites
+    ``metadata.yaml`` as it goes, so its presence alone does not mean the bag is closed)."""
+    files = list(bag.glob('*.mcap'))
+    try:
+        written = (bag / 'metadata.yaml').stat().st_mtime_ns
+        for path in files:
+            if path.stat().st_mtime_ns > written:
+                return False
+            with path.open('rb') as stream:
+                stream.seek(-len(MCAP_MAGIC), os.SEEK_END)
+                if stream.read() != MCAP_MAGIC:
+                    return False
+    except OSError:  # not there yet, or shorter than the magic
+        return False
+    return bool(files)
 
 
 def request_channel(node: Any, on_status: Callable[[TrialRequest], object]) -> Any:
@@ -140,6 +253,9 @@ class Orchestrator:
     def __init__(self, options: RunOptions, env: dict[str, str]) -> None:
         self.options = options
         self.env = env
+        #: every process of the graph, the per-bag sources included, ends with it
+        self.group = ProcessGroup(grace_s=5.0)
+        self.source: NodeProcess | None = None  # a recorded bag's player, while it plays
         out = options.out
         self.bags, self.learned, self.logs = out / 'bags', out / 'feedforward', out / 'logs'
         lockstep = options.mode == 'lockstep'
@@ -159,6 +275,7 @@ class Orchestrator:
                 env=env,
                 params_files=[node.config()],
                 params=overrides.get(node.executable),
+                group=self.group,
             )
             for node in graph_spec.NODES
         ]
@@ -189,11 +306,13 @@ class Orchestrator:
 
     def start(self) -> None:
         import rclpy
+        from rclpy.signals import SignalHandlerOptions
 
         clean_shm()  # what processes killed in an earlier run left in /dev/shm
         for node in self.nodes:
             node.start()
-        rclpy.init()
+        # SIGINT and SIGTERM stay Python's (main's handlers): the graph is stopped first
+        rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
         self.probe = rclpy.create_node('run_trials')
         self.requests = request_channel(self.probe, self._status.append)
         endpoints = graph_spec.endpoints()
@@ -235,6 +354,7 @@ class Orchestrator:
             env=self.env,
             params_files=[node.config()],
             params=params,
+            group=self.group,
         )
 
     def _request(self, trial: Path, iteration: int) -> None:
@@ -250,10 +370,26 @@ class Orchestrator:
             raise GraphFailed(f'replay of {trial}: {answer.error}')
 
     def play(self, trial: Path, label: str, iteration: int) -> tuple[int, float]:
-        """Play one iteration of a trial; (frames, RMS tracking error [rad])."""
+        """Play one iteration of a trial; (frames, RMS tracking error [rad]).
+
+        Raises:
+            GraphFailed: naming the trial, its iteration and the bag.
+        """
+        bag = self.bags / f'{label}_iter{iteration}'
+        try:
+            return self._play(trial, label, bag, iteration)
+        except GraphFailed as err:
+            raise GraphFailed(f'{label} iteration {iteration} ({trial} -> {bag}): {err}') from None
+
+    def _play(self, trial: Path, label: str, bag: Path, iteration: int) -> tuple[int, float]:
+        if bag.exists():
+            # another source on the domain was recorded under this trial's name, or a
+            # trial was played twice: the recorder would refuse this one
+            raise GraphFailed(f'{bag} exists before its trial was played')
         if trial.is_dir():
-            source = self._source(trial).start()
+            self.source = source = self._source(trial).start()
             self._wait(lambda: not source.running(), f'{source.name} of {trial.name}')
+            self.source = None
             code = source.stop()
             if code != 0:
                 raise GraphFailed(
@@ -261,33 +397,34 @@ class Orchestrator:
                 )
         else:
             self._request(trial, iteration)
-        bag = self.bags / f'{label}_iter{iteration}'
         learned = self.learned / f'{label}_{iteration + 1}.npz'
-        self._wait(lambda: (bag / 'metadata.yaml').exists(), f'the bag {bag.name} to close')
+        self._wait(lambda: bag_closed(bag), f'the recorder to close {bag}')
         self._wait(learned.exists, f'the learner to learn from {bag.name}')
         return check_bag(bag)
 
     def stop(self) -> dict[str, int]:
+        """Stop every node (SIGINT; see :meth:`NodeProcess.stop`), then end what is left of
+        the process group; the nodes' exit codes (a bag's player that was still playing
+        included)."""
         import rclpy
 
-        codes = {node.name: node.stop() for node in self.nodes}
-        if self.probe is not None:
-            self.probe.destroy_node()
-            self.probe = None
-        rclpy.try_shutdown()
+        codes: dict[str, int] = {}
+        try:
+            for node in [*self.nodes, *([self.source] if self.source else [])]:
+                if node.process is not None:
+                    codes[node.name] = node.stop()
+            self.source = None
+            if self.probe is not None:
+                self.probe.destroy_node()
+                self.probe = None
+            rclpy.try_shutdown()
+        finally:
+            self.group.close()
         return codes
 
     def plays(self) -> list[tuple[Path, str, int]]:
-        """(source, trial label, iteration) in playing order: each motion file K + 1 times,
-        each recorded bag once (its label and iteration are its trial's)."""
-        out: list[tuple[Path, str, int]] = []
-        for trial in self.options.trials:
-            if trial.is_dir():
-                event = bag_trial(trial)
-                out.append((trial, event.trial, event.iteration))
-            else:
-                out.extend((trial, trial.stem, k) for k in range(self.options.iterations + 1))
-        return out
+        """(source, trial label, iteration) in playing order (see :func:`plays_of`)."""
+        return plays_of(self.options)
 
     def run(self) -> dict[str, list[float]]:
         """Every play; RMS tracking error per trial label, in iteration order."""
@@ -305,24 +442,50 @@ class Orchestrator:
         return results
 
 
+def plays_of(options: RunOptions) -> list[tuple[Path, str, int]]:
+    """(source, trial label, iteration) in playing order: each motion file K + 1 times,
+    each recorded bag once (its label and iteration are its trial's).
+
+    Raises:
+        LearningError: a recorded bag that does not read (see :func:`check_input_bag`),
+            or two sources of the same trial and iteration (one bag name for both).
+    """
+    out: list[tuple[Path, str, int]] = []
+    for trial in options.trials:
+        if trial.is_dir():
+            event = bag_trial(trial)
+            out.append((trial, event.trial, event.iteration))
+        else:
+            out.extend((trial, trial.stem, k) for k in range(options.iterations + 1))
+    seen: dict[tuple[str, int], Path] = {}
+    for trial, label, k in out:
+        if (label, k) in seen:
+            raise LearningError(
+                f'--trials: {seen[label, k]} and {trial} are both trial {label} iteration '
+                f'{k} (one bag, {label}_iter{k}, for both): give one of them'
+            )
+        seen[label, k] = trial
+    return out
+
+
 def bag_trial(bag: Path) -> TrialEvent:
     """The start event of a recorded trial bag.
 
     Raises:
-        LearningError: the bag holds no trial start event.
+        LearningError: the bag does not read, or holds no trial start event.
     """
-    for message in read_bag(bag):
-        if message.topic == f'/{graph_spec.TRIAL_EVENTS}':
-            event = TrialEvent.from_json(
-                TYPESTORE.deserialize_cdr(message.data, message.msgtype).data
-            )
-            if event.kind == 'start':
-                return event
-    raise LearningError(f'{bag}: no trial start event on /{graph_spec.TRIAL_EVENTS}')
+    return check_input_bag(bag)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, with its errors on one line (exit code 2)."""
+
+    def error(self, message: str) -> Any:
+        self.exit(2, f'{self.prog}: {message}\n')
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog='run_trials', description='Trials through the ROS graph with learning, recorded.'
     )
     parser.add_argument(
@@ -340,59 +503,161 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
+#: The executables whose processes make a graph of the project on a domain (and run_trials).
+GRAPH_EXECUTABLES = (
+    *((node.package, node.executable) for node in graph_spec.NODES),
+    (graph_spec.REPLAY.package, graph_spec.REPLAY.executable),
+    (graph_spec.BAG_REPLAY.package, graph_spec.BAG_REPLAY.executable),
+    ('tracking_learner', 'run_trials'),
+)
+
+
+def domain_of(env: dict[str, str]) -> int:
+    """The ROS domain of ``env`` (``ROS_DOMAIN_ID``; unset or empty: 0).
+
+    Raises:
+        LearningError: not a whole number.
+    """
+    text = env.get('ROS_DOMAIN_ID', '').strip() or '0'
+    if not text.isdigit():
+        raise LearningError(f'ROS_DOMAIN_ID: expected a whole number 0-232, got {text!r}')
+    return int(text)
+
+
+def check_domain_free(domain: int) -> None:
+    """Refuse a domain on which processes of the project's graph run already (an earlier
+    run's orphans would feed this run's recorder, or take its requests).
+
+    Raises:
+        LearningError: naming their pids and executables.
+    """
     try:
-        if args.iterations < 0:
-            raise LearningError(f'--iterations: expected >= 0, got {args.iterations}')
-        if not (args.rate_scale > 0):
-            raise LearningError(f'--rate-scale: expected > 0, got {args.rate_scale}')
-        options = RunOptions(
-            tuple(trial_files(args.trials)),
-            args.iterations,
-            args.out.resolve(),
-            args.mode,
-            args.rate_scale,
-            args.timeout,
+        paths = [executable(package, name) for package, name in GRAPH_EXECUTABLES]
+    except NodeProcessError as err:
+        raise LearningError(str(err)) from None
+    alive = running_executables(paths, domain)
+    if alive:
+        listed = ', '.join(f'pid {pid} ({name})' for pid, name in alive)
+        raise LearningError(
+            f'ROS_DOMAIN_ID {domain}: a graph of the project is running on it already: '
+            f'{listed}; stop it (kill {" ".join(str(pid) for pid, _ in alive)}) or choose '
+            'another ROS_DOMAIN_ID'
         )
-        for folder in ('bags', 'feedforward'):
-            old = options.out / folder
-            if old.is_dir() and any(old.iterdir()):
-                # the run waits for each trial's bag and learned feedforward to appear there,
-                # and a restarted learner would take an old run's feedforward: only this run's
-                raise LearningError(
-                    f'--out: {old} holds files of an earlier run: choose another folder or '
-                    'remove them'
-                )
+
+
+def _options(args: argparse.Namespace) -> RunOptions:
+    """The checked options of a run; its inputs read, its output folder made.
+
+    Raises:
+        LearningError: naming the argument (or the input bag) at fault.
+    """
+    if args.iterations < 0:
+        raise LearningError(f'--iterations: expected >= 0, got {args.iterations}')
+    if not (args.rate_scale > 0):
+        raise LearningError(f'--rate-scale: expected > 0, got {args.rate_scale}')
+    if not (math.isfinite(args.timeout) and args.timeout > 0):
+        raise LearningError(f'--timeout: expected a finite time > 0 [s], got {args.timeout}')
+    out = args.out.resolve()
+    if out.exists() and not out.is_dir():
+        raise LearningError(f'--out: {out} exists and is not a folder')
+    options = RunOptions(
+        tuple(trial_files(args.trials)),
+        args.iterations,
+        out,
+        args.mode,
+        args.rate_scale,
+        args.timeout,
+    )
+    # every recorded bag read through the checked reader, and no two plays of one trial
+    # and iteration (one bag name), before anything starts
+    plays_of(options)
+    for folder in ('bags', 'feedforward'):
+        old = out / folder
+        if old.is_dir() and any(old.iterdir()):
+            # the run waits for each trial's bag and learned feedforward to appear there,
+            # and a restarted learner would take an old run's feedforward: only this run's
+            raise LearningError(
+                f'--out: {old} holds files of an earlier run: choose another folder or remove them'
+            )
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise LearningError(f'--out: cannot make the folder {out}: {err.strerror}') from None
+    return options
+
+
+@contextmanager
+def _signals(handler: Callable[[int, Any], object]) -> Iterator[None]:
+    """SIGINT and SIGTERM go to ``handler`` inside (in the main thread; elsewhere nothing
+    changes); the previous handlers are restored after."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for sig, previous in old.items():
+            signal.signal(sig, previous)
+
+
+def _interrupt(signum: int, _: Any) -> None:
+    raise Interrupted(signum)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        args = _parser().parse_args(argv)
+    except SystemExit as done:  # --help (0), or a bad argument (2: one line said so)
+        return done.code if isinstance(done.code, int) else 2
+    env = child_env(None)
+    try:
+        options = _options(args)
+        check_domain_free(domain_of(env))
     except LearningError as err:
         print(f'run_trials: {err}', file=sys.stderr)
         return 2
-    options.out.mkdir(parents=True, exist_ok=True)
-    env = child_env(None, {'ROS_LOG_DIR': str(options.out / 'logs' / 'ros')})
-    orchestrator = Orchestrator(options, env)
+    env['ROS_LOG_DIR'] = str(options.out / 'logs' / 'ros')
     start = time.monotonic()
     code = 0
     results: dict[str, list[float]] = {}
-    try:
-        orchestrator.start()
-        print(
-            f'graph up ({len(orchestrator.nodes)} nodes, {options.mode} mode, domain '
-            f'{os.environ.get("ROS_DOMAIN_ID", "0")}); {len(options.trials)} trials × '
-            f'{options.iterations + 1}',
-            flush=True,
-        )
-        results = orchestrator.run()
-    except (GraphFailed, NodeProcessError) as err:
-        print(f'run_trials: {err}', file=sys.stderr)
-        code = 1
-    except KeyboardInterrupt:
-        print('run_trials: interrupted', file=sys.stderr)
-        code = 130
-    finally:
-        codes = orchestrator.stop()
+    codes: dict[str, int] = {}
+    late: list[int] = []  # signals that came while the graph was being stopped
+    orchestrator: Orchestrator | None = None
+    with _signals(_interrupt):
+        try:
+            orchestrator = Orchestrator(options, env)
+            print(
+                f'graph in process group {orchestrator.group.pgid} (domain {domain_of(env)})',
+                flush=True,
+            )
+            orchestrator.start()
+            print(
+                f'graph up ({len(orchestrator.nodes)} nodes, {options.mode} mode, domain '
+                f'{domain_of(env)}); {len(options.trials)} trials × {options.iterations + 1}',
+                flush=True,
+            )
+            results = orchestrator.run()
+        except (GraphFailed, NodeProcessError, LearningError) as err:
+            print(f'run_trials: {err}', file=sys.stderr)
+            code = 1
+        except (Interrupted, KeyboardInterrupt) as err:
+            signum = err.signum if isinstance(err, Interrupted) else signal.SIGINT
+            print(f'run_trials: interrupted ({signal.Signals(signum).name})', file=sys.stderr)
+            code = 128 + signum
+        finally:
+            # the graph's stop is not to be cut short by another signal
+            signal.signal(signal.SIGINT, lambda signum, _: late.append(signum))
+            signal.signal(signal.SIGTERM, lambda signum, _: late.append(signum))
+            if orchestrator is not None:
+                codes = orchestrator.stop()
+    if late and code == 0:
+        code = 128 + late[0]
     bad = {name: c for name, c in codes.items() if c != 0}
-    if bad:
-        for node in orchestrator.nodes:
+    if bad and orchestrator is not None:
+        for node in [*orchestrator.nodes]:
             if node.name in bad:
                 print(
                     f'run_trials: node {node.name} exited {bad[node.name]}:\n{node.log_tail()}',
@@ -406,10 +671,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         'rate_scale': options.rate_scale if math.isfinite(options.rate_scale) else 'inf',
         'rms_rad': results,
         'exit_codes': codes,
+        'process_group': orchestrator.group.last_pgid if orchestrator else None,
         'wall_s': round(time.monotonic() - start, 1),
     }
-    (options.out / 'run.json').write_text(json.dumps(summary, indent=1) + '\n', encoding='utf-8')
-    if code == 0:
+    text = json.dumps(summary, indent=1, allow_nan=False)  # a NaN error is a failure above
+    (options.out / 'run.json').write_text(text + '\n', encoding='utf-8')
+    if code == 0 and orchestrator is not None:
         print(f'{sum(map(len, results.values()))} trial runs recorded in {orchestrator.bags}')
     return code
 
