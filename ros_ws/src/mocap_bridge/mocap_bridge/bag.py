@@ -1890,6 +1890,27 @@ def open_bag(
     return checked
 
 
+def bag_closed(path: str | os.PathLike[str]) -> bool:
+    """Whether a bag's writer has closed it, cheaply (no read): every ``.mcap`` file in the
+    folder ends with the closing magic and ``metadata.yaml`` was written after them — the
+    writer rewrites ``metadata.yaml`` as it goes, so its presence alone says nothing. For a
+    poll while a recorder works; :func:`open_bag` then checks the bag in full."""
+    folder = Path(path)
+    files = list(folder.glob('*.mcap'))
+    try:
+        written = (folder / 'metadata.yaml').stat().st_mtime_ns
+        for mcap in files:
+            if not mcap.is_file() or mcap.stat().st_mtime_ns > written:
+                return False
+            with mcap.open('rb') as stream:
+                stream.seek(-len(_MAGIC), os.SEEK_END)
+                if stream.read() != _MAGIC:
+                    return False
+    except OSError:  # not there yet, or shorter than the magic
+        return False
+    return bool(files)
+
+
 def read_bag(
     path: str | os.PathLike[str],
     *,

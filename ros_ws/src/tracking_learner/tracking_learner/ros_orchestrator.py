@@ -33,7 +33,6 @@ import argparse
 import glob
 import json
 import math
-import os
 import signal
 import sys
 import time
@@ -44,11 +43,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from rosbags.typesys import Stores, get_typestore
 
 from mocap_bridge import ros_io
-from mocap_bridge.bag import read_bag
-from mocap_bridge.errors import BagError
+from mocap_bridge.bag import bag_closed, open_bag
+from mocap_bridge.errors import BagError, MocapBridgeError
 from mocap_bridge.graph import (
     NodeProcess,
     NodeProcessError,
@@ -63,8 +61,6 @@ from mocap_bridge.trial import TrialEvent, TrialRequest
 from . import graph_spec
 from .assessment import rms_error
 from .errors import LearningError
-
-TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
 #: Stages whose frames a trial's bag must hold in full (one per replayed frame).
 STAGE_TOPICS = (
@@ -116,16 +112,16 @@ class Interrupted(BaseException):
         self.signum = signum
 
 
-def frames_of(bag: Path, topics: Sequence[str]) -> dict[str, list[object]]:
-    """The deserialized messages per topic of a bag.
+def frames_of(bag: Path, topics: Sequence[str]) -> dict[str, list[Any]]:
+    """The deserialized messages per topic of a bag, read through the checked reader.
 
     Raises:
-        BagError: the bag does not read (names it).
+        BagError: the bag does not check out (names it, the file and the topic).
     """
-    out: dict[str, list[object]] = {topic: [] for topic in topics}
-    for message in read_bag(bag):
-        if message.topic in out:
-            out[message.topic].append(TYPESTORE.deserialize_cdr(message.data, message.msgtype))
+    checked = open_bag(bag, topics=topics)
+    out: dict[str, list[Any]] = {topic: [] for topic in topics}
+    for message, decoded in zip(checked.messages, checked.decoded, strict=True):
+        out[message.topic].append(decoded)
     return out
 
 
@@ -141,20 +137,18 @@ def check_bag(bag: Path) -> tuple[int, float]:
         msgs = frames_of(bag, STAGE_TOPICS)
     except BagError as err:
         raise GraphFailed(str(err)) from None
-    except Exception as err:  # content that does not deserialize
-        raise GraphFailed(f'{bag}: a message does not deserialize: {err}') from None
-    stamps = {ros_io.stamp_ns(m.header.stamp) for m in msgs['/human/joint_states']}  # type: ignore[attr-defined]
+    stamps = {ros_io.stamp_ns(m.header.stamp) for m in msgs['/human/joint_states']}
     frames = len(msgs['/human/joint_states'])
     if frames == 0:
         raise GraphFailed(f'{bag}: /human/joint_states holds no frame (expected the trial)')
     for topic in STAGE_TOPICS:
-        have = {ros_io.stamp_ns(m.header.stamp) for m in msgs[topic]}  # type: ignore[attr-defined]
+        have = {ros_io.stamp_ns(m.header.stamp) for m in msgs[topic]}
         if len(have & stamps) < frames:
             raise GraphFailed(f'{bag.name}: {topic} holds {len(have & stamps)} of {frames} frames')
     command = {
         ros_io.stamp_ns(m.header.stamp): m.position for m in msgs['/limits/velocity/joint_states']
-    }  # type: ignore[attr-defined]
-    robot = [(ros_io.stamp_ns(m.header.stamp), m.position) for m in msgs['/db/joint_states']]  # type: ignore[attr-defined]
+    }
+    robot = [(ros_io.stamp_ns(m.header.stamp), m.position) for m in msgs['/db/joint_states']]
     pairs = [(command[s], q) for s, q in robot if s in command]
     error = rms_error(np.array([c for c, _ in pairs]), np.array([q for _, q in pairs]))
     if not math.isfinite(error):
@@ -170,67 +164,34 @@ PLAYED_TOPICS = {
 
 def check_input_bag(bag: Path) -> TrialEvent:
     """Read a recorded trial bag given to ``--trials`` through the checked reader, before
-    the graph starts: every message it plays must be of its topic's type and deserialize,
-    and it must hold frames and a trial start event. That event.
+    the graph starts: the topics it plays must have their graph types, and it must hold
+    frames and a trial start event. That event.
 
     Raises:
         LearningError: naming the bag (and the topic and message where it is at fault).
     """
-    start: TrialEvent | None = None
-    frames = 0
-    counts: dict[str, int] = {}
     try:
-        for message in read_bag(bag):
-            expected = PLAYED_TOPICS.get(message.topic)
-            if expected is None:
-                continue
-            n = counts[message.topic] = counts.get(message.topic, 0) + 1
-            where = f'{bag}: {message.topic} message {n}'
-            if message.msgtype != expected:
-                raise LearningError(f'{where}: expected {expected}, got {message.msgtype}')
-            try:
-                msg = TYPESTORE.deserialize_cdr(message.data, message.msgtype)
-                if message.topic == f'/{graph_spec.TRIAL_EVENTS}':
-                    event = TrialEvent.from_json(msg.data)
-                    if event.kind == 'start' and start is None:
-                        start = event
-            except LearningError:
-                raise
-            except Exception as err:  # damaged content: its CDR, or the event's JSON
-                raise LearningError(
-                    f'{where}: does not deserialize as {expected}: {err}'
-                ) from None
-            frames += message.topic == f'/{ros_io.HUMAN_JOINT_STATES}'
+        checked = open_bag(bag, topics=PLAYED_TOPICS)
     except BagError as err:
         raise LearningError(str(err)) from None
+    for topic, expected in PLAYED_TOPICS.items():
+        got = checked.types.get(topic, expected)
+        if got != expected:
+            raise LearningError(f'{bag}: {topic}: expected {expected}, got {got}')
+    events = f'/{graph_spec.TRIAL_EVENTS}'
+    start: TrialEvent | None = None
+    for n, (message, msg) in enumerate(zip(checked.messages, checked.decoded, strict=True)):
+        if message.topic == events and start is None:
+            try:
+                event = TrialEvent.from_json(msg.data)
+            except MocapBridgeError as err:
+                raise LearningError(f'{bag}: {events} message {n + 1}: {err}') from None
+            start = event if event.kind == 'start' else None
     if start is None:
-        raise LearningError(f'{bag}: no trial start event on /{graph_spec.TRIAL_EVENTS}')
-    if frames == 0:
+        raise LearningError(f'{bag}: no trial start event on {events}')
+    if not checked.counts.get(f'/{ros_io.HUMAN_JOINT_STATES}'):
         raise LearningError(f'{bag}: /{ros_io.HUMAN_JOINT_STATES} holds no frame')
     return start
-
-
-#: The magic bytes an MCAP file ends with once its writer has finished it.
-MCAP_MAGIC = b'\x89MCAP0\r\n'
-
-
-def bag_closed(bag: Path) -> bool:
-    """Whether the recorder has closed a trial's bag: every MCAP file of it is finished (ends
-    with the closing magic) and ``metadata.yaml`` was written after them (the writer rewrites
-    ``metadata.yaml`` as it goes, so its presence alone does not mean the bag is closed)."""
-    files = list(bag.glob('*.mcap'))
-    try:
-        written = (bag / 'metadata.yaml').stat().st_mtime_ns
-        for path in files:
-            if path.stat().st_mtime_ns > written:
-                return False
-            with path.open('rb') as stream:
-                stream.seek(-len(MCAP_MAGIC), os.SEEK_END)
-                if stream.read() != MCAP_MAGIC:
-                    return False
-    except OSError:  # not there yet, or shorter than the magic
-        return False
-    return bool(files)
 
 
 def request_channel(node: Any, on_status: Callable[[TrialRequest], object]) -> Any:
