@@ -116,6 +116,26 @@ def test_a_bad_argument_is_one_line_and_exit_2(
     assert not (tmp_path / 'out' / 'logs').exists()  # no node was started
 
 
+@pytest.mark.parametrize(
+    ('name', 'text', 'expected'),
+    [
+        ('take.npz', 'PK', "unknown motion file extension '.npz'"),
+        ('empty.amc', '', 'expected an ASF skeleton'),
+        ('short.bvh', 'HIERARCHY\n', 'short.bvh:'),
+    ],
+)
+def test_a_motion_file_that_does_not_read_is_refused_before_the_graph_starts(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], name: str, text: str, expected: str
+) -> None:
+    (tmp_path / name).write_text(text)
+    out = tmp_path / 'out'
+    code, err = run_trials(capsys, '--trials', str(tmp_path / name), '--out', str(out))
+    assert code == 2, err
+    assert len(err) == 1 and err[0].startswith(f'run_trials: --trials: {tmp_path / name}:'), err
+    assert expected in err[0], err
+    assert not (out / 'logs').exists()  # no node was started
+
+
 @pytest.mark.parametrize('damage', ['wrong type', 'cut message', 'no frames'])
 def test_a_recorded_trial_bag_that_does_not_read_is_refused_before_the_graph_starts(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], damage: str
@@ -144,6 +164,7 @@ def test_two_sources_of_one_trial_and_iteration_are_refused(
     other = tmp_path / 'elsewhere' / AMC.name  # the same trial label, another file
     other.parent.mkdir()
     shutil.copy(AMC, other)
+    shutil.copy(ROOT / 'data/mocap/hdm05/asf/HDM_tr.asf', other.parent)  # it reads as a motion
     code, err = run_trials(capsys, '--trials', str(AMC), str(other), '--out', str(tmp_path / 'o'))
     assert code == 2, err
     assert len(err) == 1 and str(AMC) in err[0] and str(other) in err[0], err

@@ -49,6 +49,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--sample', action='store_true', help="make test's sample only")
     parser.add_argument('--group', action='append', default=[], help='group prefix (repeat)')
+    parser.add_argument('--case', action='append', default=[], help='case id prefix (repeat)')
     parser.add_argument('--domain', type=int, help='ROS_DOMAIN_ID (default: a free one)')
     parser.add_argument('--json', type=Path, help='also write one JSON line per case here')
     args = parser.parse_args()
@@ -57,6 +58,7 @@ def main() -> int:
         for c in all_cases()
         if (not args.sample or c.sample)
         and (not args.group or any(c.group.startswith(g) for g in args.group))
+        and (not args.case or any(c.id.startswith(k) for k in args.case))
     ]
     rows: list[dict[str, Any]] = []
     out = args.json.open('w') if args.json else None

@@ -47,6 +47,7 @@ finished file for the tools that need the summary (``rosbags``, ``mcap``'s seeki
 from __future__ import annotations
 
 import io
+import itertools
 import json
 import math
 import os
@@ -71,7 +72,7 @@ from mcap.exceptions import McapError
 from mcap.opcode import Opcode
 from mcap.reader import make_reader
 from mcap.records import Channel, Chunk, Footer, Header, Message, Metadata, Schema, Statistics
-from mcap.stream_reader import breakup_chunk
+from mcap.stream_reader import breakup_chunk, get_chunk_data_stream
 from mcap.writer import CompressionType, IndexType
 from mcap.writer import Writer as McapWriter
 
@@ -1136,9 +1137,15 @@ def _read_records(stream: IO[bytes], scan: _Scan) -> Iterator[Schema | Channel |
             record = _parse_record(opcode, body, path, offset) if wanted else None
             if isinstance(record, Chunk):
                 try:
-                    inner = breakup_chunk(record, validate_crc=True)
+                    _, size = get_chunk_data_stream(record, validate_crc=True)
+                    inner = breakup_chunk(record)
                 except Exception as err:  # zstd/lz4/crc/struct errors of a damaged chunk
                     raise BagError(f'{path}: corrupt chunk at byte {offset}: {err}') from None
+                if size != record.uncompressed_size:
+                    raise BagError(
+                        f'{path}: corrupt chunk at byte {offset}: it says '
+                        f'{record.uncompressed_size} bytes uncompressed, holds {size}'
+                    )
         except BagError as err:
             if not scan.skip_damage:
                 raise
@@ -1257,6 +1264,13 @@ def _parse_meta(meta_path: Path | str, info: Mapping[str, Any]) -> _Meta:
         BagError: a malformed entry; the message names ``metadata.yaml`` and the key.
     """
     where = str(meta_path)
+    version = info.get('version')
+    if not (_is_int(version) and 1 <= version <= METADATA_VERSION):
+        # a later rosbag2 may add what this reader would not check (or misread)
+        raise BagError(
+            f'{where}: version {version!r}; expected a rosbag2 metadata version 1-'
+            f'{METADATA_VERSION} (Jazzy writes {METADATA_VERSION})'
+        )
     items = info.get('topics_with_message_count')
     if items is None:
         items = []
@@ -1776,6 +1790,7 @@ def check_bag(
     decoded: list[Any] = []
     dropped = 0
     seen: dict[str, int] = {}
+    stamps: dict[str, list[tuple[int, int, int]]] = {}  # JointState topic -> (log, stamp, #)
     for scan, got in scans:
         bounds = ranges.get(scan.path)
         for channel, message in got:
@@ -1808,7 +1823,13 @@ def check_bag(
                 )
                 dropped += 1
                 continue
-            problem = _non_finite_joint(value) if msgtype == _JOINT_STATE else None
+            problem = None
+            if msgtype == _JOINT_STATE:
+                problem = _non_finite_joint(value)
+                stamp = value.header.stamp
+                stamps.setdefault(topic, []).append(
+                    (t, stamp.sec * 1_000_000_000 + stamp.nanosec, index)
+                )
             if problem is not None:
                 non_finite.setdefault(topic, _TopicTally()).add(
                     f'message {index} at {_ns_text(t)}: {problem}'
@@ -1818,6 +1839,18 @@ def check_bag(
             if wanted is None or topic in wanted:
                 messages.append(BagMessage(topic, msgtype, t, message.publish_time, data))
                 decoded.append(value)
+    for topic, frames in stamps.items():
+        # a stream's frames carry increasing header stamps in the order they were received
+        # (what the recorder logs); a frame that goes back in time is one no stage would use
+        frames.sort()
+        back = [(a, b) for a, b in itertools.pairwise(frames) if b[1] <= a[1]]
+        if back:
+            (log_a, _, first), (log_b, _, second) = back[0]
+            findings.append(
+                f'{prefix}topic {topic}: {_n(len(back), "frame")} whose header stamp is not '
+                f'later than the frame logged before it; first: message {second} (logged '
+                f'{_ns_text(log_b)}) after message {first} (logged {_ns_text(log_a)})'
+            )
     for topic, tally in outside.items():
         findings.append(
             f'{prefix}topic {topic}: {_n(tally.count, "message")} logged outside the '

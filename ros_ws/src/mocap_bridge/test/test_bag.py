@@ -574,12 +574,12 @@ def test_not_a_bag_is_a_bag_error_with_the_path(tmp_path: Path) -> None:
 
 def test_throughput(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     n = 20_000
-    payloads = [joint_state(i) for i in range(100)]
+    payloads = [joint_state(i) for i in range(n)]  # a stream: every stamp later than the last
     t0 = time.perf_counter()
     with BagWriter(tmp_path / 'fast') as bag:
         bag.add_topic('/human/joint_states', JOINT_STATE)
         for i in range(n):
-            bag.write('/human/joint_states', 1_000_000 * i, payloads[i % 100])
+            bag.write('/human/joint_states', 1_000_000 * i, payloads[i])
     written_s = time.perf_counter() - t0
     t0 = time.perf_counter()
     count = sum(1 for _ in read_bag(tmp_path / 'fast'))

@@ -357,3 +357,44 @@ def test_inspect_on_a_damaged_bag_describes_it_and_exits_2(
     assert inspect_main([str(fifo)]) == 2
     err = capsys.readouterr().err
     assert time.monotonic() - started < 10 and err.count('\n') == 1 and 'FIFO' in err
+
+
+# --- what the fuzz suite found after the first pass ---------------------------------------------
+
+
+def test_a_frame_whose_stamp_goes_back_is_damage(tmp_path: Path) -> None:
+    from rosbags.typesys import Stores, get_typestore
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+
+    def stamp_back(log_time: int, data: bytes) -> tuple[int, bytes]:
+        msg = store.deserialize_cdr(data, 'sensor_msgs/msg/JointState')
+        msg.header.stamp.sec -= 1  # a second before the frame logged before it
+        return log_time, bytes(store.serialize_cdr(msg, 'sensor_msgs/msg/JointState'))
+
+    bag = rewrite_bag(A, tmp_path / 'bag', edit=on_topic('/retarget/joint_states', 41, stamp_back))
+    text = strict_error(bag)
+    assert 'topic /retarget/joint_states: 1 frame whose header stamp is not later' in text
+    assert 'message 41' in text
+    messages, warning = salvaged(bag)
+    assert len(messages) == 556 and 'header stamp' in warning  # the frame is kept, said
+
+
+def test_a_metadata_version_this_reader_does_not_know_is_refused(tmp_path: Path) -> None:
+    bag = edit_metadata(copy_bag(A, tmp_path / 'bag'), lambda info: info.update(version=99))
+    with pytest.raises(BagError, match=r'metadata.yaml: version 99; expected .* 1-9'):
+        check_bag(bag)
+
+
+def test_a_chunk_whose_stated_size_lies_is_damage(tmp_path: Path) -> None:
+    bag = copy_bag(A, tmp_path / 'bag')
+    mcap = the_mcap(bag)
+    data = bytearray(mcap.read_bytes())
+    offset = 8  # past the magic: records of opcode u8 + length u64
+    while data[offset] != 0x06:  # the first chunk
+        offset += 9 + int.from_bytes(data[offset + 1 : offset + 9], 'little')
+    field = offset + 9 + 16  # after message_start_time and message_end_time
+    size = int.from_bytes(data[field : field + 8], 'little')
+    data[field : field + 8] = (size + 1).to_bytes(8, 'little')
+    mcap.write_bytes(bytes(data))
+    assert f'says {size + 1} bytes uncompressed, holds {size}' in strict_error(bag)
