@@ -56,6 +56,7 @@ from mocap_bridge.graph import (
     executable,
     running_executables,
 )
+from mocap_bridge.readers import read_motion
 from mocap_bridge.trial import TrialEvent, TrialRequest
 
 from . import graph_spec
@@ -529,8 +530,14 @@ def _options(args: argparse.Namespace) -> RunOptions:
         args.rate_scale,
         args.timeout,
     )
-    # every recorded bag read through the checked reader, and no two plays of one trial
-    # and iteration (one bag name), before anything starts
+    # every motion file read and every recorded bag read through the checked reader, and no
+    # two plays of one trial and iteration (one bag name), before anything starts
+    for trial in options.trials:
+        if not trial.is_dir():
+            try:
+                read_motion(trial)
+            except MocapBridgeError as err:
+                raise LearningError(f'--trials: {err}') from None
     plays_of(options)
     for folder in ('bags', 'feedforward'):
         old = out / folder
