@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -132,6 +133,33 @@ def _is_bag(path: str) -> bool:
     return target.suffix == '.mcap' or target.is_dir()
 
 
+def _number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'expected a number, got {text!r}') from None
+
+
+def _length_unit(text: str) -> float:
+    """``--length-unit``: metres per BVH file unit, finite and > 0 [m]."""
+    value = _number(text)
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(
+            f'expected metres per file unit, a finite number > 0 (0.01 for cm), got {text!r}'
+        )
+    return value
+
+
+def _max_gap(text: str) -> float:
+    """``--max-gap``: the longest C3D marker gap filled, >= 0 [s] (inf: every gap)."""
+    value = _number(text)
+    if not value >= 0:  # NaN fails
+        raise argparse.ArgumentTypeError(
+            f'expected a gap length >= 0 [s] (0: fill none, inf: fill all), got {text!r}'
+        )
+    return value
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='inspect', description=__doc__.splitlines()[0])
     parser.add_argument(
@@ -139,8 +167,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument('--asf', help="the AMC file's skeleton (default: found by file name)")
     parser.add_argument('--json', action='store_true', help='print JSON')
-    parser.add_argument('--length-unit', type=float, help='BVH: metres per file unit')
-    parser.add_argument('--max-gap', type=float, default=0.1, help='C3D: longest gap filled [s]')
+    parser.add_argument(
+        '--length-unit',
+        type=_length_unit,
+        help='BVH: metres per file unit, > 0 (default: inferred)',
+    )
+    parser.add_argument(
+        '--max-gap',
+        type=_max_gap,
+        default=0.1,
+        help='C3D: longest gap filled [s], >= 0 (inf: all)',
+    )
     args = parser.parse_args(argv)
     if _is_bag(args.file):
         return _inspect_bag(args.file, args.json)

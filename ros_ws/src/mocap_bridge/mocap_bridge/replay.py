@@ -38,7 +38,7 @@ class ReplayOptions:
         start_delay: wait before the first frame [s].
         iteration_pause: pause between iterations [s].
         trial: trial label ('' = the file's stem).
-        frame_id: ``header.frame_id`` of the joint states.
+        frame_id: ``header.frame_id`` of the joint states (a TF frame: not empty).
         wait_for_subscribers: wait until this many subscriptions match the joint-state and
             the description publishers before starting (0 = do not wait).
         wait_for_event_subscribers: the same for the trial-event publisher (every buffering
@@ -95,6 +95,11 @@ class ReplayOptions:
                 )
         if not self.max_gap_s >= 0:  # .inf = fill every gap
             raise ReplayOptionsError(f"parameter 'max_gap_s' must be >= 0, got {self.max_gap_s}")
+        if not self.frame_id.strip():  # TF has no frame without a name
+            raise ReplayOptionsError(
+                f"parameter 'frame_id': expected a TF frame name (e.g. 'world'), "
+                f'got {self.frame_id!r}'
+            )
 
 
 def frame_stamp_ns(t0_ns: int, index: int, rate_hz: float) -> int:

@@ -555,6 +555,30 @@ def _performer_match(label: str, regex: str) -> re.Match[str] | None:
         raise ReportError(f'performer regex {regex!r}: {err}') from None
 
 
+def check_performer_regex(regex: str, name: str = 'performer regex') -> re.Pattern[str]:
+    """The compiled performer regex of a report: it must compile and have a group 1 (the
+    performer's part of a trial label), else every label would be its own performer, or
+    the whole match everyone's, and the same-performer counts would be silently wrong.
+
+    Args:
+        regex: the regex.
+        name: what the message calls it (``--performer-regex`` on the command line).
+
+    Raises:
+        ReportError: ``<name> '<regex>': <what is wrong>``.
+    """
+    try:
+        pattern = re.compile(regex)
+    except re.error as err:
+        raise ReportError(f'{name} {regex!r}: not a valid regex ({err})') from None
+    if pattern.groups < 1:
+        raise ReportError(
+            f'{name} {regex!r}: expected a group 1 that captures the performer '
+            f'(e.g. {DEFAULT_PERFORMER_REGEX!r}), got no group'
+        )
+    return pattern
+
+
 def performer_of(label: str, regex: str = DEFAULT_PERFORMER_REGEX) -> str:
     """The performer of a trial: group 1 of ``regex`` on the label (the whole match if the
     regex has no group), else the label itself."""
@@ -1211,7 +1235,8 @@ def make_report(
     Args:
         directory: the run directory (``DIR/bags/*``) or a folder of bag folders.
         align: ``'common'`` (first ``min(Na, Nb)`` frames) or ``'dtw'``.
-        performer_regex: how a trial label names its performer (:func:`performer_of`).
+        performer_regex: how a trial label names its performer (:func:`performer_of`);
+            it must have a group 1 (:func:`check_performer_regex`).
         filmstrip_all: a filmstrip for every trial (default: the first only).
         salvage: report bags that do not check out from their usable messages; their
             findings are in ``summary['salvaged']`` and on the page.
@@ -1223,7 +1248,7 @@ def make_report(
             value in a scored stage.
     """
     start = time.perf_counter()
-    _performer_match('', performer_regex)  # a bad regex fails before the bags are read
+    check_performer_regex(performer_regex)  # a bad regex fails before the bags are read
     if align not in ALIGNS:
         raise ReportError(f'align: expected one of {ALIGNS}, got {align!r}')
     root = Path(directory)

@@ -23,7 +23,14 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from .report import ALIGNS, DEFAULT_PERFORMER_REGEX, ReportError, counts_sentence, make_report
+from .report import (
+    ALIGNS,
+    DEFAULT_PERFORMER_REGEX,
+    ReportError,
+    check_performer_regex,
+    counts_sentence,
+    make_report,
+)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -59,6 +66,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     from mocap_bridge.errors import MocapBridgeError
 
     args = _parser().parse_args(argv)
+    try:
+        check_performer_regex(args.performer_regex, '--performer-regex')
+    except ReportError as err:
+        print(f'report: {err}', file=sys.stderr)
+        return 2
     try:
         report = make_report(
             args.dir, args.align, args.performer_regex, args.filmstrip_all, args.salvage
