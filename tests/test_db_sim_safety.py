@@ -4,7 +4,8 @@ In both modes the ``db_sim`` node gets, at 120 Hz in real time: good frames, pos
 outside the range, velocity spikes and position jumps, NaN frames, and a 1 s silence. What
 it executes must stay inside the position limits; its log must count what it clamped (per
 reason) and dropped; during the silence the robot must hold still (live mode: the hold
-frames it publishes; lockstep: the first frame after the gap starts where the robot was).
+frames it publishes, in command time: every stamp past the last; lockstep: the first frame
+after the gap starts where the robot was).
 """
 
 from __future__ import annotations
@@ -116,20 +117,25 @@ def test_bad_commands_are_clamped_dropped_and_the_robot_holds(
     assert f'{FRAMES} frames in, ' in log
     assert f'{len(NAN_FRAMES)} dropped' in log and 'dropped (non_finite' in log
     assert re.search(r'holds [1-9]', log), log
-    commands = [m for _, m in received if ros_io.stamp_ns(m.header.stamp) < 10**12]
+    sent = {stamp for stamp, _ in stream}
+    commands = [m for _, m in received if ros_io.stamp_ns(m.header.stamp) in sent]
     assert len(commands) == FRAMES - len(NAN_FRAMES)  # one state per executed command
     before = FRAMES // 2 - 1 - len(NAN_FRAMES)  # the last command before the silence
     if mode == 'live':
-        # hold frames (stamped with the clock) while no command came: the robot stays put
+        # hold frames (command time run on by the robot's clock) while no command came: the
+        # robot stays put, and the stamps of all frames strictly increase
         hold = np.array(
             [
                 m.position
                 for t, m in received
-                if silence[0] + 0.3 < t < silence[1] and ros_io.stamp_ns(m.header.stamp) > 10**12
+                if silence[0] + 0.3 < t < silence[1]
+                and ros_io.stamp_ns(m.header.stamp) not in sent
             ]
         )
         assert len(hold) >= 20, len(hold)  # ~50 Hz for ~0.7 s
         assert np.ptp(hold, axis=0).max() < 0.01
+        stamps = np.array([ros_io.stamp_ns(m.header.stamp) for _, m in received])
+        assert np.all(np.diff(stamps) > 0), np.flatnonzero(np.diff(stamps) <= 0)
     else:
         # the silence was simulated as a hold: the next frame starts from where the robot was
         step = np.abs(commands[before + 1].position - np.asarray(commands[before].position))

@@ -309,6 +309,24 @@ def test_limit_refuses_damaged_trials(
     assert not (tmp_path / 'out.npz').exists()
 
 
+def test_limit_refuses_an_empty_input_and_a_binary_robot_config(
+    retargeted: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from limit_filters.limit_cli import main
+
+    empty = tmp_path / 'empty.npz'
+    empty.write_bytes(b'')  # was an EOFError traceback
+    assert main([str(empty), '--out', str(tmp_path / 'o.npz')]) == 2
+    assert one_line(capsys.readouterr().err).startswith(f'{empty}: not a readable npz file')
+    # was a UnicodeDecodeError traceback
+    code = main([str(retargeted), '--robot-config', str(retargeted), '--out', str(tmp_path / 'o')])
+    assert code == 2
+    assert one_line(capsys.readouterr().err).endswith(
+        f'{retargeted}: not a text file (a YAML robot description expected)'
+    )
+    assert not list(tmp_path.glob('o*'))
+
+
 def test_retarget_map_and_out(
     retargeted: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -11,7 +11,6 @@ must still keep every frame inside the limits.
 from __future__ import annotations
 
 import os
-import time
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +23,7 @@ from limit_filters.joint_limit_scaling import scale_trajectory
 from limit_filters.limits import ScalerOptions, VelocityOptions, load_robot_limits
 from limit_filters.velocity_limiting import limit_trajectory_velocity
 from mocap_bridge import ros_io
-from mocap_bridge.bag import read_bag
+from mocap_bridge.bag import bag_closed, read_bag
 from mocap_bridge.graph import NodeProcess, child_env, wait_until
 from mocap_bridge.readers import read_motion
 from retarget_core.retarget import retarget_motion
@@ -97,7 +96,9 @@ def run_graph(tmp_path: Path, domain: int, lookahead_s: float) -> Path:
     try:
         assert replay.wait(90) == 0, replay.log_tail()
         wait_until(lambda: (bag / 'metadata.yaml').exists(), 10, 'the trial bag')
-        time.sleep(2.0)  # the last stage flushes at the end event; the bag closes 0.5 s later
+        # the stages' flushes go out at the trial's pace (a 10 s lookahead: the whole trial,
+        # once per stage); the bag closes once every stream holds the trial
+        wait_until(lambda: bag_closed(bag), 30, 'the trial bag to close')
     finally:
         codes = {node.name: node.stop() for node in nodes}
     assert codes == {node.name: 0 for node in nodes}, '\n'.join(n.log_tail() for n in nodes)

@@ -52,7 +52,7 @@ from db_sim_robot.driver import LockstepDriver
 from db_sim_robot.safety import CommandGuard, Envelope
 from db_sim_robot.simulation import DBSimulation
 from mocap_bridge import ros_io
-from mocap_bridge.bag import read_bag
+from mocap_bridge.bag import bag_closed, read_bag
 from mocap_bridge.graph import NodeProcess, child_env
 from mocap_bridge.readers import read_motion
 from mocap_bridge.trial import TrialEvent, TrialRequest
@@ -199,7 +199,7 @@ class Graph:
         )
         assert all(s.ok for s in self.status), self.status
         bag = bags / f'{AMC.stem}_iter{iteration}'
-        self.spin_until((bag / 'metadata.yaml').exists, timeout, f'the bag {bag.name} to close')
+        self.spin_until(lambda: bag_closed(bag), timeout, f'the bag {bag.name} to close')
         self.spin(0.5)  # what the recorder got, the probe may still be taking
         return bag
 
@@ -399,14 +399,18 @@ def test_a_killed_stage_is_restarted_and_the_robot_holds_meanwhile(
 def test_a_killed_simulator_is_restarted_and_the_next_trial_runs_inside_the_limits(
     tmp_path: Path, ros_domain: int
 ) -> None:
-    watch = [COMMANDS, ros_io.TRIAL_EVENTS]
+    watch = ['db/joint_states', COMMANDS, ros_io.TRIAL_EVENTS]
     nodes, endpoints = run_trials_graph(tmp_path, ros_domain, watch)
     bags = tmp_path / 'bags'
     urdfs: list[str] = []
     with running(nodes, ros_domain, watch, endpoints) as graph:
         graph.request(AMC, 0)
         graph.wait_for_commands(0)
-        graph.spin(1.0)
+        # killed once it has run a good part of the trial: after a fixed 1 s the robot had
+        # sometimes answered only 2 commands (2 of 5 runs this session; cause not found)
+        graph.spin_until(
+            lambda: len(graph.frames('db/joint_states', 0)) > 100, STARTUP_S, 'robot frames'
+        )
         killed = graph.kill('db_sim')
         graph.spin(0.5)
         restarted = graph.restart('db_sim')

@@ -117,6 +117,7 @@ VALUES: dict[str, dict[str, tuple[str, ...]]] = {
         'robot_config_file': _PATH,
         'joints': (),
         'default_k_s': (*_NONNEG, 'huge'),  # 0 = the robot YAML's; stable below 0.686
+        'k_s_rate_hz': (*_POS, 'huge'),
         'k_s': (),
         'lookahead_s': (*_NONNEG, 'huge'),
         'rate_hz': (*_POS, 'huge'),

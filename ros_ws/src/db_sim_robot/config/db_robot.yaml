@@ -81,12 +81,50 @@ joint_groups:
   wrist: [L_WR, L_WFE, L_WAA, R_WR, R_WFE, R_WAA]
 
 # PROPOSAL for the limit_filters package: stiffness k_s [1/frame²] of the SPEC §2.3
-# critically damped velocity-limiting filter (damping 2 sqrt(k_s)). 0.2 gives a natural
-# frequency of sqrt(0.2) = 0.45 rad/frame (54 rad/s at 120 Hz). The discrete filter is stable
-# only for k_s < (2 sqrt(2) - 2)² = 0.686 (checked on load).
+# critically damped velocity-limiting filter (damping 2 sqrt(k_s)), quoted per frame at the
+# paper's 120 Hz. 0.2 gives a natural frequency of sqrt(0.2) = 0.45 rad/frame (54 rad/s); in
+# seconds its error decays with time constants 31.6 ms and 4.2 ms (poles 0.768 and 0.137 per
+# 1/120 s), and limit_filters keeps those time constants at any other frame rate (SPEC §2.6).
+# The discrete filter is stable only for k_s < (2 sqrt(2) - 2)² = 0.686 (checked on load);
+# rates other than 120 Hz need k_s <= 0.25 (both poles >= 0: a continuous-time equivalent).
 velocity_filter_k_s:
   trunk: 0.2
   neck: 0.2
   shoulder: 0.2
   elbow: 0.2
   wrist: 0.2
+
+# Acceleration limits [rad/s²], what a URDF <limit> cannot hold, in ros2_control's words
+# (its joint_limits parameters; SPEC §2.6). No DB figure is published and the paper gives
+# none, so they come from the model (db.urdf) and its effort limits: over 3000 random poses
+# inside the position limits (Pinocchio CRBA and gravity), the smallest acceleration a joint
+# reaches alone with the torque left after gravity, (effort - |g_i|) / M_ii, and with every
+# other joint able to hold against the coupling (|M_ji| a + |g_j| <= effort_j); then half of
+# that, leaving the other half of the torque to the servo's feedback and the learned
+# feedforward; the two sides share the smaller value; two significant digits, rounded down.
+# Smallest capabilities (N·m / kg·m²): trunk TR 58, TAA 25, TFE 23; neck HN 315, HT 334,
+# HR 1700; shoulder SFE 228, SAA 227, HR 697; elbow 590; wrist WR 14900, WFE 10500,
+# WAA 10100 (the hand's inertia is small: its limits never bind on human motion). Checked by
+# test_acceleration_limits.py; the velocity limiter enforces them, db_sim's guard counts any
+# command beyond them.
+joint_limits:
+  B_TR:  {has_acceleration_limits: true, max_acceleration: 29.0}
+  B_TAA: {has_acceleration_limits: true, max_acceleration: 12.0}
+  B_TFE: {has_acceleration_limits: true, max_acceleration: 11.0}
+  B_HN:  {has_acceleration_limits: true, max_acceleration: 150.0}
+  B_HT:  {has_acceleration_limits: true, max_acceleration: 160.0}
+  B_HR:  {has_acceleration_limits: true, max_acceleration: 850.0}
+  L_SFE: {has_acceleration_limits: true, max_acceleration: 110.0}
+  L_SAA: {has_acceleration_limits: true, max_acceleration: 110.0}
+  L_HR:  {has_acceleration_limits: true, max_acceleration: 340.0}
+  L_EB:  {has_acceleration_limits: true, max_acceleration: 290.0}
+  L_WR:  {has_acceleration_limits: true, max_acceleration: 7400.0}
+  L_WFE: {has_acceleration_limits: true, max_acceleration: 5200.0}
+  L_WAA: {has_acceleration_limits: true, max_acceleration: 5000.0}
+  R_SFE: {has_acceleration_limits: true, max_acceleration: 110.0}
+  R_SAA: {has_acceleration_limits: true, max_acceleration: 110.0}
+  R_HR:  {has_acceleration_limits: true, max_acceleration: 340.0}
+  R_EB:  {has_acceleration_limits: true, max_acceleration: 290.0}
+  R_WR:  {has_acceleration_limits: true, max_acceleration: 7400.0}
+  R_WFE: {has_acceleration_limits: true, max_acceleration: 5200.0}
+  R_WAA: {has_acceleration_limits: true, max_acceleration: 5000.0}

@@ -14,9 +14,27 @@ effort = the torque applied [N·m]; the robot's URDF is published on ``robot_des
   the replay speed.
 - ``mode: live`` — the physics runs on the node's clock at the physics rate with the latest
   command held, catching up with the clock ``live_tick_s`` after each command and every
-  ``live_tick_s`` after that; an output frame (the command's stamp) follows the first
-  physics step after each command, taken when the command arrives, and while the robot
-  holds, one every ``1 / hold_publish_hz`` (stamped now).
+  ``live_tick_s`` after that; an output frame follows the first physics step after each
+  command, taken when the command arrives, and while the robot holds, one every
+  ``1 / hold_publish_hz``.
+
+What a live stamp means: **command time**, the time base of the frames the robot is sent. A
+frame answering a command carries that command's stamp (the state the robot reached one physics
+step after the command came), so the recorder, the learner and ``run_trials`` pair robot frames
+with commands by stamp exactly as in lockstep. A hold frame carries the last command's stamp
+plus the robot's clock time since it began to hold (``stale_timeout_s`` after that command
+came): command time runs on with the robot's clock while no command comes, offset from it by
+the chain's latency. Before the first command there is no command time yet, and no hold frame
+(a source's stamps need not be the node's clock: a recorded bag is played with its own). So
+``db/joint_states`` stamps strictly increase: a hold frame is published only when its stamp is
+past the last one sent, and never within the stamps of a trial whose frames are still expected
+(from its start event until its frames are all answered): the trial's own commands fill that
+span — unless the robot has held for :data:`STALL_S` after the trial's commands had begun (the
+chain stalled), when its state goes out again. A command whose stamp is not past a hold frame
+already sent (a stream whose chain stalled mid-trial beyond its trial's announced frames, or
+without trial events, while its source ran on) still drives the robot and its frame is
+published (pairing by stamp needs it): that break of the order is logged and counted
+(``stamps_behind_hold``, in the log at exit).
 
 Feedforward frames are matched to commands by stamp (the learner stamps them in trial time).
 ``feedforward: wait`` (lockstep) holds each command until its feedforward frame is there, at
@@ -55,6 +73,15 @@ MODES = ('lockstep', 'live')
 FEEDFORWARD_MODES = ('off', 'optional', 'wait')
 
 
+#: Sanity bound of ``rate_hz`` [Hz]: more is no command rate (a typo, not a setting).
+MAX_RATE_HZ = 10_000.0
+#: A hold this long inside a trial's stamps [s] is a stall (a stage of the chain died or hangs),
+#: not the wait for the trial's next command: hold frames go out again, so the robot's state
+#: is seen while it holds (at the price of commands behind them when the chain comes back:
+#: published, counted as ``stamps_behind_hold``).
+STALL_S = 0.5
+
+
 @dataclass(frozen=True)
 class DBSimParams:
     """Parameters of the ``db_sim`` node.
@@ -63,7 +90,8 @@ class DBSimParams:
         mode: ``lockstep`` (physics per command frame, by stamps) or ``live`` (own clock).
         robot_description_file: the robot's URDF ('' = the DB's).
         robot_config_file: gains, lag, time step ('' = the DB's ``db_robot.yaml``).
-        rate_hz: nominal command rate [Hz]: lockstep gives a stream's first frame 1/rate.
+        rate_hz: nominal command rate [Hz]: lockstep gives a stream's first frame 1/rate; at
+            most :data:`MAX_RATE_HZ`.
         stale_timeout_s: without a command for this long the robot holds [s].
         feedforward: ``off``, ``optional`` or ``wait`` (see the module docstring).
         feedforward_timeout_s: longest wait for a command's feedforward [s].
@@ -100,7 +128,11 @@ class DBSimParams:
             raise DescriptionError(
                 f'feedforward: expected one of {FEEDFORWARD_MODES}, got {self.feedforward!r}'
             )
-        for key in ('rate_hz', 'stale_timeout_s', 'feedforward_timeout_s', 'live_tick_s'):
+        if not 0 < self.rate_hz <= MAX_RATE_HZ:  # NaN fails
+            raise DescriptionError(
+                f'rate_hz: expected 0 < rate_hz <= {MAX_RATE_HZ:g} [Hz], got {self.rate_hz}'
+            )
+        for key in ('stale_timeout_s', 'feedforward_timeout_s', 'live_tick_s'):
             value = getattr(self, key)
             if not (value > 0 and math.isfinite(value)):
                 raise DescriptionError(f'{key}: expected a finite number > 0, got {value}')
@@ -167,6 +199,12 @@ class DBSimNode(ros_io.StageNode):
             self.live = LiveDriver(self.sim, self.guard, p.stale_timeout_s)
             self._live_stamps: deque[int] = deque()
             self._last_hold_publish = 0.0
+            self._last_command_stamp: int | None = None
+            self._last_stamp_out: int | None = None  # the stamps sent strictly increase
+            self._window: tuple[int, int] | None = None  # the stamps of a trial under way
+            self._window_frames = 0  # and its frames
+            self._window_answered = False  # a command of that trial came
+            self.stamps_behind_hold = 0  # commands not past a hold frame sent (see above)
             self.tick = self.create_timer(p.live_tick_s, self._tick)
         if p.feedforward != 'off':
             self.create_subscription(
@@ -212,6 +250,8 @@ class DBSimNode(ros_io.StageNode):
         self._last_q = q
         self.frame_used(stamp)
         if self.params.mode == 'live':
+            self._last_command_stamp = stamp
+            self._window_answered = self._window is not None
             ff = self._take_feedforward(stamp)
             if self.live.command(time.monotonic(), stamp, q, qd, ff) and not self._live_stamps:
                 self._publish_state(stamp)
@@ -262,6 +302,13 @@ class DBSimNode(ros_io.StageNode):
 
     def on_trial_start(self, event: TrialEvent, early: int) -> None:
         self._trial_t0 = event.stamp_ns
+        if self.params.mode == 'live':  # no hold frame among this trial's stamps
+            self._window_frames = event.frames
+            self._window_answered = False  # no command of the trial yet
+            self._window = (
+                event.stamp_ns,
+                event.stamp_ns + round(event.frames / event.rate_hz * 1e9),
+            )
         self._ff_absent = False
         # feedforward of trials that are over is never used
         for stamp in [s for s in self.feedforward if s < event.stamp_ns]:
@@ -310,12 +357,47 @@ class DBSimNode(ros_io.StageNode):
             self._publish_state(self._live_stamps.popleft())
         rate = self.params.hold_publish_hz
         if self.live.holding and rate > 0 and now - self._last_hold_publish >= 1.0 / rate:
-            self._last_hold_publish = now
-            self._publish_state(self.get_clock().now().nanoseconds)
+            stamp = self._hold_stamp(now)
+            window = self._window
+            since = self.live.hold_since_s
+            # a stall: the trial's commands had begun, then none for STALL_S
+            stalled = self._window_answered and since is not None and now - since >= STALL_S
+            within = window is not None and window[0] <= stamp <= window[1] if stamp else False
+            if stamp is not None and (stalled or not within):
+                self._last_hold_publish = now
+                self._publish_state(stamp)
+
+    def _hold_stamp(self, now: float) -> int | None:
+        """A hold frame's stamp (command time, see the module docstring), or None while it
+        would not be past the last stamp sent."""
+        since = self.live.hold_since_s
+        if self._last_command_stamp is None or since is None:
+            return None  # no command time yet
+        stamp = self._last_command_stamp + round(max(0.0, now - since) * 1e9)
+        if self._last_stamp_out is not None and stamp <= self._last_stamp_out:
+            return None
+        return stamp
 
     def _publish_state(self, stamp: int) -> None:
+        if self._last_stamp_out is not None and stamp <= self._last_stamp_out:
+            self.stamps_behind_hold += 1  # published all the same: its command needs it
+            if self.stamps_behind_hold == 1 or self.stamps_behind_hold % 100 == 0:
+                self.get_logger().warning(
+                    f'command {stamp} ns is not past the hold frame {self._last_stamp_out} ns '
+                    f'sent ({self.stamps_behind_hold} so far): db/joint_states goes back'
+                )
+        self._last_stamp_out = max(stamp, self._last_stamp_out or stamp)
         s = self.live.state()
         self.publish_frame(stamp, self.names, s.position, s.velocity, s.effort)
+
+    def flush(self) -> None:
+        """The trial's frames are all answered: hold frames may take stamps past its last
+        command again. (An idle flush with frames still to come keeps the trial's stamps for
+        them: the stages before this one flush later, their idle timeouts are longer; hold
+        frames resume once their stamps pass the trial's last.)"""
+        if self.params.mode == 'live' and self._window is not None:
+            if self.trial_frames >= self._window_frames:
+                self._window = None
 
     # --- end ------------------------------------------------------------------------------
     def close(self) -> None:
@@ -324,6 +406,11 @@ class DBSimNode(ros_io.StageNode):
             f'safety: clamped {dict(self.guard.clamped)} '
             f'(per joint {dict(self.guard.clamped_joints)}), holds {driver.holds}, '
             f'feedforward missing {self.feedforward_missing}'
+            + (
+                f', stamps behind hold {behind}'
+                if (behind := getattr(self, 'stamps_behind_hold', 0))
+                else ''
+            )
         )
         super().close()
 

@@ -3,19 +3,23 @@
 ``urdf/db.urdf`` is the robot: the ROS ``robot_description``, and the file Pinocchio and
 MuJoCo both load (:func:`pinocchio_model`, :func:`mujoco_model`); no other model file exists.
 ``config/db_robot.yaml`` holds the servo gains, the actuator lag, the physics step, the
-assessment joints, the singular 3-DOF joints and the velocity-filter stiffness
-(:func:`load_robot_config`). Joint limits use ros2_control's names (:class:`JointLimits`),
-SI units throughout: [rad], [rad/s], [N·m], [s].
+assessment joints, the singular 3-DOF joints, the velocity-filter stiffness and the joints'
+acceleration limits (:func:`load_robot_config`). Joint limits use ros2_control's names
+(:class:`JointLimits`), SI units throughout: [rad], [rad/s], [rad/s²], [N·m], [s]. As in
+ros2_control, position, velocity and effort limits come from the URDF's ``<limit>`` (which
+has no acceleration attribute) and acceleration limits from a ``joint_limits`` parameter
+section (``has_acceleration_limits``, ``max_acceleration``); :func:`load_limits` merges both.
 
 Another robot comes in the same way: its URDF and a YAML of the same schema.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -100,6 +104,9 @@ class JointLimits:
         max_velocity: Speed limit, > 0 [rad/s] (prismatic: [m/s]).
         has_effort_limits: Whether ``max_effort`` applies.
         max_effort: Torque limit, > 0 [N·m] (prismatic: [N]).
+        has_acceleration_limits: Whether ``max_acceleration`` applies (default False: the
+            URDF has none; the robot YAML's ``joint_limits`` section sets it).
+        max_acceleration: Acceleration limit, > 0 [rad/s²] (prismatic: [m/s²]); inf: none.
     """
 
     name: str
@@ -110,13 +117,26 @@ class JointLimits:
     max_velocity: float
     has_effort_limits: bool
     max_effort: float
+    has_acceleration_limits: bool = False
+    max_acceleration: float = math.inf
 
     def __post_init__(self) -> None:
         where = f'joint {self.name!r}'
-        for flag in ('has_position_limits', 'has_velocity_limits', 'has_effort_limits'):
+        for flag in (
+            'has_position_limits',
+            'has_velocity_limits',
+            'has_effort_limits',
+            'has_acceleration_limits',
+        ):
             if not isinstance(getattr(self, flag), bool):
                 raise DescriptionError(f'{where}: {flag}: expected a bool')
-        for field in ('min_position', 'max_position', 'max_velocity', 'max_effort'):
+        for field in (
+            'min_position',
+            'max_position',
+            'max_velocity',
+            'max_effort',
+            'max_acceleration',
+        ):
             value = getattr(self, field)
             if not _is_number(value) or math.isnan(value):
                 raise DescriptionError(f'{where}: {field}: expected a number, got {value!r}')
@@ -131,6 +151,7 @@ class JointLimits:
         for field, flag in (
             ('max_velocity', 'has_velocity_limits'),
             ('max_effort', 'has_effort_limits'),
+            ('max_acceleration', 'has_acceleration_limits'),
         ):
             value = getattr(self, field)
             if not value > 0 or (getattr(self, flag) and not math.isfinite(value)):
@@ -238,23 +259,51 @@ def _chosen_joints(
 
 
 def load_limits(
-    urdf_path: str | Path | None = None, names: Sequence[str] | None = None
+    urdf_path: str | Path | None = None,
+    names: Sequence[str] | None = None,
+    config_path: str | Path | None = None,
 ) -> dict[str, JointLimits]:
-    """Joint limits from a URDF, as ros2_control reads them.
+    """Joint limits of a robot, as ros2_control reads them: the URDF, then ``joint_limits``.
 
     Revolute and prismatic joints have position limits ``lower``/``upper``; continuous joints
-    none. ``velocity`` and ``effort`` of 0 mean "no limit" (flag False, value inf).
+    none. ``velocity`` and ``effort`` of 0 mean "no limit" (flag False, value inf). The URDF
+    cannot hold acceleration limits; they come from the ``joint_limits`` section of the robot
+    YAML (ros2_control's parameter names ``has_acceleration_limits``, ``max_acceleration``).
 
     Args:
         urdf_path: The URDF (default :func:`description_path`).
         names: Only these joints (default: every actuated joint). Unknown names raise.
+        config_path: The robot YAML whose ``joint_limits`` apply (default: the DB's
+            :func:`config_path` when ``urdf_path`` is the default too; for another URDF,
+            none unless given: a YAML belongs to its URDF).
 
     Returns:
         Joint name → limits, ordered as the URDF lists its actuated joints.
 
     Raises:
-        DescriptionError: Malformed URDF or limits (names the file, joint and attribute).
+        DescriptionError: Malformed URDF, YAML or limits (names the file, joint and key).
     """
+    if config_path is None and urdf_path is None:
+        config_path = _package_file('config', CONFIG_FILE)
+    limits = _urdf_limits(urdf_path, names)
+    if config_path is not None:
+        yaml_path = Path(config_path)
+        extra = _joint_limits_section(_read_yaml(yaml_path).get('joint_limits', {}), yaml_path)
+        for joint, (has, value) in extra.items():
+            if joint in limits:
+                try:
+                    limits[joint] = replace(
+                        limits[joint], has_acceleration_limits=has, max_acceleration=value
+                    )
+                except DescriptionError as err:
+                    raise DescriptionError(f'{yaml_path}: joint_limits.{joint}: {err}') from None
+    return limits
+
+
+def _urdf_limits(
+    urdf_path: str | Path | None, names: Sequence[str] | None
+) -> dict[str, JointLimits]:
+    """Position, velocity and effort limits from the URDF's ``<limit>`` elements."""
     path, joints = _chosen_joints(urdf_path, names)
     limits: dict[str, JointLimits] = {}
     for name, kind, element in joints:
@@ -394,7 +443,10 @@ class RobotConfig:
         singularities: Group name → singular 3-DOF joint set.
         joint_groups: Group name → joints; every joint is in exactly one group.
         velocity_filter_k_s: Group name → stiffness k_s of the SPEC §2.3 velocity filter
-            [1/frame²] (a proposal for limit_filters).
+            [1/frame²], quoted at the paper's 120 Hz (a proposal for limit_filters, which
+            keeps the filter's response in seconds the same at other rates).
+        joint_limits: Joint name → (has_acceleration_limits, max_acceleration [rad/s²]):
+            what the URDF cannot hold, in ros2_control's words (optional section).
     """
 
     timestep: float
@@ -405,9 +457,11 @@ class RobotConfig:
     singularities: Mapping[str, SingularJointSet]
     joint_groups: Mapping[str, tuple[str, ...]]
     velocity_filter_k_s: Mapping[str, float]
+    joint_limits: Mapping[str, tuple[bool, float]] = dataclasses.field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        for name in ('gains', 'singularities', 'joint_groups', 'velocity_filter_k_s'):
+        names = ('gains', 'singularities', 'joint_groups', 'velocity_filter_k_s', 'joint_limits')
+        for name in names:
             object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
         object.__setattr__(self, 'assessment_joints', tuple(self.assessment_joints))
         _require(self.timestep, 'timestep', minimum=0.0, strict=True)
@@ -450,6 +504,14 @@ class RobotConfig:
                     f'velocity_filter_k_s.{group_name}: {k_s} makes the filter unstable, '
                     f'expected < {MAX_VELOCITY_FILTER_K_S:.4f}'
                 )
+
+        for joint in self.joint_limits:
+            if joint not in self.gains:
+                raise DescriptionError(f'joint_limits.{joint}: unknown joint (not in gains)')
+
+    def max_acceleration(self, joint: str) -> float:
+        """Acceleration limit [rad/s²] of ``joint`` (inf: none)."""
+        return self.joint_limits.get(joint, (False, math.inf))[1]
 
     def _check_known(self, key: str, joints: Sequence[str]) -> None:
         if len(set(joints)) != len(joints):
@@ -560,6 +622,58 @@ def _number(value: object, key: str) -> float:
     return float(value)
 
 
+def _read_yaml(path: Path) -> Any:
+    """The parsed YAML file, or :class:`DescriptionError` naming the file (and line)."""
+    try:
+        with path.open(encoding='utf-8') as stream:
+            return yaml.safe_load(stream)
+    except FileNotFoundError:
+        raise DescriptionError(f'{path}: no such file') from None
+    except UnicodeDecodeError:
+        raise DescriptionError(
+            f'{path}: not a text file (a YAML robot description expected)'
+        ) from None
+    except OSError as err:
+        raise DescriptionError(f'{path}: cannot read: {err.strerror}') from None
+    except yaml.YAMLError as err:
+        mark = getattr(err, 'problem_mark', None)
+        where = f':{mark.line + 1}' if mark is not None else ''
+        raise DescriptionError(f'{path}{where}: not valid YAML: {err}') from None
+
+
+#: Keys of a joint's entry in the YAML's ``joint_limits`` (ros2_control's parameter names).
+JOINT_LIMIT_KEYS = ('has_acceleration_limits', 'max_acceleration')
+
+
+def _joint_limits_section(
+    value: object, source: Path | str | None = None
+) -> dict[str, tuple[bool, float]]:
+    """Joint → (has_acceleration_limits, max_acceleration [rad/s²]) from ``joint_limits``.
+
+    A disabled limit is (False, inf) whatever its value, as in ros2_control.
+    """
+    where = f'{source}: ' if source is not None else ''
+    try:
+        section = _mapping({} if value is None else value, 'joint_limits')
+        out: dict[str, tuple[bool, float]] = {}
+        for joint, entry in section.items():
+            key = f'joint_limits.{joint}'
+            fields = _mapping(entry, key)
+            _keys(fields, key, JOINT_LIMIT_KEYS)
+            has = fields['has_acceleration_limits']
+            if not isinstance(has, bool):
+                raise DescriptionError(
+                    f'{key}.has_acceleration_limits: expected a bool, got {has!r}'
+                )
+            amax = fields['max_acceleration']
+            if has:
+                _require(amax, f'{key}.max_acceleration', minimum=0.0, strict=True)
+            out[joint] = (has, float(amax) if has else math.inf)
+    except DescriptionError as err:
+        raise DescriptionError(f'{where}{err}') from None
+    return out
+
+
 def robot_config_from_dict(
     data: object, joint_names: Sequence[str] | None = None, source: str = 'the URDF'
 ) -> RobotConfig:
@@ -575,7 +689,7 @@ def robot_config_from_dict(
             gains (names the key).
     """
     top = _mapping(data, 'the configuration')
-    _keys(top, '', _TOP_KEYS)
+    _keys(top, '', _TOP_KEYS, ('joint_limits',))
     gains: dict[str, JointGains] = {}
     for joint, entry in _mapping(top['gains'], 'gains').items():
         fields = _mapping(entry, f'gains.{joint}')
@@ -625,6 +739,7 @@ def robot_config_from_dict(
         singularities=singularities,
         joint_groups=groups,
         velocity_filter_k_s=k_s,
+        joint_limits=_joint_limits_section(top.get('joint_limits')),
     )
 
 
@@ -646,17 +761,9 @@ def load_robot_config(
             a wrong type, a bad value, or a joint without gains.
     """
     path = Path(path) if path is not None else config_path()
-    try:
-        with path.open(encoding='utf-8') as stream:
-            data = yaml.safe_load(stream)
-    except FileNotFoundError:
-        raise DescriptionError(f'{path}: no such file') from None
-    except yaml.YAMLError as err:
-        mark = getattr(err, 'problem_mark', None)
-        where = f':{mark.line + 1}' if mark is not None else ''
-        raise DescriptionError(f'{path}{where}: not valid YAML: {err}') from None
+    data = _read_yaml(path)
     urdf = Path(urdf_path) if urdf_path is not None else description_path()
-    joints = list(load_limits(urdf))
+    joints = list(_urdf_limits(urdf, None))
     try:
         config = robot_config_from_dict(data, joints, f'the URDF {urdf.name}')
     except DescriptionError as err:

@@ -159,6 +159,8 @@ class LiveDriver:
         self._last_command_s: float | None = None
         self._last_stamp_ns: int | None = None
         self.holding = True
+        #: clock time [s] the robot began to hold (None: it holds since its start)
+        self.hold_since_s: float | None = None
 
     def command(
         self, now_s: float, stamp_ns: int, q: FloatArray, qd: FloatArray, tau_ff: FloatArray
@@ -194,6 +196,7 @@ class LiveDriver:
             and now_s - self._last_command_s > self.stale_timeout_s
         ):
             self.holding = True
+            self.hold_since_s = self._last_command_s + self.stale_timeout_s
             self.holds += 1
             zero = np.zeros(len(sim.names))
             self._target = (sim.q, zero, sim.gravity_torque(sim.q))

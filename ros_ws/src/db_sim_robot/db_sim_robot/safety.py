@@ -6,6 +6,17 @@ the previous executed command to what the speed limit allows in the time between
 jump, a burst or the first command of a stream far from the robot's pose is approached at
 the speed limit, never taken at once). Every correction is counted per reason and joint. The
 tolerance only keeps rounding noise of an already limited stream from being counted.
+
+Acceleration limits (``max_acceleration``, SPEC §2.6) are *checked*, not enforced: the
+acceleration of a command is the change of its step velocity, ``(Δq_k/dt_k − Δq_{k−1}/dt_{k−1})
+/ dt_k`` over executed commands, and each one beyond the limit is counted per joint
+(:attr:`CommandGuard.exceeded`). The velocity limiter upstream enforces them. A guard that
+clipped each step into an acceleration window without planning ahead would not stop where
+a command stops (it overshoots and rings about the target, and cannot both keep the
+position range and the bound after a jump), so it keeps the position and speed guarantees
+and reports the acceleration ones. After :meth:`CommandGuard.restart` the first command's
+own velocity ``qd`` is the reference (a stream's first frame carries the velocity it arrives
+with); a command whose step the guard clamped restarts the reference the same way.
 """
 
 from __future__ import annotations
@@ -28,16 +39,27 @@ TOLERANCE = 1e-9
 STEP_TOLERANCE = 1e-6
 
 CLAMP_REASONS = ('position', 'velocity', 'step')
+#: What the guard checks and counts without changing the command.
+CHECK_REASONS = ('acceleration',)
 
 
 @dataclass(frozen=True)
 class Envelope:
-    """Position range [rad] and speed limit [rad/s] per joint, in one joint order."""
+    """Position range [rad], speed [rad/s] and acceleration [rad/s²] limits per joint, in one
+    joint order (``max_acceleration`` None: none)."""
 
     names: tuple[str, ...]
     lower: FloatArray
     upper: FloatArray
     max_velocity: FloatArray
+    max_acceleration: FloatArray | None = None
+
+    @property
+    def acceleration(self) -> FloatArray:
+        """``(J,)`` acceleration limits [rad/s²] (inf where none)."""
+        if self.max_acceleration is None:
+            return np.full(len(self.names), np.inf)
+        return self.max_acceleration
 
     def clip(self, q: FloatArray) -> FloatArray:
         """``q`` [rad] clipped into the position range (any leading shape)."""
@@ -56,6 +78,7 @@ class Envelope:
             np.array([lim.min_position for lim in chosen]),
             np.array([lim.max_position for lim in chosen]),
             np.array([lim.max_velocity for lim in chosen]),
+            np.array([lim.max_acceleration for lim in chosen]),
         )
 
 
@@ -71,11 +94,17 @@ class CommandGuard:
         self.envelope = envelope
         self.clamped: Counter[str] = Counter()  # frames clamped, per reason
         self.clamped_joints: Counter[str] = Counter()  # 'reason:joint' → frames
+        #: commands beyond a checked limit (``acceleration:joint`` → frames), not changed
+        self.exceeded: Counter[str] = Counter()
+        #: the largest |acceleration| / limit seen per joint (0 where no limit)
+        self.acceleration_ratio = np.zeros(len(envelope.names))
         self.last = envelope.clip(np.asarray(start, dtype=np.float64))
+        self._velocity: FloatArray | None = None  # step velocity of the last command [rad/s]
 
     def restart(self, q: Sequence[float] | FloatArray) -> None:
         """The next command's step is limited from ``q`` [rad] (the robot after a hold)."""
         self.last = self.envelope.clip(np.asarray(q, dtype=np.float64))
+        self._velocity = None
 
     def apply(self, q: FloatArray, qd: FloatArray, dt: float) -> tuple[FloatArray, FloatArray]:
         """The safe form of command ``(q, qd)`` arriving ``dt`` [s] after the last one.
@@ -87,16 +116,41 @@ class CommandGuard:
         env = self.envelope
         slack = TOLERANCE * (1.0 + np.abs(q))
         q_safe = env.clip(q)
-        self._count('position', np.abs(q_safe - q) > slack)
+        at_range = np.abs(q_safe - q) > slack
+        self._count('position', at_range)
         reach = env.max_velocity * max(dt, 0.0)
         step = q_safe - self.last
         limited = np.clip(step, -reach, reach)
-        self._count('step', np.abs(limited - step) > slack + STEP_TOLERANCE * reach)
+        at_step = np.abs(limited - step) > slack + STEP_TOLERANCE * reach
+        self._count('step', at_step)
         q_safe = self.last + limited
         qd_safe = env.clip_velocity(qd)
         self._count('velocity', np.abs(qd_safe - qd) > TOLERANCE * (1.0 + env.max_velocity))
+        self._check_acceleration(limited, qd_safe, dt, at_range | at_step)
         self.last = q_safe
         return q_safe, qd_safe
+
+    def _check_acceleration(
+        self, step: FloatArray, qd: FloatArray, dt: float, clamped: npt.NDArray[np.bool_]
+    ) -> None:
+        """Count the joints whose step velocity changed by more than ``max_acceleration · dt``
+        from the last command's (the reference restarts at a clamped or first command)."""
+        if dt <= 0.0 or self._velocity is None:  # a stream's first command: its own velocity
+            self._velocity = qd.copy()
+            return
+        velocity = step / dt
+        amax = self.envelope.acceleration
+        change = np.abs(velocity - self._velocity)
+        allowed = amax * dt
+        with np.errstate(invalid='ignore', divide='ignore'):
+            ratio = np.where(np.isfinite(amax) & ~clamped, change / allowed, 0.0)
+        self.acceleration_ratio = np.maximum(self.acceleration_ratio, ratio)
+        slack = STEP_TOLERANCE * (allowed + np.abs(velocity)) + TOLERANCE
+        beyond = (change > allowed + slack) & ~clamped
+        for j in np.flatnonzero(beyond):
+            self.exceeded[f'acceleration:{self.envelope.names[j]}'] += 1
+        # a clamped joint's executed step is not the stream's: its own velocity is the reference
+        self._velocity = np.where(clamped, qd, velocity)
 
     def _count(self, reason: str, mask: npt.NDArray[np.bool_]) -> None:
         if mask.any():

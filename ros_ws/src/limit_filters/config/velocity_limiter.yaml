@@ -7,10 +7,14 @@ velocity_limiter:
     joints: []                   # [] = every joint of the description
     default_k_s: 0.0             # [1/frame^2] 0 = the robot YAML's k_s per joint group
     k_s: []                      # per joint, e.g. ['L_SFE:0.3']
+    k_s_rate_hz: 120.0           # [Hz] the rate every k_s is quoted at (the paper's): the
+                                 # filter responds the same in seconds at any input rate
+                                 # (k_s 0.2: time constants 31.6 ms, 4.2 ms); k_s <= 0.25 then
     lookahead_s: 0.25            # [s] the latency this node adds
     rate_hz: 120.0               # [Hz] until a trial start event gives the rate
     idle_timeout_s: 1.0          # [s] flush the buffer after this long without input (more
                                  # than joint_limit_scaler's 0.75 s: its idle flush first)
     continue_across_trials: true # rate-limit a trial's start from the last frame sent; false:
                                  # each trial from its own first frame (the robot approaches it)
-    # joint_limits.<joint>.max_velocity: tighten a velocity limit [rad/s]
+    # joint_limits.<joint>.max_velocity: tighten a velocity limit [rad/s]; acceleration
+    # limits [rad/s²] are the robot YAML's joint_limits (db_robot.yaml)

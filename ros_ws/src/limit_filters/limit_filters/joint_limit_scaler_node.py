@@ -18,18 +18,30 @@ from .limits import ScalerOptions
 from .ros_limits import declare_limits, declare_robot
 from .streaming import StreamingJointLimitScaler
 
+#: Sanity bounds of the parameters (a value beyond them is a typo, not a setting). A margin
+#: above 1 would widen each side of an excursion by more than the excursion's own length (the
+#: blend would rescale frames far from any limit violation); SPEC §2.2's value is 0.2.
+MAX_MARGIN = 1.0
+#: A lookahead longer than this [s] delays the robot by as much.
+MAX_LOOKAHEAD_S = 10.0
+#: More than this [Hz] is no motion-capture rate.
+MAX_RATE_HZ = 10_000.0
+
 
 @dataclass(frozen=True)
 class ScalerParams:
     """Parameters of the node beyond the limits (see :class:`ScalerOptions`).
 
     Attributes:
-        margin: expansion margin of an excursion, fraction of its length.
+        margin: expansion margin of an excursion on each side, fraction of its length, at
+            most :data:`MAX_MARGIN` (SPEC §2.2 uses 0.2).
         default_mode: ``local``, ``global``, ``clamp`` or ``coupled``.
         modes: per-joint modes, entries ``JOINT:mode``.
         coupled_groups: joints scaled together, entries ``A,B,C``.
-        lookahead_s: lookahead [s] = the latency this node adds.
-        rate_hz: frame rate until a trial start event gives it [Hz].
+        lookahead_s: lookahead [s] = the latency this node adds, at most
+            :data:`MAX_LOOKAHEAD_S`.
+        rate_hz: frame rate until a trial start event gives it [Hz], at most
+            :data:`MAX_RATE_HZ`.
         recovery_s: streaming fallback recovery time [s].
         idle_timeout_s: flush the buffer after this long without input [s]; longer than the
             ik_mapper's (0.5 s), so that its idle flush reaches this node first.
@@ -57,6 +69,18 @@ class ScalerParams:
             raise LimitFiltersError(
                 f'idle_timeout_s: expected a finite number > 0, got {self.idle_timeout_s}'
             )
+        bounded = {  # name: (low, low excluded, sanity upper bound, unit)
+            'margin': (0.0, False, MAX_MARGIN, 'fraction of an excursion'),
+            'lookahead_s': (0.0, False, MAX_LOOKAHEAD_S, 's'),
+            'rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
+        }
+        for name, (low, strict, high, unit) in bounded.items():
+            value = getattr(self, name)
+            if not ((value > low if strict else value >= low) and value <= high):  # NaN fails
+                raise LimitFiltersError(
+                    f'{name}: expected {low:g} {"<" if strict else "<="} {name} <= {high:g} '
+                    f'[{unit}], got {value}'
+                )
         self.options(self.rate_hz)  # margin, default_mode, lookahead_s, rate_hz, recovery_s
 
     def options(self, rate_hz: float) -> ScalerOptions:

@@ -64,7 +64,13 @@ def _parser() -> argparse.ArgumentParser:
         help="a coupled group (repeatable); with --mode coupled and none given, the robot's "
         '3-DOF chains',
     )
-    parser.add_argument('--k-s', type=float, default=None, help='k_s of every joint [1/frame²]')
+    parser.add_argument(
+        '--k-s',
+        type=float,
+        default=None,
+        help="k_s of every joint [1/frame² at 120 Hz, the paper's rate: the same response in "
+        'seconds at any frame rate]',
+    )
     parser.add_argument('--rate', type=float, default=None, help='frame rate [Hz] (from t)')
     parser.add_argument('--robot-urdf', type=Path, default=None, help='URDF (default: DB)')
     parser.add_argument('--robot-config', type=Path, default=None, help='robot YAML (DB)')
@@ -89,8 +95,8 @@ def read_trial(path: Path) -> tuple[tuple[str, ...], FloatArray, FloatArray]:
             keys = set(data.files)
     except FileNotFoundError:
         raise LimitFiltersError(f'{path}: no such file') from None
-    except (OSError, ValueError) as err:
-        raise LimitFiltersError(f'{path}: not a readable npz file ({err})') from None
+    except (OSError, ValueError, EOFError) as err:  # EOFError: an empty file
+        raise LimitFiltersError(f'{path}: not a readable npz file ({err or "empty"})') from None
     for key in ('names', 't', 'q'):
         if key not in keys:
             raise LimitFiltersError(f'{path}: missing key {key!r} (expected names, t, q)')
@@ -225,8 +231,10 @@ def run(args: argparse.Namespace) -> str:
                 min_position=limits.min_position,
                 max_position=limits.max_position,
                 max_velocity=limits.max_velocity,
+                max_acceleration=limits.acceleration,
                 modes=np.array(modes),
                 k_s=velocity.k_s_vector(names),
+                k_s_rate_hz=np.float64(velocity.k_s_rate_hz),
                 margin=np.float64(scaler.margin),
                 rate_hz=np.float64(rate),
                 position_runs_above=position.runs_above,
@@ -239,6 +247,7 @@ def run(args: argparse.Namespace) -> str:
                 velocity_saturated=speed.saturated,
                 velocity_clamped=speed.clamped,
                 velocity_clamp_excess=speed.clamp_excess,
+                velocity_accelerated=speed.accelerated,
             )
     except OSError as err:
         raise LimitFiltersError(f'{args.out}: cannot write ({err.strerror})') from None
@@ -247,7 +256,8 @@ def run(args: argparse.Namespace) -> str:
         f'{int(position.segments.sum())} limit segments '
         f'(final clamp: {int(position.clamped.sum())} frames, largest '
         f'{float(position.clamp_excess.max()):.2g} rad); '
-        f'{int(speed.saturated.sum())} speed-limited frames '
+        f'{int(speed.saturated.sum())} speed-limited frames, '
+        f'{int(speed.accelerated.sum())} acceleration-limited '
         f'(position clamp: {int(speed.clamped.sum())} frames, largest '
         f'{float(speed.clamp_excess.max()):.2g} rad)'
     )

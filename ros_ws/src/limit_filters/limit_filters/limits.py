@@ -5,9 +5,12 @@ joint order, and :func:`reorder` is the one function that moves columns from one
 to another. Options are frozen dataclasses that validate themselves on construction and raise
 :class:`~limit_filters.errors.LimitFiltersError` naming the parameter.
 
-Units: positions [rad], velocities [rad/s], rates [Hz], times [s]; the velocity filter's
-stiffness ``k_s`` is per frame [1/frame²] as in SPEC §2.3. A disabled limit is ±inf, as in
-ros2_control.
+Units: positions [rad], velocities [rad/s], accelerations [rad/s²], rates [Hz], times [s];
+the velocity filter's stiffness ``k_s`` is per frame [1/frame²] as in SPEC §2.3, quoted at the
+paper's rate ``k_s_rate_hz`` (120 Hz): that pair is a constant of time (natural frequency
+``√k_s · 120`` rad/s; error time constants 31.6 ms and 4.2 ms at k_s = 0.2), and
+:func:`filter_gains` gives the per-frame gains that keep it at any frame rate (SPEC §2.6). A
+disabled limit is ±inf, as in ros2_control.
 """
 
 from __future__ import annotations
@@ -39,6 +42,13 @@ MAX_K_S = (2.0 * math.sqrt(2.0) - 2.0) ** 2
 #: Default stiffness of the velocity filter [1/frame²] (the DB configuration's proposal).
 DEFAULT_K_S = 0.2
 
+#: The rate at which k_s is quoted [Hz]: the paper's (Vicon, 120 Hz).
+REFERENCE_RATE_HZ = 120.0
+
+#: Largest k_s that carries to another frame rate: above 0.25 one pole of the filter is
+#: negative (it rings at the Nyquist frequency), which no continuous-time filter does.
+MAX_RATE_FREE_K_S = 0.25
+
 #: Sanity range of a joint angle that enters the filters [rad]: |q| <= 8π (four turns either
 #: way). Retargeted angles are not wrapped, so they may exceed ±π (the HDM05 and CMU takes the
 #: project carries stay within 14.4 rad, a basketball throw), but an angle beyond this is a
@@ -68,6 +78,8 @@ class JointLimitsLike(Protocol):
     @property
     def max_velocity(self) -> float: ...
 
+    # optional: has_acceleration_limits, max_acceleration [rad/s²] (read with getattr)
+
 
 def _frozen(values: Sequence[float] | FloatArray, size: int, key: str) -> FloatArray:
     array = np.array(values, dtype=np.float64)
@@ -91,16 +103,19 @@ class LimitArrays:
         min_position: ``(J,)`` lower position limits [rad] (−inf: none).
         max_position: ``(J,)`` upper position limits [rad] (+inf: none).
         max_velocity: ``(J,)`` speed limits, > 0 [rad/s] (+inf: none).
+        max_acceleration: ``(J,)`` acceleration limits, > 0 [rad/s²] (+inf: none; default
+            none for every joint).
 
     Raises:
         LimitFiltersError: Duplicate names, a wrong shape, NaN, an inverted range or a speed
-            limit that is not > 0 (names the joint).
+            or acceleration limit that is not > 0 (names the joint).
     """
 
     names: tuple[str, ...]
     min_position: FloatArray
     max_position: FloatArray
     max_velocity: FloatArray
+    max_acceleration: FloatArray | None = None
 
     def __post_init__(self) -> None:
         names = tuple(self.names)
@@ -112,7 +127,9 @@ class LimitArrays:
             twice = sorted({n for n in names if names.count(n) > 1})
             raise LimitFiltersError(f'names: joint {twice[0]!r} is listed twice')
         size = len(names)
-        for key in ('min_position', 'max_position', 'max_velocity'):
+        if self.max_acceleration is None:
+            object.__setattr__(self, 'max_acceleration', np.full(size, math.inf))
+        for key in ('min_position', 'max_position', 'max_velocity', 'max_acceleration'):
             object.__setattr__(self, key, _frozen(getattr(self, key), size, key))
         for j, name in enumerate(names):
             lo, hi, vmax = self.min_position[j], self.max_position[j], self.max_velocity[j]
@@ -124,6 +141,17 @@ class LimitArrays:
                 raise LimitFiltersError(f'joint {name!r}: position limits [{lo}, {hi}] are empty')
             if not vmax > 0:
                 raise LimitFiltersError(f'joint {name!r}: max_velocity: expected > 0, got {vmax}')
+            amax = self.acceleration[j]
+            if not amax > 0:
+                raise LimitFiltersError(
+                    f'joint {name!r}: max_acceleration: expected > 0, got {amax}'
+                )
+
+    @property
+    def acceleration(self) -> FloatArray:
+        """``(J,)`` acceleration limits [rad/s²] (+inf: none)."""
+        assert self.max_acceleration is not None  # set in __post_init__
+        return self.max_acceleration
 
     @property
     def size(self) -> int:
@@ -142,6 +170,7 @@ class LimitArrays:
             self.min_position[index],
             self.max_position[index],
             self.max_velocity[index],
+            self.acceleration[index],
         )
 
 
@@ -207,8 +236,9 @@ def limit_arrays(
 
     Args:
         limits: Joint name → limits (``has_position_limits``, ``min_position``,
-            ``max_position`` [rad], ``has_velocity_limits``, ``max_velocity`` [rad/s]); a
-            disabled limit becomes ±inf whatever its value.
+            ``max_position`` [rad], ``has_velocity_limits``, ``max_velocity`` [rad/s], and if
+            present ``has_acceleration_limits``, ``max_acceleration`` [rad/s²]); a disabled
+            limit becomes ±inf whatever its value.
         names: The joint order wanted (default: the mapping's order).
 
     Returns:
@@ -221,13 +251,17 @@ def limit_arrays(
     missing = [name for name in order if name not in limits]
     if missing:
         raise LimitFiltersError(f'names: no limits for joint {", ".join(map(repr, missing))}')
-    lo, hi, vmax = [], [], []
+    lo, hi, vmax, amax = [], [], [], []
     for name in order:
         limit = limits[name]
         lo.append(float(limit.min_position) if limit.has_position_limits else -math.inf)
         hi.append(float(limit.max_position) if limit.has_position_limits else math.inf)
         vmax.append(float(limit.max_velocity) if limit.has_velocity_limits else math.inf)
-    return LimitArrays(order, np.array(lo), np.array(hi), np.array(vmax))
+        has_acceleration = getattr(limit, 'has_acceleration_limits', False)
+        amax.append(
+            float(getattr(limit, 'max_acceleration', math.inf)) if has_acceleration else math.inf
+        )
+    return LimitArrays(order, np.array(lo), np.array(hi), np.array(vmax), np.array(amax))
 
 
 # --- options ----------------------------------------------------------------------------------
@@ -375,7 +409,12 @@ class VelocityOptions:
         default_k_s: Stiffness of a joint not in ``k_s`` [1/frame²], 0 < k_s < :data:`MAX_K_S`.
         k_s: Joint name → stiffness k_s [1/frame²] (damping 2√k_s: critically damped).
         lookahead_s: Streaming lookahead [s] (0.25).
-        rate_hz: Frame rate f [Hz] (120): the speed limit per frame is max_velocity / f.
+        rate_hz: Frame rate f [Hz] (120): the speed limit per frame is max_velocity / f, the
+            acceleration limit max_acceleration / f².
+        k_s_rate_hz: The rate at which ``k_s`` is quoted [Hz] (120, the paper's). At
+            ``rate_hz == k_s_rate_hz`` the filter is SPEC §2.3's exactly; at another rate
+            its gains are those of :func:`filter_gains` (the same response in seconds), which
+            needs k_s <= :data:`MAX_RATE_FREE_K_S`.
 
     Raises:
         LimitFiltersError: Naming the parameter (e.g. ``k_s.L_SFE``).
@@ -385,6 +424,7 @@ class VelocityOptions:
     k_s: Mapping[str, float] = field(default_factory=dict)
     lookahead_s: float = 0.25
     rate_hz: float = 120.0
+    k_s_rate_hz: float = REFERENCE_RATE_HZ
 
     def __post_init__(self) -> None:
         object.__setattr__(self, 'default_k_s', _stiffness(self.default_k_s, 'default_k_s'))
@@ -400,11 +440,30 @@ class VelocityOptions:
             self, 'lookahead_s', _number(self.lookahead_s, 'lookahead_s', 0.0, strict=False)
         )
         object.__setattr__(self, 'rate_hz', _number(self.rate_hz, 'rate_hz', 0.0, strict=True))
+        object.__setattr__(
+            self, 'k_s_rate_hz', _number(self.k_s_rate_hz, 'k_s_rate_hz', 0.0, strict=True)
+        )
+        if self.rate_hz != self.k_s_rate_hz:
+            for key, value in (('default_k_s', self.default_k_s), *self._joint_k_s()):
+                if value > MAX_RATE_FREE_K_S:
+                    raise LimitFiltersError(
+                        f'{key}: {value} rings at the Nyquist frequency and cannot carry from '
+                        f'{self.k_s_rate_hz:g} Hz to {self.rate_hz:g} Hz, expected <= '
+                        f'{MAX_RATE_FREE_K_S}'
+                    )
+
+    def _joint_k_s(self) -> list[tuple[str, float]]:
+        return [(f'k_s.{joint}', value) for joint, value in self.k_s.items()]
 
     @property
     def lookahead_frames(self) -> int:
         """The lookahead L [frames] (see :func:`lookahead_frames`)."""
         return lookahead_frames(self.lookahead_s, self.rate_hz)
+
+    def gains(self, names: Sequence[str]) -> tuple[FloatArray, FloatArray]:
+        """``(stiffness, damping)`` per frame at ``rate_hz``, each ``(len(names),)``: the gains
+        of the filter's step (:func:`filter_gains` of :meth:`k_s_vector`)."""
+        return filter_gains(self.k_s_vector(names), self.rate_hz, self.k_s_rate_hz)
 
     def k_s_vector(self, names: Sequence[str]) -> FloatArray:
         """``(len(names),)`` stiffness per joint [1/frame²], in the order ``names``.
@@ -416,6 +475,51 @@ class VelocityOptions:
         if unknown:
             raise LimitFiltersError(f'k_s.{unknown[0]}: no such joint in {list(names)}')
         return np.array([self.k_s.get(name, self.default_k_s) for name in names], dtype=np.float64)
+
+
+def filter_gains(
+    k_s: npt.ArrayLike, rate_hz: float, k_s_rate_hz: float = REFERENCE_RATE_HZ
+) -> tuple[FloatArray, FloatArray]:
+    """Per-frame gains at ``rate_hz`` of the SPEC §2.3 filter whose k_s is quoted at
+    ``k_s_rate_hz``: the same response in seconds at any frame rate (SPEC §2.6).
+
+    The filter's step is ``θ̇_F ← θ̇_F + d (θ̇ − θ̇_F) + k (θ − θ_F)`` per frame; the paper's is
+    ``k = k_s``, ``d = 2√k_s``. Its error obeys ``z² − (2 − k − d) z + (1 − d)``; for the
+    paper's gains the poles ``z₁, z₂`` are real (discriminant ``4 k_s^1.5 + k_s² > 0``) and
+    both >= 0 for k_s <= 0.25, so each is ``exp(−Δt/τ)`` for a time constant ``τ`` [s] (at
+    k_s = 0.2 and 120 Hz: τ = 31.6 ms and 4.2 ms). At rate ``f`` the same time constants give
+    poles ``z^(f_ref/f)``, and the gains with those poles are ``d = 1 − z₁z₂``,
+    ``k = (1 − z₁)(1 − z₂)``. A ramp is still followed without lag (the filter keeps its
+    two integrators), and at ``f == f_ref`` the gains are the paper's, bit for bit.
+
+    Args:
+        k_s: ``(J,)`` stiffness at ``k_s_rate_hz`` [1/frame²], 0 < k_s < :data:`MAX_K_S`
+            (<= :data:`MAX_RATE_FREE_K_S` if the rates differ).
+        rate_hz: The frame rate f of the trajectory [Hz].
+        k_s_rate_hz: The rate f_ref at which ``k_s`` is quoted [Hz].
+
+    Returns:
+        ``(k, d)``: stiffness and damping per frame at ``rate_hz``, each ``(J,)``.
+
+    Raises:
+        LimitFiltersError: A k_s that cannot carry to another rate.
+    """
+    k = np.atleast_1d(np.asarray(k_s, dtype=np.float64)).copy()
+    if rate_hz == k_s_rate_hz:
+        return k, 2.0 * np.sqrt(k)
+    if np.any(k > MAX_RATE_FREE_K_S):
+        j = int(np.flatnonzero(k > MAX_RATE_FREE_K_S)[0])
+        raise LimitFiltersError(
+            f'k_s[{j}]: {k[j]} cannot carry from {k_s_rate_hz:g} Hz to {rate_hz:g} Hz, '
+            f'expected <= {MAX_RATE_FREE_K_S}'
+        )
+    root = np.sqrt(k)
+    trace, det = 2.0 - k - 2.0 * root, 1.0 - 2.0 * root
+    spread = np.sqrt(np.maximum(trace * trace - 4.0 * det, 0.0))
+    power = k_s_rate_hz / rate_hz
+    slow = (0.5 * (trace + spread)) ** power
+    fast = np.maximum(0.5 * (trace - spread), 0.0) ** power
+    return (1.0 - slow) * (1.0 - fast), 1.0 - slow * fast
 
 
 def _stiffness(value: object, key: str) -> float:
@@ -449,9 +553,9 @@ def load_robot_limits(
 ) -> RobotLimits:
     """Limits, velocity-filter stiffness and 3-DOF chains of a robot (default: the DB).
 
-    Reads the URDF with ``db_sim_robot.description.load_limits`` and the robot YAML with
-    ``load_robot_config`` (its ``velocity_filter_k_s`` per joint group and its
-    ``singularities`` chains).
+    Reads the URDF and the robot YAML's ``joint_limits`` (acceleration) with
+    ``db_sim_robot.description.load_limits`` and the robot YAML with ``load_robot_config``
+    (its ``velocity_filter_k_s`` per joint group and its ``singularities`` chains).
 
     Args:
         urdf_path: The URDF (default: the DB's).
@@ -463,11 +567,13 @@ def load_robot_limits(
     Raises:
         LimitFiltersError: ``<file>: <what>`` if a file is missing or malformed.
     """
+    from db_sim_robot.description import config_path as default_config
     from db_sim_robot.description import load_limits, load_robot_config
     from db_sim_robot.errors import DescriptionError
 
-    try:
-        joint_limits = load_limits(urdf_path)
+    try:  # acceleration limits: the robot YAML's joint_limits (a URDF cannot hold them)
+        yaml_path = config_path if config_path is not None else default_config()
+        joint_limits = load_limits(urdf_path, config_path=yaml_path)
         config = load_robot_config(config_path, urdf_path)
     except DescriptionError as err:
         raise LimitFiltersError(str(err)) from None

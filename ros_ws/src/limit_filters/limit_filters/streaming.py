@@ -16,8 +16,12 @@ newest frame — at rest there, as at a trial end — down to frame ``i``, and f
 buffered frames. Because the backward part is recomputed from a different newest frame for
 every emitted frame, consecutive emitted frames come from different backward passes and their
 step can exceed the speed limit. **Safety rule:** every emitted frame is rate-limited against
-the previous emitted frame (``y_i ∈ [y_{i−1} − v, y_{i−1} + v]``, ``v = max_velocity / f``),
-then clipped to the position limits (which keeps the step: ``y_{i−1}`` is inside them). The
+the previous emitted frame (``y_i ∈ [y_{i−1} − v, y_{i−1} + v]``, ``v = max_velocity / f``)
+and, with an acceleration limit, against its step (``y_i − y_{i−1} ∈ [s − a, s + a]``,
+``s = y_{i−1} − y_{i−2}``, ``a = max_acceleration / f²``; not for the second frame after a
+fresh start, whose predecessor's step is unknown, as offline) and the braking bound of the
+passes (it can still stop inside the position limits), then clipped to the position limits
+(which keeps both: the window always meets them). The
 rule's activations (corrections > 1e-12 rad) are counted per joint. The reference survives
 :meth:`flush`, so the output stays within the speed limit across trials; :meth:`reset`
 forgets it; :meth:`StreamingVelocityLimiter.continue_from` hands it to a new limiter.
@@ -73,7 +77,14 @@ from .joint_limit_scaling import (
     segment_plan,
 )
 from .limits import LimitArrays, ScalerOptions, VelocityOptions
-from .velocity_limiting import check_stiffness, per_frame_speed, tracking_pass
+from .velocity_limiting import (
+    check_stiffness,
+    pass_step,
+    per_frame_acceleration,
+    per_frame_speed,
+    stop_reach,
+    tracking_pass,
+)
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -193,7 +204,7 @@ class _StreamBase:
 # operations (np.clip: max with the lower bound, then min with the upper), so the results are
 # bitwise those of the numpy form it replaced.
 @numba.njit(
-    numba.void(_F1, _F1, _F1, _F1, _F1, _F1, _F1, _F1),
+    numba.void(_F1, _F1, _F1, _F1, _F1, _F1, _F1, _F1, _F1, _F1, _F1),
     cache=True,
     nogil=True,
 )
@@ -206,19 +217,22 @@ def _forward_step(
     k: FloatArray,
     damping: FloatArray,
     vmax: FloatArray,
+    amax: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
 ) -> None:
     """One step of tracking_pass's forward pass, in place (so ``L >= N`` equals offline)."""
     for j in range(theta.size):
-        t = (desired[j] - velocity[j]) * damping[j]
-        t = t + (previous[j] - position[j]) * k[j]
-        t = min(t + velocity[j], vmax[j])
-        velocity[j] = max(t, -vmax[j])
+        velocity[j] = pass_step(
+            desired[j], previous[j], position[j], velocity[j], k[j], damping[j], vmax[j],
+            amax[j], lo[j], hi[j],
+        )  # fmt: skip
         position[j] = position[j] + velocity[j]
         desired[j] = theta[j] - previous[j]
 
 
 @numba.njit(
-    _F1_PAIR(_F1, _F1, _F1, _F1, _F1, _F1, numba.float64, _I1, _I1),
+    _F1_PAIR(_F1, _F1, _F1, _F1, _F1, _F1, _F1, _F1, numba.float64, _I1, _I1),
     cache=True,
     nogil=True,
 )
@@ -226,21 +240,32 @@ def _rate_limit(
     forward: FloatArray,
     backward: FloatArray,
     last: FloatArray,
+    last_step: FloatArray,
     vmax: FloatArray,
+    amax: FloatArray,
     lo: FloatArray,
     hi: FloatArray,
     rate: float,
     rate_limited: IntArray,
     clamped: IntArray,
 ) -> tuple[FloatArray, FloatArray]:
-    """``½ (θ_F + θ_B)`` within ``v`` of the last emitted frame, then the position limits;
-    the frame and its velocity; counts the corrections."""
+    """``½ (θ_F + θ_B)`` within ``v`` of the last emitted frame and within ``a`` of its step
+    (braking for the position limits, as the passes do), then the position limits; the frame
+    and its velocity; counts the corrections."""
     final = np.empty_like(forward)
     qd = np.empty_like(forward)
     for j in range(forward.size):
         value = 0.5 * (forward[j] + backward[j])
-        limited = value if value > last[j] - vmax[j] else last[j] - vmax[j]
-        limited = limited if limited < last[j] + vmax[j] else last[j] + vmax[j]
+        low, high = last[j] - vmax[j], last[j] + vmax[j]
+        if amax[j] < np.inf:
+            low = max(
+                low, last[j] + max(last_step[j] - amax[j], -stop_reach(last[j] - lo[j], amax[j]))
+            )
+            high = min(
+                high, last[j] + min(last_step[j] + amax[j], stop_reach(hi[j] - last[j], amax[j]))
+            )
+        limited = value if value > low else low
+        limited = limited if limited < high else high
         if abs(limited - value) > RATE_SLACK:
             rate_limited[j] += 1
         bounded = limited if limited > lo[j] else lo[j]
@@ -269,13 +294,19 @@ class StreamingVelocityLimiter(_StreamBase):
         super().__init__(limits, options.lookahead_frames)
         self.options = options
         joints = limits.size
-        self._k = check_stiffness(options.k_s_vector(limits.names), joints)
-        self._damping = 2.0 * np.sqrt(self._k)
+        check_stiffness(options.k_s_vector(limits.names), joints)
+        self._k, self._damping = options.gains(limits.names)
         self._vmax = per_frame_speed(limits.max_velocity, options.rate_hz, joints)
+        self._amax = per_frame_acceleration(limits.acceleration, options.rate_hz, joints)
         self._rate = options.rate_hz
         self._theta = _Buffer(joints)
         self._forward = _Buffer(joints)
         self._last_out: FloatArray | None = None
+        # the last emitted step [rad/frame]; None after a first frame (its step is unknown,
+        # as offline at a trial start: the acceleration bound holds from the next step on)
+        self._last_step: FloatArray | None = None
+        self._no_limit = np.full(joints, np.inf)
+        self._at_rest = np.zeros(joints)
         self.rate_limited = np.zeros(joints, dtype=np.int64)
         self.clamped = np.zeros(joints, dtype=np.int64)
         self._start_trial()
@@ -295,6 +326,7 @@ class StreamingVelocityLimiter(_StreamBase):
         """Drop the buffer and forget the last emitted frame (the next push starts afresh)."""
         self._start_trial()
         self._last_out = None
+        self._last_step = None
 
     @property
     def last_output(self) -> FloatArray | None:
@@ -319,6 +351,7 @@ class StreamingVelocityLimiter(_StreamBase):
                 f'continue_from: expected {self.limits.size} finite positions, got {row!r}'
             )
         self._last_out = np.clip(row, self._lo, self._hi)
+        self._last_step = np.zeros(self.limits.size)  # the robot at rest there
 
     def push(self, stamp: int, q: npt.ArrayLike) -> list[StreamFrame]:
         """Add one frame; return the frames that became final (one once ``L`` are buffered).
@@ -341,7 +374,7 @@ class StreamingVelocityLimiter(_StreamBase):
         else:
             _forward_step(
                 theta, self._previous, self._position, self._velocity, self._desired,
-                self._k, self._damping, self._vmax,
+                self._k, self._damping, self._vmax, self._amax, self._lo, self._hi,
             )  # fmt: skip
         self._previous = theta
         self._theta.append(theta)
@@ -349,7 +382,7 @@ class StreamingVelocityLimiter(_StreamBase):
         if len(self._theta) <= self.lookahead:
             return []
         held = self._theta.view()
-        backward = tracking_pass(held[::-1], self._k, self._vmax)[-1]
+        backward = self._backward(held)[-1]
         frame = self._emit(self._forward.view()[0], backward)
         self._theta.pop_front()
         self._forward.pop_front()
@@ -365,11 +398,17 @@ class StreamingVelocityLimiter(_StreamBase):
         """
         out: list[StreamFrame] = []
         if len(self._theta):
-            backward = tracking_pass(self._theta.view()[::-1], self._k, self._vmax)[::-1]
+            backward = self._backward(self._theta.view())[::-1]
             for forward, back in zip(self._forward.view(), backward, strict=True):
                 out.append(self._emit(forward, back))
         self._start_trial()
         return out
+
+    def _backward(self, held: FloatArray) -> FloatArray:
+        """The backward pass over ``held`` (oldest first), in reversed time."""
+        return tracking_pass(
+            held[::-1], self._k, self._damping, self._vmax, self._amax, self._lo, self._hi
+        )
 
     def _emit(self, forward: FloatArray, backward: FloatArray) -> StreamFrame:
         if self._last_out is None:  # the first frame: nothing to rate-limit against
@@ -377,11 +416,16 @@ class StreamingVelocityLimiter(_StreamBase):
             final = np.clip(value, self._lo, self._hi)
             self.clamped += final != value
             qd = np.zeros_like(final)
+            self._last_step = None
         else:
+            known = self._last_step is not None
             final, qd = _rate_limit(
-                forward, backward, self._last_out, self._vmax, self._lo, self._hi, self._rate,
-                self.rate_limited, self.clamped,
+                forward, backward, self._last_out,
+                self._last_step if self._last_step is not None else self._at_rest,
+                self._vmax, self._amax if known else self._no_limit,
+                self._lo, self._hi, self._rate, self.rate_limited, self.clamped,
             )  # fmt: skip
+            self._last_step = final - self._last_out
         self._last_out = final
         self._emitted += 1
         self.frames_out += 1

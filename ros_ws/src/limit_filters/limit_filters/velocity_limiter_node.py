@@ -3,7 +3,8 @@
 SPEC §2.3 forward/backward velocity limiting, streaming with a lookahead of ``lookahead_s``
 (:class:`limit_filters.streaming.StreamingVelocityLimiter`): it adds exactly that latency.
 Output frames carry position [rad] and velocity [rad/s]; every one is inside the position
-limits and within the velocity limit of the frame before it.
+limits, within the velocity limit of the frame before it and within the acceleration limit
+(the robot YAML's ``joint_limits``) of the step before that.
 """
 
 from __future__ import annotations
@@ -15,9 +16,14 @@ from mocap_bridge import ros_io
 
 from .errors import LimitFiltersError
 from .filter_node import LimitFilterNode
-from .limits import MAX_K_S, VelocityOptions
+from .limits import MAX_K_S, LimitArrays, VelocityOptions
 from .ros_limits import declare_limits, declare_robot
 from .streaming import StreamingVelocityLimiter
+
+#: Sanity bounds of the parameters (a value beyond them is a typo, not a setting): a lookahead
+#: longer than this [s] delays the robot by as much; more than this [Hz] is no mocap rate.
+MAX_LOOKAHEAD_S = 10.0
+MAX_RATE_HZ = 10_000.0
 
 
 @dataclass(frozen=True)
@@ -28,8 +34,12 @@ class VelocityParams:
         default_k_s: stiffness of joints not in ``k_s`` [1/frame²]: 0 = the robot's proposal
             per joint, else 0 < k_s < ``MAX_K_S`` (≈ 0.686, the filter's stability bound).
         k_s: per-joint stiffness, entries ``JOINT:value``.
-        lookahead_s: lookahead [s] = the latency this node adds.
-        rate_hz: frame rate until a trial start event gives it [Hz].
+        lookahead_s: lookahead [s] = the latency this node adds, at most
+            :data:`MAX_LOOKAHEAD_S`.
+        rate_hz: frame rate until a trial start event gives it [Hz], at most
+            :data:`MAX_RATE_HZ`.
+        k_s_rate_hz: the rate every ``k_s`` is quoted at [Hz] (the paper's 120), at most
+            :data:`MAX_RATE_HZ`.
         idle_timeout_s: flush the buffer after this long without input [s]; longer than the
             joint_limit_scaler's (0.75 s), so that its idle flush reaches this node first.
         continue_across_trials: rate-limit a trial's first frames from the last frame sent
@@ -40,6 +50,7 @@ class VelocityParams:
 
     default_k_s: float = 0.0
     k_s: tuple[str, ...] = ()
+    k_s_rate_hz: float = 120.0
     lookahead_s: float = 0.25
     rate_hz: float = 120.0
     idle_timeout_s: float = 1.0
@@ -68,7 +79,21 @@ class VelocityParams:
             raise LimitFiltersError(
                 f'idle_timeout_s: expected a finite number > 0, got {self.idle_timeout_s}'
             )
-        VelocityOptions(lookahead_s=self.lookahead_s, rate_hz=self.rate_hz)  # their checks
+        bounded = {  # name: (low, low excluded, sanity upper bound, unit)
+            'lookahead_s': (0.0, False, MAX_LOOKAHEAD_S, 's'),
+            'rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
+            'k_s_rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
+        }
+        for name, (low, strict, high, unit) in bounded.items():
+            value = getattr(self, name)
+            if not ((value > low if strict else value >= low) and value <= high):  # NaN fails
+                raise LimitFiltersError(
+                    f'{name}: expected {low:g} {"<" if strict else "<="} {name} <= {high:g} '
+                    f'[{unit}], got {value}'
+                )
+        VelocityOptions(  # their checks
+            lookahead_s=self.lookahead_s, rate_hz=self.rate_hz, k_s_rate_hz=self.k_s_rate_hz
+        )
 
 
 class VelocityLimiterNode(LimitFilterNode):
@@ -78,7 +103,16 @@ class VelocityLimiterNode(LimitFilterNode):
         )
         params = ros_io.declare_options(self, VelocityParams)
         robot, names = declare_robot(self)
-        limits = declare_limits(self, robot, names)
+        # declare_limits reads what may be tightened (position, velocity); the acceleration
+        # limits are the description's (robot YAML joint_limits)
+        declared = declare_limits(self, robot, names)
+        limits = LimitArrays(
+            declared.names,
+            declared.min_position,
+            declared.max_position,
+            declared.max_velocity,
+            robot.limits.select(names).acceleration,
+        )
         k_s = {name: robot.k_s[name] for name in names if name in robot.k_s}
         if params.default_k_s != 0.0:  # one stiffness for all (validated: 0 < k_s < MAX_K_S)
             k_s = {}
@@ -86,7 +120,13 @@ class VelocityLimiterNode(LimitFilterNode):
 
         def options(rate: float) -> VelocityOptions:
             kwargs = {'default_k_s': params.default_k_s} if params.default_k_s != 0.0 else {}
-            return VelocityOptions(k_s=k_s, lookahead_s=params.lookahead_s, rate_hz=rate, **kwargs)
+            return VelocityOptions(
+                k_s=k_s,
+                lookahead_s=params.lookahead_s,
+                rate_hz=rate,
+                k_s_rate_hz=params.k_s_rate_hz,
+                **kwargs,
+            )
 
         options(params.rate_hz).k_s_vector(names)  # refuse unknown joints at start-up
         ros_io.freeze_parameters(self)
@@ -98,7 +138,11 @@ class VelocityLimiterNode(LimitFilterNode):
             with_velocity=True,
         )
         self.continue_across_trials = params.continue_across_trials
-        self.get_logger().info(f'{len(names)} joints, lookahead {params.lookahead_s:g} s')
+        self.get_logger().info(
+            f'{len(names)} joints, lookahead {params.lookahead_s:g} s, k_s quoted at '
+            f'{params.k_s_rate_hz:g} Hz, acceleration limits on '
+            f'{int(sum(limits.acceleration < math.inf))} joints'
+        )
 
 
 def main(args: list[str] | None = None) -> int:

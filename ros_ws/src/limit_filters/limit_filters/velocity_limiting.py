@@ -1,5 +1,5 @@
-"""Velocity limits (SPEC §2.3): the forward/backward velocity-saturated tracking controller,
-over a whole trial.
+"""Velocity and acceleration limits (SPEC §2.3, §2.6): the forward/backward tracking
+controller, bounded in velocity and acceleration, over a whole trial.
 
 Per joint, with per-frame speed limits ``v_L = −max_velocity / f``, ``v_U = +max_velocity / f``
 [rad/frame] and stiffness ``k_s`` [1/frame²] (critically damped: damping ``2√k_s``), the
@@ -26,6 +26,19 @@ Stability: the unsaturated pass is linear with poles ``z² − (2 − k_s − 2�
 inside the unit circle for ``0 < k_s < (2√2 − 2)² ≈ 0.686``. At k_s = 0.2 the slow pole is
 0.768 per frame: a disturbance decays by e every 3.8 frames.
 
+**Acceleration limits** (SPEC §2.6). Each pass also clips its acceleration ``θ̈_F`` to
+``±a = max_acceleration / f²`` [rad/frame²] and, with a finite ``a``, its velocity to what
+still stops inside the position limits by braking at ``a`` (:func:`stop_reach`): clipping a
+trajectory to a position limit would turn a step of up to ``v`` into 0 in one frame, far
+beyond ``a``, so the passes must not reach beyond a limit in the first place. Both passes then
+keep all three bounds; the bounds are convex, so their average keeps them too, and the final
+clamp changes nothing but rounding. With ``a = inf`` every added clip is the identity and the
+output is the paper's, bit for bit; where the passes' acceleration stays below ``a`` and they
+keep off the limits, the output is the paper's as well.
+
+**Rate.** ``k_s`` is quoted at the paper's 120 Hz; at another rate the gains come from
+:func:`~limit_filters.limits.filter_gains` (the same poles in seconds).
+
 The frame loop is the one part that cannot be vectorised over time (the saturation is
 nonlinear), so it is compiled with numba (no library offers this filter): about 0.1 µs per
 frame for 20 joints, 40x faster than the same loop in numpy ufuncs. That matters in the
@@ -44,7 +57,7 @@ import numpy.typing as npt
 
 from .errors import LimitFiltersError
 from .joint_limit_scaling import as_trajectory
-from .limits import MAX_K_S, LimitArrays, VelocityOptions
+from .limits import MAX_K_S, REFERENCE_RATE_HZ, LimitArrays, VelocityOptions, filter_gains
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -53,18 +66,93 @@ IntArray = npt.NDArray[np.int64]
 SATURATION_SLACK = 1e-9
 
 
-@numba.njit('float64[:, :](float64[:, :], float64[:], float64[:])', cache=True, nogil=True)
-def tracking_pass(x: FloatArray, k_s: FloatArray, v_max: FloatArray) -> FloatArray:
-    """One pass of the velocity-saturated, critically damped tracking controller.
+@numba.njit('float64(float64, float64)', cache=True, nogil=True)
+def stop_reach(room: float, a_max: float) -> float:
+    """The largest step [rad/frame] from which a pass can still stop within ``room`` [rad].
+
+    Braking by ``a_max`` [rad/frame²] each frame after a step ``s`` covers
+    ``b(s) = Σ_k max(s − k·a_max, 0)``; the result is the largest ``s`` with ``s + b(s) <=
+    room`` (``s + b(s)`` is ``a n(n+1)/2 + (n+1)(s − n a)`` for ``n = ⌊s/a⌋``: increasing and
+    piecewise linear). A negative ``room`` (already beyond the limit) is returned as it is.
+    """
+    if room <= 0.0 or room == np.inf:
+        return room
+    n = int((np.sqrt(1.0 + 8.0 * room / a_max) - 1.0) * 0.5)
+    while a_max * (n + 1) * (n + 2) * 0.5 <= room:
+        n += 1
+    while n > 0 and a_max * n * (n + 1) * 0.5 > room:
+        n -= 1
+    return (room + a_max * n * (n + 1) * 0.5) / (n + 1)
+
+
+@numba.njit(
+    'float64(float64, float64, float64, float64, float64, float64, float64, float64, float64, '
+    'float64)',
+    cache=True,
+    nogil=True,
+)
+def pass_step(
+    theta_dot: float,
+    theta: float,
+    position: float,
+    velocity: float,
+    stiffness: float,
+    damping: float,
+    v_max: float,
+    a_max: float,
+    lo: float,
+    hi: float,
+) -> float:
+    """The next velocity of a pass [rad/frame]: SPEC §2.3's step bounded in acceleration too.
+
+    ``θ̈ = d (θ̇ − θ̇_F) + k (θ − θ_F)`` is clipped to ``±a_max``, then the velocity
+    ``θ̇_F + θ̈`` to ``±v_max`` and — with a finite ``a_max`` — to what still stops inside
+    ``[lo, hi]`` by braking at ``a_max`` (:func:`stop_reach`). The three bounds always meet
+    when the pass was inside them a frame before (the braking bound allows ``θ̇_F − a_max``
+    whenever the last step allowed ``θ̇_F``), so the result keeps all of them. With
+    ``a_max = inf`` every added clip is the identity: the paper's step, bit for bit.
+    """
+    t = (theta_dot - velocity) * damping
+    t = t + (theta - position) * stiffness
+    t = min(t, a_max)
+    t = max(t, -a_max)
+    upper, lower = v_max, -v_max
+    if a_max < np.inf:
+        upper = min(upper, stop_reach(hi - position, a_max))
+        lower = max(lower, -stop_reach(position - lo, a_max))
+    t = min(t + velocity, upper)
+    return max(t, lower)
+
+
+@numba.njit(
+    'float64[:, :](float64[:, :], float64[:], float64[:], float64[:], float64[:], float64[:], '
+    'float64[:])',
+    cache=True,
+    nogil=True,
+)
+def tracking_pass(
+    x: FloatArray,
+    stiffness: FloatArray,
+    damping: FloatArray,
+    v_max: FloatArray,
+    a_max: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+) -> FloatArray:
+    """One pass of the velocity- and acceleration-bounded, critically damped tracker.
 
     Runs over the rows of ``x`` in order, starting at rest on ``x[0]``; the backward pass is
     this function applied to the reversed trajectory.
 
     Args:
         x: ``(M, K)`` reference trajectory θ [rad], rows in the order of the pass.
-        k_s: ``(K,)`` stiffness [1/frame²].
-        v_max: ``(K,)`` speed limit per frame [rad/frame] (inf: none); the velocity is
-            clipped to ``[−v_max, v_max]``.
+        stiffness: ``(K,)`` k per frame [1/frame²] (the paper's k_s at its rate).
+        damping: ``(K,)`` d per frame [1/frame] (the paper's 2√k_s at its rate).
+        v_max: ``(K,)`` speed limit per frame [rad/frame] (inf: none).
+        a_max: ``(K,)`` acceleration limit per frame [rad/frame²] (inf: none, and then
+            ``lo``/``hi`` are not looked at: the paper's pass).
+        lo: ``(K,)`` lower position limits [rad] a pass with a finite ``a_max`` brakes for.
+        hi: ``(K,)`` upper position limits [rad].
 
     Returns:
         ``(M, K)`` tracked positions θ_F [rad]; row 0 is ``x[0]``.
@@ -73,17 +161,15 @@ def tracking_pass(x: FloatArray, k_s: FloatArray, v_max: FloatArray) -> FloatArr
     out = np.empty((frames, width))
     if frames == 0:
         return out
-    damping = 2.0 * np.sqrt(k_s)
     velocity = np.zeros(width)
     out[0] = x[0]
-    # θ̇_F,i+1 = clip(θ̇_F,i + 2√k (θ̇_i − θ̇_F,i) + k (θ_i − θ_F,i)); θ_F,i+1 = θ_F,i + θ̇_F,i+1
     for i in range(frames - 1):
         for j in range(width):
             theta_dot = x[i, j] - x[i - 1, j] if i > 0 else 0.0
-            t = (theta_dot - velocity[j]) * damping[j]
-            t = t + (x[i, j] - out[i, j]) * k_s[j]
-            t = min(t + velocity[j], v_max[j])
-            velocity[j] = max(t, -v_max[j])
+            velocity[j] = pass_step(
+                theta_dot, x[i, j], out[i, j], velocity[j], stiffness[j], damping[j],
+                v_max[j], a_max[j], lo[j], hi[j],
+            )  # fmt: skip
             out[i + 1, j] = out[i, j] + velocity[j]
     return out
 
@@ -120,6 +206,24 @@ def per_frame_speed(max_velocity: npt.ArrayLike, rate_hz: float, joints: int) ->
     return result
 
 
+def per_frame_acceleration(
+    max_acceleration: npt.ArrayLike | None, rate_hz: float, joints: int
+) -> FloatArray:
+    """``(J,)`` acceleration limits per frame [rad/frame²] = max_acceleration [rad/s²] / f².
+
+    Raises:
+        LimitFiltersError: An acceleration limit that is not > 0.
+    """
+    if max_acceleration is None:
+        return np.full(joints, np.inf)
+    amax = np.broadcast_to(np.asarray(max_acceleration, dtype=np.float64), (joints,)).copy()
+    if not (amax > 0).all():
+        j = int(np.flatnonzero(~(amax > 0))[0])
+        raise LimitFiltersError(f'max_acceleration[{j}]: expected > 0, got {amax[j]}')
+    result: FloatArray = amax / (rate_hz * rate_hz)
+    return result
+
+
 @dataclass(frozen=True)
 class VelocityReport:
     """What the velocity limiter did, per joint.
@@ -128,13 +232,17 @@ class VelocityReport:
         saturated: ``(J,)`` frames at which the forward or the backward pass moved at its
             speed limit.
         clamped: ``(J,)`` frames the final position clamp changed (the tracker overshooting a
-            position limit).
+            position limit; with an acceleration limit the passes brake for the limits and
+            the clamp only takes rounding).
         clamp_excess: ``(J,)`` the largest change the final clamp made [rad].
+        accelerated: ``(J,)`` frames at which the forward or the backward pass changed its
+            velocity by its acceleration limit (0 without one).
     """
 
     saturated: IntArray
     clamped: IntArray
     clamp_excess: FloatArray
+    accelerated: IntArray
 
 
 def limit_velocity(
@@ -144,21 +252,31 @@ def limit_velocity(
     max_velocity: npt.ArrayLike,
     rate_hz: float,
     k_s: npt.ArrayLike,
+    max_acceleration: npt.ArrayLike | None = None,
+    k_s_rate_hz: float = REFERENCE_RATE_HZ,
 ) -> tuple[FloatArray, VelocityReport]:
-    """Bring a whole trial inside its velocity limits, then its position limits (SPEC §2.3).
+    """Bring a whole trial inside its velocity (and acceleration) limits, then its position
+    limits (SPEC §2.3, §2.6).
 
     Args:
         q: ``(N, J)`` joint trajectories [rad], finite (normally the joint-limit scaler's
-            output).
+            output, inside the position limits).
         q_min: ``(J,)`` lower position limits [rad] (−inf: none).
         q_max: ``(J,)`` upper position limits [rad] (+inf: none).
         max_velocity: ``(J,)`` speed limits [rad/s] (inf: none).
         rate_hz: Frame rate f [Hz].
-        k_s: ``(J,)`` (or scalar) stiffness [1/frame²], 0 < k_s < :data:`MAX_K_S`.
+        k_s: ``(J,)`` (or scalar) stiffness [1/frame²] quoted at ``k_s_rate_hz``,
+            0 < k_s < :data:`MAX_K_S` (<= 0.25 when ``rate_hz`` differs).
+        max_acceleration: ``(J,)`` acceleration limits [rad/s²] (None or inf: none).
+        k_s_rate_hz: The rate at which ``k_s`` is quoted [Hz] (the paper's 120): the filter
+            responds the same in seconds at any ``rate_hz`` (:func:`~limit_filters.limits.
+            filter_gains`).
 
     Returns:
         ``(q_v, report)``: ``(N, J)`` trajectories [rad] whose every frame-to-frame step is
-        within ``max_velocity / rate_hz`` and every frame inside the position limits.
+        within ``max_velocity / rate_hz``, every change of step between frames within
+        ``max_acceleration / rate_hz²`` and every frame inside the position limits (for an
+        input inside them).
 
     Raises:
         LimitFiltersError: Bad shapes, non-finite values, bad limits, rate or stiffness.
@@ -169,20 +287,28 @@ def limit_velocity(
     hi = np.broadcast_to(np.asarray(q_max, dtype=np.float64), (joints,))
     if np.isnan(lo).any() or np.isnan(hi).any() or (lo > hi).any():
         raise LimitFiltersError('q_min, q_max: expected q_min <= q_max, no NaN')
-    k = check_stiffness(k_s, joints)
     vmax = per_frame_speed(max_velocity, rate_hz, joints)
+    amax = per_frame_acceleration(max_acceleration, rate_hz, joints)
+    stiffness, damping = filter_gains(check_stiffness(k_s, joints), rate_hz, k_s_rate_hz)
     both = np.concatenate((theta, theta[::-1]), axis=1)
-    passes = tracking_pass(both, np.tile(k, 2), np.tile(vmax, 2))
+    passes = tracking_pass(
+        both, *(np.tile(v, 2) for v in (stiffness, damping, vmax, amax, lo, hi))
+    )
     forward, backward = passes[:, :joints], passes[::-1, joints:]
     average = 0.5 * (forward + backward)
     final = np.clip(average, lo, hi)
-    at_limit = np.abs(np.diff(passes, axis=0)) >= np.tile(vmax, 2) * (1.0 - SATURATION_SLACK)
+    steps = np.diff(passes, axis=0)
+    at_limit = np.abs(steps) >= np.tile(vmax, 2) * (1.0 - SATURATION_SLACK)
     saturated = at_limit[:, :joints] | at_limit[::-1, joints:]
+    changes = np.diff(np.concatenate((np.zeros((1, 2 * joints)), steps)), axis=0)
+    at_accel = np.abs(changes) >= np.tile(amax, 2) * (1.0 - SATURATION_SLACK)
+    accelerated = at_accel[:, :joints] | at_accel[::-1, joints:]
     change = np.abs(final - average)
     report = VelocityReport(
         saturated=np.count_nonzero(saturated, axis=0).astype(np.int64),
         clamped=np.count_nonzero(change, axis=0).astype(np.int64),
         clamp_excess=change.max(axis=0) if frames else np.zeros(joints),
+        accelerated=np.count_nonzero(accelerated, axis=0).astype(np.int64),
     )
     return final, report
 
@@ -194,8 +320,9 @@ def limit_trajectory_velocity(
 
     Args:
         q: ``(N, J)`` joint trajectories [rad], columns in the order ``limits.names``.
-        limits: The joints' limits.
-        options: Stiffness per joint and frame rate (default :class:`VelocityOptions`).
+        limits: The joints' limits (acceleration limits included).
+        options: Stiffness per joint, frame rate and the rate k_s is quoted at (default
+            :class:`VelocityOptions`).
 
     Returns:
         ``(q_v, report)`` as :func:`limit_velocity`.
@@ -209,6 +336,8 @@ def limit_trajectory_velocity(
         limits.max_velocity,
         options.rate_hz,
         options.k_s_vector(limits.names),
+        limits.acceleration,
+        options.k_s_rate_hz,
     )
 
 

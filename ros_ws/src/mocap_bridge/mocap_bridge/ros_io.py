@@ -384,9 +384,12 @@ def declare_options(node: Node, cls: type[T]) -> T:
     the parameter and where it was set (the parameter file and line, or the command line).
 
     Raises:
-        ParameterError: a value of the wrong type, NaN, or refused by ``cls``.
+        ParameterError: a parameter file with nothing for ``node`` (checked first: a
+            required parameter it lacks is not the problem then); a value of the wrong type,
+            NaN, or refused by ``cls``.
     """
     _starting[:] = [node]
+    check_file_sections(node)  # another node's file: say so, not "parameter X is required"
     values: dict[str, Any] = {}
     try:
         for field in fields(cls):  # type: ignore[arg-type]
@@ -394,6 +397,31 @@ def declare_options(node: Node, cls: type[T]) -> T:
         return cls(**values)
     except Exception as exc:  # a package's option error, or the type check above
         raise ParameterError(located(node, str(exc))) from None
+
+
+def check_file_sections(node: Node) -> None:
+    """Refuse a ``--params-file`` that has nothing for ``node`` (another node's file).
+
+    :func:`declare_options` calls it before it validates the values, so that the message
+    names the file rather than a required parameter the file was never going to set.
+
+    Raises:
+        ParameterError: ``<file>: nothing for node '/<name>' (the file is for <keys>); ...``.
+    """
+    for kind, path in _ros_arguments(_argv or sys.argv):
+        if kind != 'file':
+            continue
+        try:
+            tree = _parameter_file(path)
+        except ParameterError:
+            continue  # run() refused it before rclpy saw it
+        if _file_parameters(path, tree, node) is None:
+            keys = [k.value for k, _ in tree.value]
+            raise ParameterError(
+                f'{path}: nothing for node {node.get_fully_qualified_name()!r} '
+                f'(the file is for {", ".join(map(str, keys))}); expected '
+                f"'{node.get_name()}:' or '/**:' with 'ros__parameters:'"
+            )
 
 
 def freeze_parameters(node: Node) -> None:
@@ -429,20 +457,7 @@ def freeze_parameters(node: Node) -> None:
             + (f' (did you mean {close[0]}?)' if close else '')
             + f'; its parameters: {", ".join(own)}'
         )
-    for kind, path in _ros_arguments(_argv or sys.argv):
-        if kind != 'file':
-            continue
-        try:
-            tree = _parameter_file(path)
-        except ParameterError:
-            continue  # run() refused it before rclpy saw it
-        if _file_parameters(path, tree, node) is None:
-            keys = [k.value for k, _ in tree.value]
-            raise ParameterError(
-                f'{path}: nothing for node {node.get_fully_qualified_name()!r} '
-                f'(the file is for {", ".join(map(str, keys))}); expected '
-                f"'{node.get_name()}:' or '/**:' with 'ros__parameters:'"
-            )
+    check_file_sections(node)
 
     def refuse(params: list[Parameter]) -> SetParametersResult:
         return SetParametersResult(

@@ -36,7 +36,7 @@ from mocap_bridge.inspect_cli import main as inspect_main
 
 ROOT = Path(__file__).resolve().parents[4]
 REFERENCE = ROOT / 'bags' / 'reference'
-A = REFERENCE / 'HDM_bd_rotateArmsBothBackward1Reps_001_120_iter0'  # 556 messages, 182 kB
+A = REFERENCE / 'HDM_bd_rotateArmsBothBackward1Reps_001_120_iter0'  # 556 messages, 181 kB
 B = REFERENCE / 'HDM_bk_rotateArmsBothBackward1Reps_006_120_iter0'  # another trial
 DAYS_11_6 = round(11.6 * 86400e9)
 
@@ -112,17 +112,19 @@ def test_topics_are_filtered_but_every_topic_is_checked(tmp_path: Path) -> None:
 # --- cut files ---------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize(('size', 'readable'), [(30_000, 120), (90_000, 267), (165_000, 551)])
+@pytest.mark.parametrize(('size', 'readable'), [(30_000, 117), (90_000, 258), (165_000, 556)])
 def test_a_cut_file_is_an_error_naming_file_and_counts(
     tmp_path: Path, size: int, readable: int
 ) -> None:
-    """Issue 20: these played 120, 267 and 551 of 556 messages with exit 0 and no word."""
+    """Issue 20: such cuts played 120, 267 and 551 of 556 messages with exit 0 and no word
+    (the bags then; their chunks now end at 25.7, 72.5 and 163.9 kB: a cut inside a chunk
+    loses it, a cut after the last one only the summary)."""
     bag = cut_bag(A, tmp_path / 'cut', size)
     text = strict_error(bag)
     assert the_mcap(bag).name in text and 'unfinished MCAP file' in text
     assert f'{readable} complete messages' in text
-    if size == 165_000:
-        assert 'topic /db/joint_states: 87 messages read, metadata.yaml says 92' in text
+    if size == 90_000:
+        assert 'topic /trial/events: 1 message read, metadata.yaml says 2' in text
     messages, warning = salvaged(bag)
     assert len(messages) == readable
     assert f'{readable} of {readable} messages usable' in warning and 'unfinished' in warning
@@ -333,7 +335,7 @@ def test_inspect_describes_a_bag(capsys: pytest.CaptureFixture[str]) -> None:
         'message_count': 2,
         'metadata_message_count': 2,
     }
-    assert report['duration_s'] == pytest.approx(1.084411173)
+    assert report['duration_s'] == pytest.approx(1.036163982)
     assert inspect_main([str(the_mcap(A))]) == 0  # the .mcap file alone
     assert 'no metadata.yaml' in capsys.readouterr().out
 
@@ -345,7 +347,7 @@ def test_inspect_on_a_damaged_bag_describes_it_and_exits_2(
     assert inspect_main([str(bag), '--json']) == 2
     captured = capsys.readouterr()
     report = json.loads(captured.out)
-    assert not report['checks_out'] and report['message_count'] == 551
+    assert not report['checks_out'] and report['message_count'] == 556
     assert report['topics']['/db/joint_states']['metadata_message_count'] == 92
     assert captured.err.count('\n') == 1 and captured.err.startswith(f'inspect: {bag}: ')
     assert inspect_main([str(bag)]) == 2

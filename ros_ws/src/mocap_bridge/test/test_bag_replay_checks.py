@@ -34,13 +34,13 @@ def play(tmp_path: Path, domain: int, bag: Path, name: str, **params: object) ->
 
 
 def test_a_cut_bag_is_refused_at_start(tmp_path: Path, ros_domain: int) -> None:
-    bag = cut_bag(A, tmp_path / 'cut', 165_000)
+    bag = cut_bag(A, tmp_path / 'cut', 90_000)
     code, log = play(tmp_path, ros_domain, bag, 'strict')
     assert code == 2, log
     fatal = [line for line in log.splitlines() if line.startswith('[FATAL]')]
     assert len(fatal) == 1 and 'Traceback' not in log, log
     assert str(bag) in fatal[0] and 'unfinished MCAP file' in fatal[0]
-    assert 'topic /db/joint_states: 87 messages read, metadata.yaml says 92' in fatal[0]
+    assert 'topic /trial/events: 1 message read, metadata.yaml says 2' in fatal[0]
 
 
 def test_salvage_plays_a_bag_without_waiting_for_a_time_it_did_not_record(

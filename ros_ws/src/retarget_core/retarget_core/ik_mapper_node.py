@@ -39,6 +39,13 @@ from .retarget import Retargeter
 from .robot import RobotKinematics
 from .streaming import RetargetFrame, StreamingRetargeter
 
+#: Sanity bounds of the parameters (a value beyond them is a typo, not a setting): a lookahead
+#: longer than this [s] delays the robot by as much; more than this [Hz] is no mocap rate;
+#: the kinematics delay is at most half a frame period, which is this [s] at 1 Hz.
+MAX_LOOKAHEAD_S = 10.0
+MAX_RATE_HZ = 10_000.0
+MAX_KINEMATICS_DELAY_S = 0.5
+
 
 @dataclass(frozen=True)
 class IkParams:
@@ -51,11 +58,15 @@ class IkParams:
             performer's segments).
         singular_threshold_deg: a shoulder within this of its singularity gets the
             singular-region treatment [deg].
-        lookahead_s: lookahead for the singular-region interpolation [s] = added latency.
+        lookahead_s: lookahead for the singular-region interpolation [s] = added latency,
+            at most :data:`MAX_LOOKAHEAD_S`.
         kinematics_delay_s: a frame whose arrival released the frame then due is taken
             through the kinematics this much later [s], at most half a frame period (0 = at
-            once): the stages downstream get the cores first; the output is the same.
-        rate_hz: frame rate until a trial's start event gives it [Hz].
+            once): the stages downstream get the cores first; the output is the same. A
+            longer setting is cut to half the frame period; above
+            :data:`MAX_KINEMATICS_DELAY_S` (half the period of a 1 Hz stream) it is refused.
+        rate_hz: frame rate until a trial's start event gives it [Hz], at most
+            :data:`MAX_RATE_HZ`.
         idle_timeout_s: flush the buffer after this long without input [s].
         hold_s: how long frames wait for their performer's URDF [s].
         publish_robot_description: publish the robot's URDF on ``robot_description``
@@ -74,19 +85,24 @@ class IkParams:
     publish_robot_description: bool = True
 
     def __post_init__(self) -> None:
-        checks = {
-            'lookahead_s': (0.0, False),
-            'kinematics_delay_s': (0.0, False),
-            'idle_timeout_s': (0.0, True),
-            'hold_s': (0.0, False),
-            'rate_hz': (0.0, True),
-        }
-        for name, (low, strict) in checks.items():
+        for name, (low, strict) in {'idle_timeout_s': (0.0, True), 'hold_s': (0.0, False)}.items():
             value = getattr(self, name)
             if not (math.isfinite(value) and (value > low if strict else value >= low)):
                 raise RetargetConfigError(
                     f'{name}: expected a finite number {">" if strict else ">="} {low:g}, '
                     f'got {value}'
+                )
+        bounded = {  # name: (low, low excluded, sanity upper bound, unit)
+            'lookahead_s': (0.0, False, MAX_LOOKAHEAD_S, 's'),
+            'kinematics_delay_s': (0.0, False, MAX_KINEMATICS_DELAY_S, 's'),
+            'rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
+        }
+        for name, (low, strict, high, unit) in bounded.items():
+            value = getattr(self, name)
+            if not ((value > low if strict else value >= low) and value <= high):  # NaN fails
+                raise RetargetConfigError(
+                    f'{name}: expected {low:g} {"<" if strict else "<="} {name} <= {high:g} '
+                    f'[{unit}], got {value}'
                 )
         t = self.singular_threshold_deg
         if not 0.0 < t < 45.0:

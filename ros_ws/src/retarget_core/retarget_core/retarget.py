@@ -26,12 +26,21 @@ singular period, so within a run the tracks are A and B made continuous), the fi
 2π offsets putting its first frame within π of mid-range; each singular period gets the
 interpolated, constrained solution and fixes the next run's offsets for continuity
 (:mod:`retarget_core.singular`). Joint limits are not applied.
+
+Between the steps, source glitches of the 3-DOF groups' inputs (a segment flipping by more
+than 90° for a few frames and back) are found and bridged (:meth:`Retargeter.repair`,
+:mod:`retarget_core.glitch`); after step 2 every joint's step is held within
+``min(0.45 rad, 5·Δθ + 0.01 rad)``, Δθ the group input's own rotation in the frame
+(:meth:`Retargeter.solve_limited`, :mod:`retarget_core.steps`): near a singularity the
+joints move at most 5 times as fast as the segment, and no frame steps more than 0.45 rad.
+Where the bound does not bind, the output is the paper's exactly.
 :class:`retarget_core.streaming.StreamingRetargeter` does the same frame by frame.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import logging
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -42,10 +51,12 @@ from .calibration import Calibration, calibrate, human_reference_pose
 from .config import ROOT_ROLE, RetargetOptions, SkeletonMap
 from .elbow import hinge_angles, hinge_basis, hinge_rotations
 from .errors import RetargetConfigError, RetargetInputError
-from .euler import choose_track, continue_track, nearest, split_xyz, track_values
+from .euler import choose_track, continue_track, nearest, split_xyz, track_values, wrap
+from .glitch import Glitch, bridge, find_glitches, turn
 from .poses import HumanBody, SegmentPoses
 from .robot import GroupKinematics, RobotKinematics
 from .singular import fill_period
+from .steps import limit_steps, step_bounds
 from .torso import triangle_frames
 
 if TYPE_CHECKING:
@@ -54,6 +65,8 @@ if TYPE_CHECKING:
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
 IntArray = npt.NDArray[np.intp]
+
+_LOG = logging.getLogger(__name__)
 
 
 def _ints(values: list[int]) -> IntArray:
@@ -71,6 +84,8 @@ class RawFrames:
         eps: ``(N, G3)`` ±1, which singularity (meaningful where ``near``).
         bones: ``(N, arms, bones, 3)`` unit human bone directions in the robot root frame.
         slots: Per group (robot map order): ``(is_hinge, column in euler or hinge)``.
+        rot: ``(N, G3, 3, 3)`` each 3-DOF group's input rotation (canonical frame), the
+            matrix ``euler`` splits.
     """
 
     euler: FloatArray
@@ -79,6 +94,7 @@ class RawFrames:
     eps: FloatArray
     bones: FloatArray
     slots: tuple[tuple[bool, int], ...]
+    rot: FloatArray
 
     @property
     def frames(self) -> int:
@@ -91,6 +107,16 @@ class RawFrames:
         if is_hinge:
             return self.hinge[:, k : k + 1], np.zeros(n, dtype=bool), np.ones(n)
         return self.euler[:, k], self.near[:, k], self.eps[:, k]
+
+    def turns(self) -> tuple[FloatArray, FloatArray]:
+        """``(N, G3)``, ``(N, GH)``: how far each group's input turns into each frame [rad]
+        (the 3-DOF groups' rotation angle, the hinges' angle change; row 0: 0)."""
+        t3 = np.zeros(self.euler.shape[:2])
+        th = np.zeros(self.hinge.shape)
+        if self.frames > 1:
+            t3[1:] = turn(self.rot[:-1], self.rot[1:])
+            th[1:] = np.abs(wrap(np.diff(self.hinge, axis=0)))
+        return t3, th
 
     def singular(self) -> BoolArray:
         """``(N, G)`` the near marks of every group (False for hinges)."""
@@ -113,6 +139,10 @@ class RetargetResult:
         arm_sides: Arm names (e.g. ``left``, ``right``), shape (A,).
         bone_dirs: ``(N, A, B, 3)`` unit directions of the human's arm bones (B = upper arm,
             forearm, ...) in the robot root frame (calibrated: relative to the human pelvis).
+        limited: ``(N, G)`` frames whose angles the step bound changed
+            (:mod:`retarget_core.steps`).
+        glitches: The source glitches found (and repaired) in the groups' inputs
+            (:mod:`retarget_core.glitch`).
     """
 
     names: tuple[str, ...]
@@ -121,6 +151,15 @@ class RetargetResult:
     singular: BoolArray
     arm_sides: tuple[str, ...]
     bone_dirs: FloatArray
+    limited: BoolArray | None = None
+    glitches: tuple[Glitch, ...] = ()
+
+    @property
+    def treated(self) -> BoolArray:
+        """``(N, G)`` frames not the exact split: singular periods and limited steps."""
+        if self.limited is None:
+            return self.singular
+        return np.asarray(self.singular | self.limited)
 
     @property
     def human_upperarm_dir(self) -> FloatArray:
@@ -413,14 +452,17 @@ class Retargeter:
             if poses.frames == 0:
                 raise RetargetInputError('retarget: no frames')
             return self.calibrated(poses).retarget(poses)
-        raw = self.raw(poses)
+        raw, glitches = self.repair(self.raw(poses))
+        q, limited = self.solve_limited(raw)
         return RetargetResult(
             names=self.names,
-            q=self.solve(raw),
+            q=q,
             group_names=self.group_names,
             singular=raw.singular(),
             arm_sides=tuple(self.arm_bones),
             bone_dirs=raw.bones,
+            limited=limited,
+            glitches=tuple(glitches),
         )
 
     # --- step 1: per-frame quantities -------------------------------------------------------
@@ -484,13 +526,9 @@ class Retargeter:
             turn = hinge_rotations(plan.h_axes[plan.w_hinge], -hinge[:, plan.w_hinge])
             rel = frames_t[:, plan.w_upper] @ frames[:, plan.w_child]
             canonical.append(plan.w_left @ turn @ plan.w_mid_left @ rel @ plan.w_right)
-        split = split_xyz(np.concatenate(canonical, axis=1).reshape(-1, 3, 3)).reshape(n, -1, 3)
-        middle = split[:, :, 1]
-        thr = self.options.singular_threshold
-        near_all = (plan.sing_plus & (np.pi / 2 - middle < thr)) | (
-            plan.sing_minus & (middle + np.pi / 2 < thr)
-        )
-        eps_all = np.where(middle < 0.0, -1.0, 1.0)
+        rot = np.concatenate(canonical, axis=1)
+        split = split_xyz(rot.reshape(-1, 3, 3)).reshape(n, -1, 3)
+        near_all, eps_all = self.marks(split)
         # The human bones reported, in the robot root frame: A·Pᵀ·d.
         to_root = cal.pelvis @ frames_t[:, 0]
         out = np.zeros((n, len(self.arm_bones), max(len(b) for b in self.arm_bones.values()), 3))
@@ -501,7 +539,57 @@ class Retargeter:
             for i, j, bone, row, robot_bone in plan.out_bones:
                 world_dir = bones[:, bone] if bone >= 0 else frames[:, row] @ robot_bone
                 out[:, i, j] = (to_root @ world_dir[..., None])[..., 0]
-        return RawFrames(split, hinge, near_all, eps_all, out, plan.slots)
+        return RawFrames(split, hinge, near_all, eps_all, out, plan.slots, rot)
+
+    def marks(self, split: FloatArray) -> tuple[BoolArray, FloatArray]:
+        """``(near, eps)`` ``(N, G3)`` of solutions A ``(N, G3, 3)``: frames near each 3-DOF
+        group's singularity, and which one (±1)."""
+        plan = self._plan
+        if plan is None:
+            raise RetargetConfigError(f'{self.skeleton_map.source}: not calibrated yet')
+        middle = split[:, :, 1]
+        thr = self.options.singular_threshold
+        near = (plan.sing_plus & (np.pi / 2 - middle < thr)) | (
+            plan.sing_minus & (middle + np.pi / 2 < thr)
+        )
+        return np.asarray(near), np.where(middle < 0.0, -1.0, 1.0)
+
+    def euler_names(self) -> tuple[str, ...]:
+        """The 3-DOF groups' names in the column order of :attr:`RawFrames.euler`."""
+        names = [''] * sum(1 for h, _ in self._slots if not h)
+        for grp, (is_hinge, k) in zip(self.groups, self._slots, strict=True):
+            if not is_hinge:
+                names[k] = grp.spec.name
+        return tuple(names)
+
+    def repair(self, raw: RawFrames) -> tuple[RawFrames, list[Glitch]]:
+        """Source glitches of the 3-DOF groups' inputs found and bridged
+        (:mod:`retarget_core.glitch`); the raw frames unchanged when there are none.
+
+        Returns:
+            ``(raw, glitches)``: the repaired frames (a copy when any was found), and the
+            glitches in group, then frame order.
+        """
+        opts = self.options
+        found: list[Glitch] = []
+        rot = raw.rot
+        for k, name in enumerate(self.euler_names()):
+            for start, stop in find_glitches(raw.rot[:, k], opts.glitch_angle, opts.glitch_frames):
+                if rot is raw.rot:
+                    rot = raw.rot.copy()
+                rot[start:stop, k] = bridge(rot[start - 1, k], rot[stop, k], stop - start)
+                jump = float(turn(raw.rot[start - 1, k], raw.rot[start, k]))
+                found.append(Glitch(name, start, stop, jump))
+                _LOG.info('%s', found[-1].describe())
+        if not found:
+            return raw, found
+        rows = np.unique(np.concatenate([np.arange(g.start, g.stop) for g in found]))
+        euler = raw.euler.copy()
+        near = raw.near.copy()
+        eps = raw.eps.copy()
+        euler[rows] = split_xyz(rot[rows].reshape(-1, 3, 3)).reshape(rows.size, -1, 3)
+        near[rows], eps[rows] = self.marks(euler[rows])
+        return replace(raw, euler=euler, near=near, eps=eps, rot=rot), found
 
     def _columns_of(self, names: tuple[str, ...]) -> tuple[IntArray, IntArray]:
         cols = self._columns.get(names)
@@ -528,13 +616,30 @@ class Retargeter:
 
     # --- step 2: tracks and singular periods over time ---------------------------------------
     def solve(self, raw: RawFrames) -> FloatArray:
-        """Joint angles ``(N, J)`` [rad] from the per-frame quantities of a whole trial."""
+        """Joint angles ``(N, J)`` [rad] from the per-frame quantities of a whole trial, the
+        step bound not applied (:meth:`solve_limited`)."""
+        return self.solve_limited(raw, limit=False)[0]
+
+    def solve_limited(
+        self, raw: RawFrames, limit: bool | None = None
+    ) -> tuple[FloatArray, BoolArray]:
+        """Joint angles ``(N, J)`` [rad] of a whole trial with every step within its bound
+        (:mod:`retarget_core.steps`; ``limit`` None: as ``options.limit_steps`` says), and
+        ``(N, G)`` the frames the bound changed."""
         q = np.broadcast_to(self.robot.hold_q, (raw.frames, len(self.names))).copy()
         opts = self.options
+        limit = opts.limit_steps if limit is None else limit
+        limited = np.zeros((raw.frames, len(self.groups)), dtype=bool)
+        t3, th = raw.turns()
         for index, grp in enumerate(self.groups):
+            is_hinge, k = self._slots[index]
             phi = solve_group(grp, *raw.group(index), opts)
+            if limit:
+                dtheta = th[:, k] if is_hinge else t3[:, k]
+                bound = step_bounds(dtheta, opts.step_gain, opts.step_floor, opts.max_step)
+                phi, limited[:, index] = limit_steps(phi, bound)
             q[:, grp.q_index] = phi * grp.signs
-        return q
+        return q, limited
 
 
 def segments_of(near: BoolArray, eps: FloatArray) -> list[tuple[int, int, bool, float]]:

@@ -8,6 +8,9 @@ applied) and writes an ``.npz`` with:
 * ``human_upperarm_dir``, ``human_forearm_dir`` (N, A, 3): the performer's unit bone
   directions in the robot root frame (relative to the pelvis, calibrated), ``arm_sides`` (A,);
 * ``group_names`` (G,) and ``singular`` (N, G): frames inside each group's singular period;
+* ``limited`` (N, G): frames where the step bound changed the group (``retarget_core.steps``);
+* ``glitches`` (K, 3) int: the source glitches repaired, ``(group index, first frame, frame it
+  returns on)`` (``retarget_core.glitch``);
 * ``source``, ``format``, ``rate_hz``, ``skeleton_map``, ``robot``, ``singular_threshold``
   [rad], ``track_window`` [frames, −1: whole runs].
 
@@ -119,6 +122,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             arm_sides=np.array(result.arm_sides),
             group_names=np.array(result.group_names),
             singular=result.singular,
+            limited=result.limited if result.limited is not None else result.singular & False,
+            glitches=np.array(
+                [[result.group_names.index(g.group), g.start, g.stop] for g in result.glitches],
+                dtype=np.int64,
+            ).reshape(-1, 3),
             source=np.array(str(args.file)),
             format=np.array(motion.format),
             rate_hz=np.array(motion.rate_hz),
@@ -135,10 +143,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         for g, f in zip(result.group_names, result.singular.mean(axis=0), strict=True)
         if f > 0
     )
+    fixed = ', '.join(f'{g.group} {g.start}-{g.stop - 1}' for g in result.glitches)
+    bounded = int(result.limited.any(axis=1).sum()) if result.limited is not None else 0
     print(
         f'{args.file}: {motion.frames} frames at {motion.rate_hz:g} Hz, map {smap.family}, '
         f'{len(result.names)} joints of {robot.robot_map.name} -> {out}'
         + (f' (singular periods: {sing})' if sing else '')
+        + (f'; {len(result.glitches)} source glitch(es) repaired: {fixed}' if fixed else '')
+        + (f'; step bound acted on {bounded} frames' if bounded else '')
     )
     return 0
 

@@ -22,14 +22,29 @@ arrives but *before* computing it, whenever frame ``i``'s output cannot depend o
 group continuing a run, inside a planned period, or a hinge): the same frames with the same
 values, released sooner by the time one frame's per-frame quantities take.
 
+Source glitches (:mod:`retarget_core.glitch`) are watched for as frames are pushed; one whose
+return arrives while its first frame is still buffered is bridged in the buffer, as the
+batch does (so a glitch up to L frames long); a later one is counted as not repaired. Both
+are in :attr:`~StreamingRetargeter.glitches` and logged (``logging``, warning).
+
+The step bound (:mod:`retarget_core.steps`) runs its forward pass as frames are emitted and
+its backward pass over the frames of the buffer that the push before brought (not the
+newest, so :meth:`~StreamingRetargeter.release` stays exact): the solver's outputs for them,
+the raw track continued where they hold no singular frame, else emitted ahead on a copy of
+the solver's state; the mean is clipped to the bound from the last output, so the bound holds
+whatever the lookahead. Where nothing binds it costs two small checks per frame.
+
 With a lookahead of at least the trial's length nothing is emitted before :meth:`flush` and
-the result equals the batch (tested to 1e-12). With a shorter lookahead L and
-``track_window <= L + 1`` in both, it equals the batch as long as no singular period is
-longer than L (the causal rule is the only other difference; tested).
+the result equals the batch (tested to 1e-12; to 1e-9 where the step bound binds). With a
+shorter lookahead L and ``track_window <= L + 1`` in both, it equals the batch as long as no
+singular period is longer than L and the step bound does not bind (the causal rule and the
+bound's shorter backward pass are the only other differences; tested).
 """
 
 from __future__ import annotations
 
+import copy
+import logging
 from dataclasses import dataclass
 from typing import Any
 
@@ -38,14 +53,18 @@ import numpy.typing as npt
 
 from .config import RetargetOptions
 from .errors import RetargetConfigError
-from .euler import choose_track, nearest, sum_or_difference, track_values, wrap
+from .euler import choose_track, nearest, split_xyz, sum_or_difference, track_values, wrap
+from .glitch import Glitch, GlitchWatch, bridge, turn
 from .poses import SegmentPoses
 from .retarget import RawFrames, Retargeter
 from .robot import GroupKinematics
 from .singular import causal_frame, causal_start, fill_period, next_start
+from .steps import backward, step_bounds
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
+
+_LOG = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -58,6 +77,7 @@ class RetargetFrame:
         q: ``(J,)`` joint angles [rad] in :attr:`Retargeter.names` order, limits not applied.
         singular: ``(G,)`` whether each group is in a singular period on this frame.
         bone_dirs: ``(A, B, 3)`` the human's arm bone directions (robot root frame).
+        limited: ``(G,)`` whether the step bound changed each group on this frame.
     """
 
     index: int
@@ -65,6 +85,7 @@ class RetargetFrame:
     q: FloatArray
     singular: BoolArray
     bone_dirs: FloatArray
+    limited: BoolArray | None = None
 
 
 class _Buffer:
@@ -79,6 +100,11 @@ class _Buffer:
         self._hinge: FloatArray = np.empty((0, 0))
         self._near: BoolArray = np.empty((0, 0), dtype=bool)
         self._eps: FloatArray = np.empty((0, 0))
+        self._rot: FloatArray = np.empty((0, 0, 3, 3))
+        self._bound3: FloatArray = np.empty((0, 0))  # step bound into each row, 3-DOF groups
+        self._boundh: FloatArray = np.empty((0, 0))  # and hinges [rad]
+        self._hot3: BoolArray = np.empty((0, 0), dtype=bool)  # raw step beyond the bound
+        self._hoth: BoolArray = np.empty((0, 0), dtype=bool)
         self.tags: list[object] = []
         self.bones: list[FloatArray] = []
 
@@ -94,11 +120,17 @@ class _Buffer:
             self._hinge = self._grow(self._hinge, raw.hinge, cap)
             self._near = self._grow(self._near, raw.near, cap)
             self._eps = self._grow(self._eps, raw.eps, cap)
+            self._rot = self._grow(self._rot, raw.rot, cap)
+            self._bound3 = self._grow(self._bound3, raw.eps, cap)
+            self._boundh = self._grow(self._boundh, raw.hinge, cap)
+            self._hot3 = self._grow(self._hot3, raw.near, cap)
+            self._hoth = self._grow(self._hoth, raw.hinge.astype(bool), cap)
             self._start, end = 0, self.count
         self._euler[end : end + n] = raw.euler
         self._hinge[end : end + n] = raw.hinge
         self._near[end : end + n] = raw.near
         self._eps[end : end + n] = raw.eps
+        self._rot[end : end + n] = raw.rot
         self.count += n
         self.tags.extend([tag] * n)
         self.bones.extend(raw.bones)
@@ -130,6 +162,19 @@ class _Buffer:
     def eps(self, j: int) -> FloatArray:
         row: FloatArray = self._eps[self._start + j]
         return row
+
+    def rows(self, start: int, stop: int) -> slice:
+        """The storage rows of the buffered frames ``start:stop``."""
+        return slice(self._start + start, self._start + stop)
+
+    def view(self, offset: int, count: int) -> _Buffer:
+        """The buffered frames ``offset:count`` as a buffer of their own (sharing the arrays;
+        for reading only: the step bound's look at what the solver will emit)."""
+        out = copy.copy(self)
+        out._start += offset
+        out.base += offset
+        out.count = count - offset
+        return out
 
 
 class _GroupState:
@@ -300,6 +345,12 @@ class StreamingRetargeter:
             raise RetargetConfigError(f'lookahead: expected an integer >= 0, got {lookahead!r}')
         self.lookahead = lookahead
         self._template = retargeter
+        #: Source glitches found so far (all trials), repaired unless their return came too
+        #: late for the lookahead (:mod:`retarget_core.glitch`).
+        self.glitches: list[Glitch] = []
+        #: Frames emitted so far (all trials) on which the step bound changed a group.
+        self.limited_frames = 0
+        self._emitted_hinge: FloatArray = np.empty(0)
         self.reset()
 
     @property
@@ -313,7 +364,9 @@ class StreamingRetargeter:
         return len(self._buf)
 
     def reset(self) -> None:
-        """Drop buffered frames and start a new trial (no output for them)."""
+        """Drop buffered frames and start a new trial (no output for them).
+
+        :attr:`glitches` and :attr:`limited_frames` keep counting across trials."""
         self._rt: Retargeter | None = (
             self._template if self._template.calibration is not None else None
         )
@@ -324,6 +377,15 @@ class StreamingRetargeter:
             _GroupState(g, slot, opts)
             for g, slot in zip(self._template.groups, slots, strict=True)
         ]
+        self._steps = [_StepState() for _ in self._states]
+        self._euler_names = self._template.euler_names()
+        self._watches = [
+            GlitchWatch(opts.glitch_angle, opts.glitch_frames) for _ in self._euler_names
+        ]
+        self._last_rot: FloatArray | None = None  # the last pushed frame's raw rows
+        self._last_euler: FloatArray | None = None
+        self._last_hinge: FloatArray | None = None
+        self._emitted: tuple[FloatArray, FloatArray] | None = None  # last emitted (rot, euler)
 
     def push(self, poses: SegmentPoses, tag: object = None) -> list[RetargetFrame]:
         """Add frames (usually one) of the current trial.
@@ -343,10 +405,90 @@ class StreamingRetargeter:
         raw = self._rt.raw(poses)
         buf = self._buf
         buf.append(raw, tag)
+        for r in range(len(buf) - raw.frames, len(buf)):
+            self._arrived(r)
         out = []
         while len(buf) > self.lookahead:
             out.append(self._emit(ended=False))
         return out
+
+    # --- per pushed frame: step bounds, glitches ---
+    def _arrived(self, r: int) -> None:
+        """Bounds and raw-step checks of buffered row ``r`` (just pushed), and the glitch
+        watch: a glitch that ends on this frame is repaired in the buffer."""
+        buf = self._buf
+        rows = buf.rows(r, r + 1)
+        rot = buf._rot[rows][0]
+        euler = buf._euler[rows][0]
+        hinge = buf._hinge[rows][0]
+        if self._last_rot is None or self._last_euler is None or self._last_hinge is None:
+            buf._bound3[rows] = np.inf
+            buf._boundh[rows] = np.inf
+            buf._hot3[rows] = False
+            buf._hoth[rows] = False
+        else:
+            t3 = self._bounds(r, self._last_rot, self._last_euler, self._last_hinge)
+            opts = self._template.options
+            index = buf.base + r
+            for k in range(len(self._watches)):
+                watch = self._watches[k]
+                if watch.pending or t3[k] > opts.glitch_angle:
+                    found = watch.step(index, self._last_rot[k], rot[k])
+                    if found is not None:
+                        self._repair(k, found[0], index, watch)
+        self._last_rot, self._last_euler, self._last_hinge = rot, euler, hinge
+
+    def _bounds(
+        self, r: int, prev_rot: FloatArray, prev_euler: FloatArray, prev_hinge: FloatArray
+    ) -> FloatArray:
+        """Set row ``r``'s step bounds and raw-step flags from the frame before it; returns
+        the 3-DOF groups' input rotations into the row [rad]."""
+        buf = self._buf
+        opts = self._template.options
+        rows = buf.rows(r, r + 1)
+        t3 = turn(prev_rot, buf._rot[rows][0])
+        th = np.abs(wrap(buf._hinge[rows][0] - prev_hinge))
+        b3 = step_bounds(t3, opts.step_gain, opts.step_floor, opts.max_step)
+        bh = step_bounds(th, opts.step_gain, opts.step_floor, opts.max_step)
+        buf._bound3[rows] = b3
+        buf._boundh[rows] = bh
+        step = np.abs(wrap(buf._euler[rows][0] - prev_euler))
+        buf._hot3[rows] = (step > b3[:, None]).any(axis=1)
+        buf._hoth[rows] = th > bh
+        return np.asarray(t3, dtype=np.float64)
+
+    def _repair(self, k: int, start: int, stop: int, watch: GlitchWatch) -> None:
+        """Bridge group column ``k``'s frames ``start:stop`` (trial numbers) in the buffer."""
+        buf = self._buf
+        rt = self._rt
+        name = self._euler_names[k]
+        if start < buf.base or rt is None:  # already emitted: too late
+            self.glitches.append(Glitch(name, start, stop, watch.jump, repaired=False))
+            _LOG.warning('%s', self.glitches[-1].describe())
+            return
+        j0, j1 = start - buf.base, stop - buf.base
+        before = buf._rot[buf.rows(j0 - 1, j0)][0, k] if j0 > 0 else self._emitted_rot(k)
+        after = buf._rot[buf.rows(j1, j1 + 1)][0, k]
+        rows = buf.rows(j0, j1)
+        buf._rot[rows, k] = bridge(before, after, j1 - j0)
+        split = split_xyz(buf._rot[rows].reshape(-1, 3, 3)).reshape(j1 - j0, -1, 3)
+        buf._euler[rows] = split
+        buf._near[rows], buf._eps[rows] = rt.marks(split)
+        for r in range(j0, j1 + 1):
+            if r > 0:
+                prev = buf.rows(r - 1, r)
+                self._bounds(r, buf._rot[prev][0], buf._euler[prev][0], buf._hinge[prev][0])
+            elif self._emitted is not None:
+                last = self._emitted
+                self._bounds(r, last[0], last[1], self._emitted_hinge)
+        self.glitches.append(Glitch(name, start, stop, watch.jump))
+        _LOG.warning('%s', self.glitches[-1].describe())
+
+    def _emitted_rot(self, k: int) -> FloatArray:
+        if self._emitted is None:
+            raise AssertionError('a glitch starts on the first frame')
+        row: FloatArray = self._emitted[0][k]
+        return row
 
     def release(self) -> list[RetargetFrame]:
         """The frame the next :meth:`push` would emit, now, if its output cannot depend on
@@ -358,6 +500,8 @@ class StreamingRetargeter:
         """
         buf = self._buf
         if self.lookahead == 0 or len(buf) != self.lookahead:
+            return []
+        if any(w.pending for w in self._watches):  # the next frame may repair buffered ones
             return []
         near0 = buf.near(0, 1)[0]
         base = buf.base
@@ -379,11 +523,120 @@ class StreamingRetargeter:
         buf = self._buf
         q = rt.robot.hold_q.copy()
         singular = np.empty(len(self._states), dtype=bool)
+        limited = np.zeros(len(self._states), dtype=bool)
         near0 = buf.near(0, 1)[0]
+        # the step bound looks at the frames the push before this one brought (not at the
+        # newest), so a release before the push gives the same output
+        horizon = len(buf) if ended else max(1, min(len(buf), self.lookahead))
+        checks = self._checks(horizon) if rt.options.limit_steps else None
         for g, state in enumerate(self._states):
             singular[g] = not state.is_hinge and bool(near0[state.k])
             phi = state.emit(buf, ended, singular[g])
+            if checks is not None:
+                b0, quiet, runs = checks[0 if state.is_hinge else 1]
+                phi, limited[g] = self._limit(
+                    g,
+                    state,
+                    phi,
+                    (horizon, ended),
+                    float(b0[state.k]),
+                    (bool(quiet[state.k]), bool(runs[state.k])),
+                )
             q[state.grp.q_index] = phi * state.grp.signs
-        frame = RetargetFrame(buf.base, buf.tags[0], q, singular, buf.bones[0])
+        self.limited_frames += int(limited.any())
+        frame = RetargetFrame(buf.base, buf.tags[0], q, singular, buf.bones[0], limited)
+        row = buf.rows(0, 1)
+        self._emitted = (buf._rot[row][0].copy(), buf._euler[row][0].copy())
+        self._emitted_hinge = buf._hinge[row][0].copy()
         buf.pop()
         return frame
+
+    # --- the step bound (retarget_core.steps), frame by frame ---
+    def _bound_rows(self, state: _GroupState, stop: int) -> FloatArray:
+        buf = self._buf
+        rows = buf.rows(0, stop)
+        out = buf._boundh[rows, state.k] if state.is_hinge else buf._bound3[rows, state.k]
+        return np.asarray(out, dtype=np.float64)
+
+    def _checks(self, horizon: int) -> tuple[tuple[FloatArray, BoolArray, BoolArray], ...]:
+        """Per kind (hinges, 3-DOF groups), by column: the bound into the oldest frame [rad];
+        whether the solver's next ``horizon − 1`` outputs continue the raw track within
+        their bounds (so the backward pass would return them unchanged); whether they
+        continue the raw track at all (no singular frame in the horizon)."""
+        buf = self._buf
+        rows = buf.rows(1, horizon)
+        row0 = buf._start
+        quiet_h: BoolArray = np.asarray(~buf._hoth[rows].any(axis=0))
+        runs_h: BoolArray = np.ones_like(quiet_h)
+        runs: BoolArray = np.asarray(~buf._near[buf.rows(0, horizon)].any(axis=0))
+        quiet: BoolArray = np.asarray(runs & ~buf._hot3[rows].any(axis=0))
+        b_h: FloatArray = buf._boundh[row0]
+        b_3: FloatArray = buf._bound3[row0]
+        return (b_h, quiet_h, runs_h), (b_3, quiet, runs)
+
+    def _limit(
+        self,
+        g: int,
+        state: _GroupState,
+        y0: FloatArray,
+        look: tuple[int, bool],
+        b0: float,
+        flags: tuple[bool, bool],
+    ) -> tuple[FloatArray, bool]:
+        """The bounded output of the frame being emitted (solved: ``y0``), and whether the
+        bound changed it: forward pass from the last one, backward pass over the solver's
+        outputs of the frames in the horizon (``look``: its length, and whether the trial
+        has ended) — the raw track continued where the horizon holds no singular frame
+        (``flags``: quiet, runs; see :meth:`_checks`), else emitted ahead on a copy of the
+        solver's state."""
+        horizon, ended = look
+        quiet, runs = flags
+        st = self._steps[g]
+        if st.out is None or st.f is None or st.y is None:
+            st.f = st.out = st.y = y0
+            return y0, False
+        if quiet and st.clean and bool((np.abs(y0 - st.y) <= b0).all()):
+            st.f = st.out = st.y = y0
+            return y0, False
+        step = y0 - st.f
+        f0 = y0 if bool((np.abs(step) <= b0).all()) else st.f + np.clip(step, -b0, b0)
+        buf = self._buf
+        bounds = self._bound_rows(state, horizon)
+        if runs:
+            rows = buf.rows(0, horizon)
+            if state.is_hinge:
+                vals = buf._hinge[rows, state.k : state.k + 1]
+            else:
+                vals = track_values(buf._euler[rows, state.k], state.track)
+            steps = wrap(np.diff(vals, axis=0))
+            ys = np.cumsum(np.concatenate([y0[None], steps]), axis=0)
+        else:
+            ahead = copy.copy(state)
+            whole = ended and horizon == len(buf)
+            rows_out = [y0]
+            for j in range(1, horizon):
+                near_j = not state.is_hinge and bool(buf.near(j, j + 1)[0, state.k])
+                rows_out.append(ahead.emit(buf.view(j, horizon), whole, near_j))
+            ys = np.array(rows_out)
+        if bool((np.abs(np.diff(ys, axis=0)) <= bounds[1:, None]).all()):
+            bw = y0
+        else:
+            bw = backward(ys, bounds)[0]
+        out = np.where(f0 == bw, f0, 0.5 * (f0 + bw))
+        move = out - st.out
+        if bool((np.abs(move) > b0).any()):
+            out = st.out + np.clip(move, -b0, b0)
+        changed = not np.array_equal(out, y0)
+        st.f, st.out, st.y = f0, out, y0
+        st.clean = not changed and bool(np.array_equal(f0, y0))
+        return np.asarray(out, dtype=np.float64), changed
+
+
+class _StepState:
+    """The step bound's memory of one group: forward pass, last output, last solved value."""
+
+    def __init__(self) -> None:
+        self.f: FloatArray | None = None
+        self.out: FloatArray | None = None
+        self.y: FloatArray | None = None
+        self.clean = True  # out == y == f

@@ -42,7 +42,8 @@ class Trial:
     path: Path
     motion: Motion
     retargeter: Retargeter
-    raw: RawFrames
+    raw: RawFrames  # as computed, glitches included
+    repaired: RawFrames  # what the solver worked on
     result: RetargetResult
 
 
@@ -55,5 +56,6 @@ def trials(family: str, robot: RobotKinematics) -> tuple[Trial, ...]:
         retargeter = Retargeter(robot, smap, human_body_from_skeleton(motion.skeleton))
         poses = segment_poses_from_motion(motion)
         raw = retargeter.raw(poses)
-        out.append(Trial(path, motion, retargeter, raw, retargeter.retarget(poses)))
+        repaired, _ = retargeter.repair(raw)
+        out.append(Trial(path, motion, retargeter, raw, repaired, retargeter.retarget(poses)))
     return tuple(out)

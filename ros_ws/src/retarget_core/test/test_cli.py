@@ -20,6 +20,8 @@ KEYS = {
     'arm_sides',
     'group_names',
     'singular',
+    'limited',
+    'glitches',
     'source',
     'format',
     'rate_hz',

@@ -27,6 +27,10 @@ BOUNDS = {
 #: Inside the shoulder's singular periods the shoulder is the interpolated, constrained
 #: solution; its bones stay within this of the human's [deg].
 SINGULAR_BOUND = 20.0
+#: Where the step bound acted (a joint would have moved more than 5 times the segment, or
+#: more than 0.45 rad in a frame: at least 54 rad/s at 120 Hz, 13.5 at 30 Hz, beyond any
+#: robot's velocity limit) the bones stay within this of the human's [deg].
+LIMITED_BOUND = 60.0
 
 
 def _family(family: str, robot: RobotKinematics) -> tuple[Trial, ...]:
@@ -38,8 +42,9 @@ def _family(family: str, robot: RobotKinematics) -> tuple[Trial, ...]:
 
 
 def _canonical_steps(trial: Trial, g: int) -> np.ndarray:
-    """Frame-to-frame rotation angle [rad] of group g's input (its relative rotation)."""
-    a, _, _ = trial.raw.group(g)
+    """Frame-to-frame rotation angle [rad] of group g's input (its relative rotation), after
+    the glitch repair."""
+    a, _, _ = trial.repaired.group(g)
     if a.shape[1] == 1:
         return np.abs(wrap(np.diff(a[:, 0])))
     r = Rotation.from_euler('XYZ', a)
@@ -52,52 +57,65 @@ def test_finite_and_moving_only_as_the_performer_does(
 ) -> None:
     """No 2π (or any) jump the human does not make. Per group and pair of frames:
 
-    * both outside singular periods: ``|Δφ| <= Δθ / sin(threshold)`` (1 % slack), Δθ the
-      rotation between the group's input on the two frames (the XYZ Euler rates are at most
+    * always: every joint step within ``min(max_step, gain·Δθ + floor)``, Δθ the rotation
+      between the group's (repaired) input on the two frames;
+    * both frames the exact split (outside singular periods, the step bound not acting):
+      ``|Δφ| <= Δθ / sin(threshold)`` (1 % slack) (the XYZ Euler rates are at most
       ``|ω| / |cos φ2|``, and ``|cos φ2| >= sin(threshold)`` there); hinges: ``|Δφ| = Δθ``;
-    * through a singular period: σ moves at most ``1.01 Δθ`` per frame and τ = φ1 − ε φ3 is
-      the straight line between the exact frames around the period.
+    * through a singular period the bound left alone: σ moves at most ``1.01 Δθ`` per frame
+      and τ = φ1 − ε φ3 is the straight line between the exact frames around the period.
     """
     found = _family(family, robot)
     largest = 0.0  # per 1/120 s
     largest_frame = 0.0  # per frame
-    largest_clean = 0.0  # per frame, where the input moves less than the glitch rate
-    glitches = 0
-    frames = 0
+    largest_ratio = 0.0  # step / (Δθ + floor)
+    limited = glitches = frames = 0
     for trial in found:
         q = trial.result.q
         assert np.isfinite(q).all(), trial.path.name
         scale = trial.motion.rate_hz / 120.0  # per frame -> per 1/120 s
         frames += trial.motion.frames
-        thr = trial.retargeter.options.singular_threshold
+        opts = trial.retargeter.options
+        thr = opts.singular_threshold
+        glitches += len(trial.result.glitches)
+        assert trial.result.limited is not None
+        limited += int(trial.result.limited.sum())
         for g, grp in enumerate(robot.groups):
             phi = q[:, grp.q_index] * grp.signs
             step = np.abs(np.diff(phi, axis=0)).max(axis=1)
             dtheta = _canonical_steps(trial, g)
-            glitch = dtheta * scale > math.radians(20)
-            glitches += int(glitch.sum())
-            largest_clean = max(largest_clean, float(step[~glitch].max(initial=0.0)))
+            bound = np.minimum(opts.max_step, opts.step_gain * dtheta + opts.step_floor)
+            assert (step <= bound + 1e-12).all(), (trial.path.name, grp.spec.name)
             largest = max(largest, float(step.max()) * scale)
             largest_frame = max(largest_frame, float(step.max()))
+            largest_ratio = max(largest_ratio, float((step / (dtheta + opts.step_floor)).max()))
+            treated = trial.result.treated[:, g]
+            calm = ~(treated[1:] | treated[:-1])
             if grp.spec.is_hinge:
-                assert np.allclose(step, dtheta, atol=1e-9), (trial.path.name, grp.spec.name)
+                assert np.allclose(step[calm], dtheta[calm], atol=1e-9), (
+                    trial.path.name,
+                    grp.spec.name,
+                )
                 continue
-            near = trial.result.singular[:, g]
-            calm = ~(near[1:] | near[:-1])
             limit = 1.01 * dtheta / math.sin(thr) + 1e-9
             assert (step[calm] <= limit[calm]).all(), (trial.path.name, grp.spec.name)
-            _check_periods(trial, grp.q_index, grp.signs, near, dtheta)
+            near = trial.result.singular[:, g]
+            _check_periods(trial, grp.q_index, grp.signs, near, trial.result.limited[:, g], dtheta)
     report.append(
         f'{family}: {len(found)} files, {frames} frames: finite; largest joint step '
-        f'{math.degrees(largest_frame):.0f} deg per frame ({math.degrees(largest):.0f} deg per '
-        f"1/120 s); {glitches} frame pairs where a group's input itself turns more than "
-        f'20 deg per 1/120 s (capture glitches); elsewhere at most '
-        f'{math.degrees(largest_clean):.0f} deg per frame'
+        f'{math.degrees(largest_frame):.1f} deg per frame ({math.degrees(largest):.1f} deg per '
+        f'1/120 s), at most {largest_ratio:.2f} x (the input rotation + floor); {glitches} '
+        f'source glitches repaired; {limited} group-frames changed by the step bound'
     )
 
 
 def _check_periods(
-    trial: Trial, cols: np.ndarray, signs: np.ndarray, near: np.ndarray, dtheta: np.ndarray
+    trial: Trial,
+    cols: np.ndarray,
+    signs: np.ndarray,
+    near: np.ndarray,
+    limited: np.ndarray,
+    dtheta: np.ndarray,
 ) -> None:
     phi = trial.result.q[:, cols] * signs
     idx = np.flatnonzero(near)
@@ -106,7 +124,7 @@ def _check_periods(
     starts = idx[np.r_[True, np.diff(idx) > 1]]
     stops = idx[np.r_[np.diff(idx) > 1, True]] + 1
     for s, e in zip(starts, stops, strict=True):
-        if s == 0 or e >= len(near):
+        if s == 0 or e >= len(near) or limited[s - 1 : e + 1].any():
             continue
         seg = phi[s - 1 : e + 1]
         eps = 1.0 if math.sin(seg[1, 1]) > 0 else -1.0
@@ -120,38 +138,48 @@ def _check_periods(
 def test_robot_bones_point_like_the_human(
     family: str, robot: RobotKinematics, report: list[str]
 ) -> None:
+    """Where the arm's groups are the exact split, the robot's bones point the human's way;
+    in singular periods within :data:`SINGULAR_BOUND`, where the step bound acted within
+    :data:`LIMITED_BOUND`."""
     found = _family(family, robot)
     calm: dict[str, list[np.ndarray]] = {'upper arm': [], 'forearm': []}
-    singular: list[np.ndarray] = []
+    treated: dict[str, list[np.ndarray]] = {'singular': [], 'limited': []}
     for trial in found:
         result = trial.result
         arms = robot.arm_bones()
         roles = sorted({role for bones in arms.values() for role, _, _ in bones})
         rot, _ = robot.link_poses(result.q, roles)
         for i, side in enumerate(result.arm_sides):
-            g = result.group_names.index(f'{side}_shoulder')
-            near = result.singular[:, g]
+            assert result.limited is not None
+            g_s = result.group_names.index(f'{side}_shoulder')
+            g_e = result.group_names.index(f'{side}_elbow')
+            shoulder, elbow = result.treated[:, g_s], result.treated[:, g_e]
+            bounded = result.limited[:, g_s] | result.limited[:, g_e]
             for j, (role, _, bone) in enumerate(arms[side][:2]):
                 cos = np.sum((rot[role] @ bone) * result.bone_dirs[:, i, j], axis=1)
                 angle = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
-                calm['upper arm' if j == 0 else 'forearm'].append(angle[~near])
-                singular.append(angle[near])
+                off = shoulder if j == 0 else shoulder | elbow
+                calm['upper arm' if j == 0 else 'forearm'].append(angle[~off])
+                lim = bounded if j else result.limited[:, g_s]
+                treated['singular'].append(angle[off & ~lim])
+                treated['limited'].append(angle[lim])
     for (kind, parts), bound in zip(calm.items(), BOUNDS[family], strict=True):
         err = np.concatenate(parts)
         report.append(
-            f'{family}: {kind} direction error outside singular periods [deg]: median '
+            f'{family}: {kind} direction error where the arm is the exact split [deg]: median '
             f'{np.median(err):.2f}, p95 {np.percentile(err, 95):.2f}, max {err.max():.2f} '
             f'(bound {bound})'
         )
         assert err.max() <= bound, (family, kind)
-    sing = np.concatenate(singular)
-    if sing.size:
-        report.append(
-            f'{family}: arm direction error in shoulder singular periods [deg] '
-            f'({sing.size // 2} frame-arms): median {np.median(sing):.2f}, '
-            f'p95 {np.percentile(sing, 95):.2f}, max {sing.max():.2f} (bound {SINGULAR_BOUND})'
-        )
-        assert sing.max() <= SINGULAR_BOUND
+    for (kind, parts), bound in zip(treated.items(), (SINGULAR_BOUND, LIMITED_BOUND), strict=True):
+        err = np.concatenate(parts)
+        if err.size:
+            report.append(
+                f'{family}: arm direction error, {kind} frames [deg] ({err.size} bone-frames): '
+                f'median {np.median(err):.2f}, p95 {np.percentile(err, 95):.2f}, '
+                f'max {err.max():.2f} (bound {bound})'
+            )
+            assert err.max() <= bound, (family, kind)
 
 
 def test_streaming_equals_a_windowed_batch(robot: RobotKinematics) -> None:

@@ -27,10 +27,11 @@ SEEDS = (0, 1, 2)
 
 
 def _away_mask(robot: RobotKinematics, result: RetargetResult) -> np.ndarray:
-    """(N, J): True where the joint's group is not in a singular period."""
+    """(N, J): True where the joint's group is the exact split (not in a singular period, the
+    step bound not acting)."""
     mask = np.ones(result.q.shape, dtype=bool)
     for g, grp in enumerate(robot.groups):
-        mask[np.ix_(result.singular[:, g], grp.q_index)] = False
+        mask[np.ix_(result.treated[:, g], grp.q_index)] = False
     return mask
 
 

@@ -67,16 +67,19 @@ def refused(run: Path, capsys: pytest.CaptureFixture[str], *args: str) -> str:
 def test_a_cut_bag_is_refused_and_salvage_reports_its_frames(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """Issue 20: report scored 87 of 92 frames of a bag cut at 165 kB as if whole."""
-    run = run_dir(tmp_path, lambda a, b: cut_bag(a, b, 165_000))
+    """Issue 20: report scored 87 of 92 frames of a bag cut at 165 kB (of 182) as if whole.
+    (The reference bag's chunks now end at 25.7, 72.5 and 163.9 kB.)"""
+    run = run_dir(tmp_path, lambda a, b: cut_bag(a, b, 90_000))
     err = refused(run, capsys)
     assert A.name in err and the_mcap(A).name in err and 'unfinished' in err
-    assert '87 messages read, metadata.yaml says 92' in err
+    assert '/trial/events: 1 message read, metadata.yaml says 2' in err
+    run = run_dir(tmp_path / 'summary_cut', lambda a, b: cut_bag(a, b, 165_000))
+    assert 'unfinished' in refused(run, capsys)  # every message there, the summary cut
     assert main([str(run), '--salvage']) == 0
     err = capsys.readouterr().err
-    assert err.startswith('report: warning: ') and 'salvaged: 551 of 551' in err
+    assert err.startswith('report: warning: ') and 'salvaged: 556 of 556' in err
     summary = json.loads((run / 'report' / 'summary.json').read_text())
-    assert summary['frames'] == {A.name.removesuffix('_iter0'): [87]}
+    assert summary['frames'] == {A.name.removesuffix('_iter0'): [92]}
     assert len(summary['salvaged']) == 1 and 'unfinished' in summary['salvaged'][0]
     assert 'Salvaged (does not check out)' in (run / 'report' / 'index.html').read_text()
 
