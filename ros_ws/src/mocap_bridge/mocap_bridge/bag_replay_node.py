@@ -115,6 +115,7 @@ class BagReplayNode(Node):
                     message.topic,
                     ros_io.qos_for(message.topic),
                 )
+        self.events_topic = f'/{ros_io.TRIAL_EVENTS}'  # as the bag names it
         self.sent = 0
         self.finished = False
         self._stop = threading.Event()
@@ -159,6 +160,11 @@ class BagReplayNode(Node):
             if not self.sender.publish(publisher, message.data):
                 return
             self.sent += 1
+            if message.topic == self.events_topic:
+                # a trial event is in its readers before the next frame goes out: played as
+                # fast as possible, a trial's first frames could otherwise overtake its start
+                # (a stage would take them as the last trial's)
+                publisher.wait_for_all_acked(timeout=Duration(seconds=2))
             if self.sent == 1:
                 # acknowledged: the subscribers have matched this process's writers (not just
                 # been seen by them); the recorded timing counts from here
