@@ -74,7 +74,7 @@ FEEDFORWARD_MODES = ('off', 'optional', 'wait')
 
 
 #: Sanity bound of ``rate_hz`` [Hz]: more is no command rate (a typo, not a setting).
-MAX_RATE_HZ = 10_000.0
+MAX_RATE_HZ = ros_io.MAX_RATE_HZ
 #: A hold this long inside a trial's stamps [s] is a stall (a stage of the chain died or hangs),
 #: not the wait for the trial's next command: hold frames go out again, so the robot's state
 #: is seen while it holds (at the price of commands behind them when the chain comes back:

@@ -23,9 +23,9 @@ from .streaming import StreamingJointLimitScaler
 #: blend would rescale frames far from any limit violation); SPEC §2.2's value is 0.2.
 MAX_MARGIN = 1.0
 #: A lookahead longer than this [s] delays the robot by as much.
-MAX_LOOKAHEAD_S = 10.0
+MAX_LOOKAHEAD_S = ros_io.MAX_LOOKAHEAD_S
 #: More than this [Hz] is no motion-capture rate.
-MAX_RATE_HZ = 10_000.0
+MAX_RATE_HZ = ros_io.MAX_RATE_HZ
 
 
 @dataclass(frozen=True)
@@ -74,13 +74,8 @@ class ScalerParams:
             'lookahead_s': (0.0, False, MAX_LOOKAHEAD_S, 's'),
             'rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
         }
-        for name, (low, strict, high, unit) in bounded.items():
-            value = getattr(self, name)
-            if not ((value > low if strict else value >= low) and value <= high):  # NaN fails
-                raise LimitFiltersError(
-                    f'{name}: expected {low:g} {"<" if strict else "<="} {name} <= {high:g} '
-                    f'[{unit}], got {value}'
-                )
+        if bad := ros_io.out_of_bounds(self, bounded):
+            raise LimitFiltersError(bad)
         self.options(self.rate_hz)  # margin, default_mode, lookahead_s, rate_hz, recovery_s
 
     def options(self, rate_hz: float) -> ScalerOptions:

@@ -22,8 +22,8 @@ from .streaming import StreamingVelocityLimiter
 
 #: Sanity bounds of the parameters (a value beyond them is a typo, not a setting): a lookahead
 #: longer than this [s] delays the robot by as much; more than this [Hz] is no mocap rate.
-MAX_LOOKAHEAD_S = 10.0
-MAX_RATE_HZ = 10_000.0
+MAX_LOOKAHEAD_S = ros_io.MAX_LOOKAHEAD_S
+MAX_RATE_HZ = ros_io.MAX_RATE_HZ
 
 
 @dataclass(frozen=True)
@@ -84,13 +84,8 @@ class VelocityParams:
             'rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
             'k_s_rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
         }
-        for name, (low, strict, high, unit) in bounded.items():
-            value = getattr(self, name)
-            if not ((value > low if strict else value >= low) and value <= high):  # NaN fails
-                raise LimitFiltersError(
-                    f'{name}: expected {low:g} {"<" if strict else "<="} {name} <= {high:g} '
-                    f'[{unit}], got {value}'
-                )
+        if bad := ros_io.out_of_bounds(self, bounded):
+            raise LimitFiltersError(bad)
         VelocityOptions(  # their checks
             lookahead_s=self.lookahead_s, rate_hz=self.rate_hz, k_s_rate_hz=self.k_s_rate_hz
         )

@@ -399,6 +399,30 @@ def declare_options(node: Node, cls: type[T]) -> T:
         raise ParameterError(located(node, str(exc))) from None
 
 
+#: Sanity bounds of the nodes' timing parameters: more is a typo, not a setting.
+#: A lookahead [s] delays the robot by as much; no capture system streams faster [Hz].
+MAX_LOOKAHEAD_S = 10.0
+MAX_RATE_HZ = 10_000.0
+
+
+def out_of_bounds(params: object, bounds: dict[str, tuple[float, bool, float, str]]) -> str | None:
+    """The first of ``params``' attributes outside its bounds, as ``'<name>: expected …, got
+    …'`` (both ends in one message, which never contradicts the value); None if all are in.
+
+    Args:
+        params: the parameter object.
+        bounds: attribute name → (low, low excluded, high (included), unit); NaN is outside.
+    """
+    for name, (low, strict, high, unit) in bounds.items():
+        value = getattr(params, name)
+        if not ((value > low if strict else value >= low) and value <= high):  # NaN fails
+            return (
+                f'{name}: expected {low:g} {"<" if strict else "<="} {name} <= {high:g} '
+                f'[{unit}], got {value}'
+            )
+    return None
+
+
 def check_file_sections(node: Node) -> None:
     """Refuse a ``--params-file`` that has nothing for ``node`` (another node's file).
 

@@ -42,8 +42,8 @@ from .streaming import RetargetFrame, StreamingRetargeter
 #: Sanity bounds of the parameters (a value beyond them is a typo, not a setting): a lookahead
 #: longer than this [s] delays the robot by as much; more than this [Hz] is no mocap rate;
 #: the kinematics delay is at most half a frame period, which is this [s] at 1 Hz.
-MAX_LOOKAHEAD_S = 10.0
-MAX_RATE_HZ = 10_000.0
+MAX_LOOKAHEAD_S = ros_io.MAX_LOOKAHEAD_S
+MAX_RATE_HZ = ros_io.MAX_RATE_HZ
 MAX_KINEMATICS_DELAY_S = 0.5
 
 
@@ -97,13 +97,8 @@ class IkParams:
             'kinematics_delay_s': (0.0, False, MAX_KINEMATICS_DELAY_S, 's'),
             'rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
         }
-        for name, (low, strict, high, unit) in bounded.items():
-            value = getattr(self, name)
-            if not ((value > low if strict else value >= low) and value <= high):  # NaN fails
-                raise RetargetConfigError(
-                    f'{name}: expected {low:g} {"<" if strict else "<="} {name} <= {high:g} '
-                    f'[{unit}], got {value}'
-                )
+        if bad := ros_io.out_of_bounds(self, bounded):
+            raise RetargetConfigError(bad)
         t = self.singular_threshold_deg
         if not 0.0 < t < 45.0:
             raise RetargetConfigError(
