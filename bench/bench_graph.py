@@ -540,22 +540,28 @@ def cpu_per_frame(played: Played) -> dict[str, float]:
 
 
 # --- the benchmark ----------------------------------------------------------------------------
-def lookaheads(rate: float) -> dict[str, int]:
-    """Each stage's lookahead [frames] at ``rate`` as the nodes compute it, from the YAMLs."""
+def lookaheads(rate: float, overrides: Mapping[str, Any] | None = None) -> dict[str, int]:
+    """Each stage's lookahead [frames] at ``rate`` as the nodes compute it, from the YAMLs
+    and ``overrides`` (parameter → value, given to every stage)."""
     import yaml
 
+    from limit_filters.joint_limit_scaler_node import ScalerParams
     from limit_filters.limits import lookahead_frames
+    from limit_filters.velocity_limiter_node import VelocityParams
     from retarget_core.ik_mapper_node import IkParams
     from tracking_learner import graph_spec
 
-    def configured(node: Any) -> float:
-        text = yaml.safe_load(node.config().read_text())
-        return float(text[node.executable]['ros__parameters']['lookahead_s'])
+    def configured(node: Any) -> dict[str, float]:
+        text = yaml.safe_load(node.config().read_text())[node.executable]['ros__parameters']
+        keys = ('latency_budget_s', 'lookahead_s')
+        return {k: float(dict(text, **(overrides or {}))[k]) for k in keys}
 
+    scaler = ScalerParams(**configured(graph_spec.JOINT_LIMIT_SCALER))
+    velocity = VelocityParams(**configured(graph_spec.VELOCITY_LIMITER))
     return {
-        'ik_mapper': IkParams(lookahead_s=configured(graph_spec.IK_MAPPER)).lookahead_frames(rate),
-        'joint_limit_scaler': lookahead_frames(configured(graph_spec.JOINT_LIMIT_SCALER), rate),
-        'velocity_limiter': lookahead_frames(configured(graph_spec.VELOCITY_LIMITER), rate),
+        'ik_mapper': IkParams(**configured(graph_spec.IK_MAPPER)).lookahead_frames(rate),
+        'joint_limit_scaler': lookahead_frames(scaler.lookahead_at(rate), rate),
+        'velocity_limiter': lookahead_frames(velocity.lookahead_at(rate), rate),
         'db_sim': 0,
     }
 
@@ -641,7 +647,11 @@ def run_graph(
     seconds: float,
     fast_seconds: float,
     learner: bool,
+    budget_s: float | None = None,
 ) -> tuple[Played, Played | None]:
+    """The graph in live mode, each node with its parameter file (and ``budget_s`` as every
+    buffering stage's ``latency_budget_s``); a trial at 120 Hz, one at 1 kHz."""
+    from mocap_bridge import latency_budget
     from tracking_learner import graph_spec
 
     specs = [
@@ -657,6 +667,9 @@ def run_graph(
         'db_sim': {'mode': 'live', 'feedforward': 'optional'},
         'learner': {'save_dir': ''},
     }
+    if budget_s is not None:
+        for stage in latency_budget.STAGES:
+            overrides.setdefault(stage, {})['latency_budget_s'] = budget_s
     nodes = [
         NodeProcess(
             spec.package,

@@ -451,6 +451,8 @@ def test_stage_launch_file(file: str) -> None:
         ('record.launch.py', {'output_dir': '/tmp/bags'}, {'output_dir': '/tmp/bags'}),
         ('db_sim.launch.py', {'mode': 'live'}, {'mode': 'live'}),
         ('learner.launch.py', {'save_dir': 'ff'}, {'save_dir': 'ff'}),
+        ('ik_mapper.launch.py', {'latency_budget_s': '0.15'}, {'latency_budget_s': 0.15}),
+        ('velocity_limiter.launch.py', {'latency_budget_s': '0'}, {'latency_budget_s': 0.0}),
     ],
 )
 def test_stage_parameter_arguments(file: str, given: dict[str, str], expected: dict) -> None:
@@ -558,6 +560,9 @@ def test_puppet_remappings() -> None:
         {'source': 'replay', 'bag': 'some/bag'},
         {'rate_scale': 'fast'},
         {'iterations': '1.5'},
+        {'latency_budget': 'nan'},
+        {'latency_budget': '-0.1'},
+        {'latency_budget': 'short'},
     ],
 )
 def test_puppet_refuses_bad_arguments(given: dict[str, str]) -> None:
@@ -566,11 +571,13 @@ def test_puppet_refuses_bad_arguments(given: dict[str, str]) -> None:
 
 
 @pytest.mark.usefixtures('launch_api')
-@pytest.mark.parametrize('mode', ['lockstep', 'live'])
-def test_puppet_is_the_graph_run_trials_starts(tmp_path: Path, mode: str) -> None:
+@pytest.mark.parametrize(('mode', 'profile'), [('lockstep', 'fidelity'), ('live', 'live')])
+def test_puppet_is_the_graph_run_trials_starts(tmp_path: Path, mode: str, profile: str) -> None:
+    from mocap_bridge.latency_budget import PROFILES
     from tracking_learner.ros_orchestrator import Orchestrator, RunOptions
 
-    orchestrator = Orchestrator(RunOptions(trials=(), iterations=0, out=tmp_path, mode=mode), {})
+    options = RunOptions((), 0, tmp_path, mode, latency_budget_s=PROFILES[profile])
+    orchestrator = Orchestrator(options, {})
     expected: dict[str, tuple[list[str], dict[str, Any]]] = {}
     for process in orchestrator.nodes:
         command = process.command
@@ -583,11 +590,29 @@ def test_puppet_is_the_graph_run_trials_starts(tmp_path: Path, mode: str) -> Non
         'puppet.launch.py',
         source='none',
         mode=mode,
+        profile=profile,
         output_dir=str(tmp_path / 'bags'),
         save_dir=str(tmp_path / 'feedforward'),
     )
     checked = check_all(launched)
     assert {name: (c.files, c.overrides) for name, c in checked.items()} == expected
+
+
+@pytest.mark.usefixtures('launch_api')
+@pytest.mark.parametrize(
+    ('given', 'budget'),
+    [({}, None), ({'profile': 'live'}, 0.15), ({'profile': 'live', 'latency_budget': '0.1'}, 0.1)],
+)
+def test_puppet_latency_budget(given: dict[str, str], budget: float | None) -> None:
+    """``profile:=`` / ``latency_budget:=`` set ``latency_budget_s`` of the three buffering
+    stages and of no other node; without either, the files' own."""
+    launched = run_launch('puppet.launch.py', **given)
+    assert launched.arguments['profile'].choices == ['', 'live', 'fidelity']
+    checked = check_all(launched)
+    stages = {'ik_mapper', 'joint_limit_scaler', 'velocity_limiter'}
+    for name, node in checked.items():
+        expected = budget if name in stages else None
+        assert node.overrides.get('latency_budget_s') == expected, name
 
 
 # --- the checks can fail --------------------------------------------------------------------

@@ -91,12 +91,15 @@ def test_replay_refuses_an_empty_frame_id(
 
 #: (node, parameter, the message's bound) of every numeric parameter that took 1e300
 HUGE = [
+    ('ik_mapper', 'latency_budget_s', '0 <= latency_budget_s <= 10 [s]'),
     ('ik_mapper', 'lookahead_s', '0 <= lookahead_s <= 10 [s]'),
     ('ik_mapper', 'kinematics_delay_s', '0 <= kinematics_delay_s <= 0.5 [s]'),
     ('ik_mapper', 'rate_hz', '0 < rate_hz <= 10000 [Hz]'),
     ('joint_limit_scaler', 'margin', '0 <= margin <= 1 [fraction of an excursion]'),
+    ('joint_limit_scaler', 'latency_budget_s', '0 <= latency_budget_s <= 10 [s]'),
     ('joint_limit_scaler', 'lookahead_s', '0 <= lookahead_s <= 10 [s]'),
     ('joint_limit_scaler', 'rate_hz', '0 < rate_hz <= 10000 [Hz]'),
+    ('velocity_limiter', 'latency_budget_s', '0 <= latency_budget_s <= 10 [s]'),
     ('velocity_limiter', 'lookahead_s', '0 <= lookahead_s <= 10 [s]'),
     ('velocity_limiter', 'rate_hz', '0 < rate_hz <= 10000 [Hz]'),
     ('db_sim', 'rate_hz', '0 < rate_hz <= 10000 [Hz]'),
@@ -115,7 +118,8 @@ def test_a_huge_value_is_refused_with_its_sanity_bound(
     path = params_file(tmp_path / 'p.yaml', node, f'    {name}: 1.0e+300\n')
     code, line = run_node(node, path, capsys)
     assert code == 2
-    assert line == f'[FATAL] {path}:3: {node}: {name}: expected {bound}, got 1e+300'
+    assert line.startswith(f'[FATAL] {path}:3: {node}: {name}: '), line
+    assert line.endswith(f'expected {bound}, got 1e+300'), line
 
 
 def _params_classes() -> list[tuple[type, dict[str, Any]]]:

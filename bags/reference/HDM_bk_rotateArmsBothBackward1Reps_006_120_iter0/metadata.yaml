@@ -2,9 +2,9 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 1253803046
+    nanoseconds: 1214254374
   starting_time:
-    nanoseconds_since_epoch: 1797838139381206334
+    nanoseconds_since_epoch: 1797843188594033877
   message_count: 754
   topics_with_message_count:
     - topic_metadata:
@@ -212,9 +212,9 @@ rosbag2_bagfile_information:
   files:
     - path: HDM_bk_rotateArmsBothBackward1Reps_006_120_iter0_0.mcap
       starting_time:
-        nanoseconds_since_epoch: 1797838139381206334
+        nanoseconds_since_epoch: 1797843188594033877
       duration:
-        nanoseconds: 1253803046
+        nanoseconds: 1214254374
       message_count: 754
   custom_data: ~
   ros_distro: jazzy

@@ -10,7 +10,11 @@ velocity_limiter:
     k_s_rate_hz: 120.0           # [Hz] the rate every k_s is quoted at (the paper's): the
                                  # filter responds the same in seconds at any input rate
                                  # (k_s 0.2: time constants 31.6 ms, 4.2 ms); k_s <= 0.25 then
-    lookahead_s: 0.25            # [s] the latency this node adds
+    latency_budget_s: 0.75       # [s] the chain's lookahead budget, performer frame -> robot
+                                 # command: ik_mapper, joint_limit_scaler and velocity_limiter
+                                 # share it (mocap_bridge/latency_budget.py). 0.75 = profile
+                                 # fidelity, 0.15 = live (give all three the same value)
+    lookahead_s: -1.0            # [s] -1 = this node's share of the budget; >= 0 overrides it
     rate_hz: 120.0               # [Hz] until a trial start event gives the rate
     idle_timeout_s: 1.0          # [s] flush the buffer after this long without input (more
                                  # than joint_limit_scaler's 0.75 s: its idle flush first)

@@ -1,8 +1,9 @@
 """``joint_limit_scaler``: ``retarget/joint_states`` → ``limits/position/joint_states``.
 
-SPEC §2.2 local scaling (or global / clamp / coupled per joint), streaming with a lookahead of
-``lookahead_s`` (:class:`limit_filters.streaming.StreamingJointLimitScaler`): it adds exactly
-that latency. Limits from the robot description, tightened by ``joint_limits.*``.
+SPEC §2.2 local scaling (or global / clamp / coupled per joint), streaming
+(:class:`limit_filters.streaming.StreamingJointLimitScaler`) with a lookahead — its share of
+``latency_budget_s``, or ``lookahead_s`` — that is exactly the latency it adds. Limits from
+the robot description, tightened by ``joint_limits.*``.
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from mocap_bridge import ros_io
+from mocap_bridge import latency_budget, ros_io
 
 from .errors import LimitFiltersError
 from .filter_node import LimitFilterNode
@@ -38,11 +39,15 @@ class ScalerParams:
         default_mode: ``local``, ``global``, ``clamp`` or ``coupled``.
         modes: per-joint modes, entries ``JOINT:mode``.
         coupled_groups: joints scaled together, entries ``A,B,C``.
-        lookahead_s: lookahead [s] = the latency this node adds, at most
-            :data:`MAX_LOOKAHEAD_S`.
+        latency_budget_s: the chain's lookahead budget [s] (performer frame → robot command,
+            :mod:`mocap_bridge.latency_budget`: 0.75 ``fidelity``, 0.15 ``live``); this stage
+            takes its share by the module's rule.
+        lookahead_s: -1 (the share), or this stage's own lookahead [s] = the latency it adds,
+            at most :data:`MAX_LOOKAHEAD_S`.
         rate_hz: frame rate until a trial start event gives it [Hz], at most
             :data:`MAX_RATE_HZ`.
-        recovery_s: streaming fallback recovery time [s].
+        recovery_s: streaming fallback: the least time its factor takes to rise from 0 to 1
+            once the input is back inside the limits [s].
         idle_timeout_s: flush the buffer after this long without input [s]; longer than the
             ik_mapper's (0.5 s), so that its idle flush reaches this node first.
     """
@@ -51,7 +56,8 @@ class ScalerParams:
     default_mode: str = 'local'
     modes: tuple[str, ...] = ()
     coupled_groups: tuple[str, ...] = ()
-    lookahead_s: float = 0.25
+    latency_budget_s: float = latency_budget.PROFILES['fidelity']
+    lookahead_s: float = latency_budget.SHARE
     rate_hz: float = 120.0
     recovery_s: float = 0.25
     idle_timeout_s: float = 0.75
@@ -71,12 +77,20 @@ class ScalerParams:
             )
         bounded = {  # name: (low, low excluded, sanity upper bound, unit)
             'margin': (0.0, False, MAX_MARGIN, 'fraction of an excursion'),
-            'lookahead_s': (0.0, False, MAX_LOOKAHEAD_S, 's'),
             'rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
         }
-        if bad := ros_io.out_of_bounds(self, bounded):
+        bad = ros_io.out_of_bounds(self, bounded) or latency_budget.check_stage(
+            self.latency_budget_s, self.lookahead_s, MAX_LOOKAHEAD_S
+        )
+        if bad:
             raise LimitFiltersError(bad)
         self.options(self.rate_hz)  # margin, default_mode, lookahead_s, rate_hz, recovery_s
+
+    def lookahead_at(self, rate_hz: float) -> float:
+        """The lookahead [s] at ``rate_hz``: ``lookahead_s``, or this stage's budget share."""
+        return latency_budget.stage_lookahead_s(
+            'joint_limit_scaler', self.latency_budget_s, self.lookahead_s, rate_hz
+        )
 
     def options(self, rate_hz: float) -> ScalerOptions:
         return ScalerOptions(
@@ -84,7 +98,7 @@ class ScalerParams:
             default_mode=self.default_mode,  # type: ignore[arg-type]
             modes=dict(entry.split(':') for entry in self.modes),  # type: ignore[misc]
             coupled_groups=tuple(tuple(g.split(',')) for g in self.coupled_groups),
-            lookahead_s=self.lookahead_s,
+            lookahead_s=self.lookahead_at(rate_hz),
             rate_hz=rate_hz,
             recovery_s=self.recovery_s,
         )
@@ -109,7 +123,8 @@ class JointLimitScalerNode(LimitFilterNode):
         )
         self.get_logger().info(
             f'{len(names)} joints, mode {params.default_mode}, margin {params.margin:g}, '
-            f'lookahead {params.lookahead_s:g} s'
+            f'lookahead {params.lookahead_at(params.rate_hz):g} s at {params.rate_hz:g} Hz '
+            f'(latency budget {params.latency_budget_s:g} s)'
         )
 
 

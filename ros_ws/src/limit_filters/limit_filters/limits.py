@@ -302,8 +302,8 @@ class ScalerOptions:
             ``coupled`` joint in no group is a group of one, which is the same as ``local``.
         lookahead_s: Streaming lookahead [s] (0.25).
         rate_hz: Frame rate f [Hz] (120).
-        recovery_s: Streaming fallback: the time its scale factor needs to recover from 0 to
-            1 [s], > 0 (0.25).
+        recovery_s: Streaming fallback: the least time its scale factor takes to rise from 0
+            to 1 once the input is back inside the limits [s], > 0 (0.25).
 
     Raises:
         LimitFiltersError: Naming the parameter (e.g. ``modes.L_EB``, ``coupled_groups[1]``).

@@ -38,15 +38,36 @@ forgets it; :meth:`StreamingVelocityLimiter.continue_from` hands it to a new lim
   offline (same extremes, pivots, factors and blend) and frames ``a+1..b`` are emitted from
   the plan. This equals the offline result when every merged segment ``[a, b]`` fits the
   buffer by the time frame ``a + 1`` is emitted, ``b − a <= L + 1`` (for a lone excursion of
-  ``ℓ + 1`` frames: ``ℓ + 2·ceil(m·ℓ) <= L + 1``).
+  ``ℓ + 1`` frames: ``ℓ + 2·ceil(m·ℓ) <= L + 1``). Planned frames are offline's arithmetic,
+  with its few steps faster than below and outputs off the side band (a merged segment that
+  swings from one limit to the other).
 * **fallback** (*open*), when the segment's end is not visible — an excursion longer than the
-  buffer: scale about the pivot ``c`` with the factor needed by the visible future,
-  ``S_i = min(S_req,i, S_{i−1} + ρ)``, ``S_req,i = min(1, pivot_scale(c, max θ[i..j],
-  min θ[i..j]))``, ``θ'_i = c + S_i (θ_i − c)``: the factor drops at once when a new extreme
-  enters the buffer (so every emitted frame stays inside the limits: ``θ_i`` is one of the
-  visible frames) and recovers at most ``ρ = 1 / (recovery_s · f)`` per frame, so the output
-  does not jump back when the excursion ends. When ``S`` is back at 1 the domain is idle
-  again. A coupled group shares one ``S`` (the minimum over its members).
+  buffer: scale toward the limit about a pivot that starts at the last emitted frame,
+  ``y_i = c_i + S_i (θ_i − c_i)``, with the pivot and the factor moved only at bounded rates
+  (``v = max_velocity / f`` per joint, ``ρ = 1 / (recovery_s · f)``):
+
+  - *pivot*: ``c_i`` = ``c_{i−1}`` clipped into the input's **side band**
+    ``[min(m, θ_i − h), max(m, θ_i + h)]`` (``m``, ``h`` the middle and half-width of the
+    range): it follows the input only as far as needed to stay within half the range of it,
+    and on its half of the range while it is beyond a limit (moves at most ``|Δθ_i|``);
+  - *held factors* per side: ``H↑_i = min(H↑_{i−1} + ρ', min over visible frames above the
+    upper limit of the factor each needs about c_i)`` with ``ρ' = 0`` while ``θ_i`` itself
+    is above it, else ``ρ`` (likewise ``H↓`` below): the factor an excursion needed is held
+    until it ends, as offline holds one factor over a segment, and then recovers;
+  - *factor*: ``S_i = min(H↑_i, H↓_i)`` moved from ``S_{i−1}`` by at most ``δ_i`` (and up by
+    at most ``ρ``), ``δ_i = min over members of (v + (1 − S_{i−1}) (|Δθ_i| − |Δc_i|)) /
+    (|θ_{i−1} − c_{i−1}| + |Δθ_i| − |Δc_i|)``, clipped to [0, 1].
+
+  Guarantees (tested on every fallback frame, for every L): ``|y_i − y_{i−1}| <= |θ_i −
+  θ_{i−1}| + v`` (``S Δθ + (1 − S) Δc + ΔS (θ_{i−1} − c_{i−1})``: each term bounded above,
+  and the final clip never lengthens a step); ``y_i`` in the side band of ``θ_i`` (a convex
+  combination of ``θ_i`` and ``c_i``, both in it) — an input beyond a limit gives an output
+  in that half of the range; inside the limits (the final clip, which holds a frame at the
+  limit while ``S`` is still falling towards what a new extreme needs). At the opening ``S``
+  is 1 if the last emitted frame was its input unchanged (the factor is then free to drop at
+  once: the output does not move), else 0 (the output starts at that frame). When ``S`` is
+  back at 1 the domain is idle again. A coupled group shares one ``S`` (least held factor,
+  least ``δ`` over its members), each member about its own pivot.
 * ``global`` joints use the affine map of the range seen so far (buffer included), which
   jumps when a new extreme arrives; ``clamp`` joints are clipped.
 
@@ -93,6 +114,7 @@ IntArray = npt.NDArray[np.int64]
 _F1, _F2, _I1 = numba.float64[:], numba.float64[:, :], numba.int64[:]
 _S1, _B1 = numba.int8[:], numba.boolean[:]
 _F1_PAIR = numba.types.UniTuple(_F1, 2)  # type: ignore[no-untyped-call]
+_F_PAIR = numba.types.UniTuple(numba.float64, 2)  # type: ignore[no-untyped-call]
 
 #: Corrections of the streaming rate limiter below this are rounding, not counted [rad].
 RATE_SLACK = 1e-12
@@ -476,6 +498,32 @@ def _idle_near(
     return found[:count]
 
 
+@numba.njit(_F_PAIR(numba.float64, numba.float64, numba.float64), cache=True, nogil=True)
+def _side_band(theta: float, lo: float, hi: float) -> tuple[float, float]:
+    """The side band of an input ``θ``: ``[min(m, θ − h), max(m, θ + h)]`` with the range's
+    middle ``m`` and half-width ``h`` (the whole line for a joint without two limits)."""
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        return -np.inf, np.inf
+    middle, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    return min(middle, theta - half), max(middle, theta + half)
+
+
+@numba.njit(
+    numba.float64(numba.float64, numba.float64, numba.float64, numba.float64),
+    cache=True,
+    nogil=True,
+)
+def _need(theta: float, pivot: float, lo: float, hi: float) -> float:
+    """The largest factor in [0, 1] that brings ``θ`` inside ``[lo, hi]`` about ``pivot``."""
+    if theta > hi:
+        need = (hi - pivot) / (theta - pivot) if theta > pivot else 0.0
+    elif theta < lo:
+        need = (pivot - lo) / (pivot - theta) if theta < pivot else 0.0
+    else:
+        return 1.0
+    return min(max(need, 0.0), 1.0)
+
+
 @numba.njit(
     _F1(
         _F2,
@@ -495,7 +543,10 @@ def _idle_near(
         _I1,
         _B1,
         _F1,
+        _F2,
         numba.float64,
+        _F1,
+        _F1,
         _I1,
         _I1,
     ),
@@ -520,12 +571,16 @@ def _scale_frame(
     cols: IntArray,
     coupled: npt.NDArray[np.bool_],
     scale: FloatArray,
+    held: FloatArray,
     recovery: float,
+    previous: FloatArray,
+    speed: FloatArray,
     fallback: IntArray,
     clamped: IntArray,
 ) -> FloatArray:
     """Frame ``index`` (``window[0]``) of the planned and open domains into ``value``, then the
-    final clip; advances the states and fallback factors, counts fallback and clamped frames.
+    final clip; advances the states, fallback pivots and factors, counts fallback and clamped
+    frames. ``previous`` is the input frame before it, ``speed`` the speed limits [rad/frame].
     """
     theta = window[0]
     for d in range(members.size - 1):
@@ -545,19 +600,39 @@ def _scale_frame(
                 value[j] = factor * (theta[j] - offset) + offset
                 if b <= index:
                     state[j] = _IDLE
-        elif mode == _OPEN:  # the fallback: S = min(S_req, S_prev + ρ) about the pivot
-            least = np.inf
+        elif mode == _OPEN:  # the fallback: y = c + S (θ − c), c and S moved at bounded rates
+            # Each pivot is kept in the side band of its input (it moves at most |Δθ|); δ is
+            # how far S may move so that no member's output moves more than |Δθ| + v.
+            rate = np.inf
             for k in range(first, stop):
                 j = cols[k]
-                peak, trough = window[0, j], window[0, j]
-                for i in range(1, window.shape[0]):
-                    peak = max(peak, window[i, j])
-                    trough = min(trough, window[i, j])
-                up = (hi[j] - pivot[j]) / (peak - pivot[j]) if peak > hi[j] else 1.0
-                down = (pivot[j] - lo[j]) / (pivot[j] - trough) if trough < lo[j] else 1.0
-                need = min(up, down)
-                least = min(least, min(need if need > 0.0 else 0.0, 1.0))
-            factor = min(least, scale[d] + recovery)
+                low, high = _side_band(theta[j], lo[j], hi[j])
+                moved = min(max(pivot[j], low), high)
+                shift = abs(moved - pivot[j])
+                step = abs(theta[j] - previous[j])
+                room = max(speed[j] + (1.0 - scale[d]) * (step - shift), 0.0)
+                span = abs(previous[j] - pivot[j]) + step - shift
+                if span * rate > room:
+                    rate = room / span
+                pivot[j] = moved
+            # The held factors of the upper and the lower side: the least factor any visible
+            # frame beyond that limit needs about its pivot, held while this frame is beyond
+            # it, else rising at most ρ per frame. S follows the lesser within ±δ, rising at
+            # most ρ.
+            for side in range(2):
+                beyond = False
+                least = 1.0
+                for k in range(first, stop):
+                    j = cols[k]
+                    for i in range(window.shape[0]):
+                        x = window[i, j]
+                        if (x > hi[j]) if side == 0 else (x < lo[j]):
+                            beyond = beyond or i == 0
+                            least = min(least, _need(x, pivot[j], lo[j], hi[j]))
+                held[d, side] = min(least, held[d, side] + (0.0 if beyond else recovery))
+            target = min(held[d, 0], held[d, 1])
+            factor = min(max(target, scale[d] - rate), scale[d] + min(rate, recovery))
+            factor = min(max(factor, 0.0), 1.0)
             scale[d] = factor
             for k in range(first, stop):
                 j = cols[k]
@@ -606,6 +681,7 @@ class StreamingJointLimitScaler(_StreamBase):
         self._modes, self._groups = options.resolve(limits.names)
         self._margin = options.margin
         self._recovery = 1.0 / (options.recovery_s * options.rate_hz)
+        self._speed = per_frame_speed(limits.max_velocity, options.rate_hz, joints)
         self._globals = np.array(
             [j for j, mode in enumerate(self._modes) if mode == 'global'], dtype=np.intp
         )
@@ -619,6 +695,7 @@ class StreamingJointLimitScaler(_StreamBase):
         self._member_cols = np.array([j for cols, _ in found for j in cols], dtype=np.int64)
         self._is_coupled = np.array([coupled for _, coupled in found], dtype=np.bool_)
         self._scale = np.ones(len(found))
+        self._held = np.ones((len(found), 2))  # the held factors of the upper, lower side
         self._reaches: dict[int, int] = {}
         self._theta = _Buffer(joints)
         # Per column: the state of its domain, and the plan or fallback pivot it uses.
@@ -721,7 +798,9 @@ class StreamingJointLimitScaler(_StreamBase):
         result = _scale_frame(
             window, index, value, lo, hi, self._state, self._start, self._end, self._c0,
             self._c1, self._s0, self._s1, self._pivot, self._members, self._member_cols,
-            self._is_coupled, self._scale, self._recovery, self.fallback, self.clamped,
+            self._is_coupled, self._scale, self._held, self._recovery,
+            theta if self._prev_in is None else self._prev_in, self._speed,
+            self.fallback, self.clamped,
         )  # fmt: skip
         self._prev_in = theta.copy()
         self._prev_out = result
@@ -782,7 +861,11 @@ class StreamingJointLimitScaler(_StreamBase):
         else:
             self._state[cols] = _OPEN
             self._pivot[cols] = pivot0
-            self._scale[domain.number] = 1.0
+            # The map reproduces the last emitted frame: with any S if it was its input
+            # unchanged (S = 1, free to drop at once), else only with S = 0 (rising from there).
+            before = block[0] if self._prev_in is None else self._prev_in[cols]
+            self._scale[domain.number] = 1.0 if bool(np.all(before == pivot0)) else 0.0
+            self._held[domain.number] = 1.0
 
 
 def run_stream(

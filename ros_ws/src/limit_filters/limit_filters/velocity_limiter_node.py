@@ -1,6 +1,7 @@
 """``velocity_limiter``: ``limits/position/joint_states`` → ``limits/velocity/joint_states``.
 
-SPEC §2.3 forward/backward velocity limiting, streaming with a lookahead of ``lookahead_s``
+SPEC §2.3 forward/backward velocity limiting, streaming with a lookahead (its share of
+``latency_budget_s``, or ``lookahead_s``)
 (:class:`limit_filters.streaming.StreamingVelocityLimiter`): it adds exactly that latency.
 Output frames carry position [rad] and velocity [rad/s]; every one is inside the position
 limits, within the velocity limit of the frame before it and within the acceleration limit
@@ -12,7 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from mocap_bridge import ros_io
+from mocap_bridge import latency_budget, ros_io
 
 from .errors import LimitFiltersError
 from .filter_node import LimitFilterNode
@@ -34,8 +35,11 @@ class VelocityParams:
         default_k_s: stiffness of joints not in ``k_s`` [1/frame²]: 0 = the robot's proposal
             per joint, else 0 < k_s < ``MAX_K_S`` (≈ 0.686, the filter's stability bound).
         k_s: per-joint stiffness, entries ``JOINT:value``.
-        lookahead_s: lookahead [s] = the latency this node adds, at most
-            :data:`MAX_LOOKAHEAD_S`.
+        latency_budget_s: the chain's lookahead budget [s] (performer frame → robot command,
+            :mod:`mocap_bridge.latency_budget`: 0.75 ``fidelity``, 0.15 ``live``); this stage
+            takes its share by the module's rule.
+        lookahead_s: -1 (the share), or this stage's own lookahead [s] = the latency it adds,
+            at most :data:`MAX_LOOKAHEAD_S`.
         rate_hz: frame rate until a trial start event gives it [Hz], at most
             :data:`MAX_RATE_HZ`.
         k_s_rate_hz: the rate every ``k_s`` is quoted at [Hz] (the paper's 120), at most
@@ -51,7 +55,8 @@ class VelocityParams:
     default_k_s: float = 0.0
     k_s: tuple[str, ...] = ()
     k_s_rate_hz: float = 120.0
-    lookahead_s: float = 0.25
+    latency_budget_s: float = latency_budget.PROFILES['fidelity']
+    lookahead_s: float = latency_budget.SHARE
     rate_hz: float = 120.0
     idle_timeout_s: float = 1.0
     continue_across_trials: bool = True
@@ -80,14 +85,24 @@ class VelocityParams:
                 f'idle_timeout_s: expected a finite number > 0, got {self.idle_timeout_s}'
             )
         bounded = {  # name: (low, low excluded, sanity upper bound, unit)
-            'lookahead_s': (0.0, False, MAX_LOOKAHEAD_S, 's'),
             'rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
             'k_s_rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
         }
-        if bad := ros_io.out_of_bounds(self, bounded):
+        bad = ros_io.out_of_bounds(self, bounded) or latency_budget.check_stage(
+            self.latency_budget_s, self.lookahead_s, MAX_LOOKAHEAD_S
+        )
+        if bad:
             raise LimitFiltersError(bad)
         VelocityOptions(  # their checks
-            lookahead_s=self.lookahead_s, rate_hz=self.rate_hz, k_s_rate_hz=self.k_s_rate_hz
+            lookahead_s=self.lookahead_at(self.rate_hz),
+            rate_hz=self.rate_hz,
+            k_s_rate_hz=self.k_s_rate_hz,
+        )
+
+    def lookahead_at(self, rate_hz: float) -> float:
+        """The lookahead [s] at ``rate_hz``: ``lookahead_s``, or this stage's budget share."""
+        return latency_budget.stage_lookahead_s(
+            'velocity_limiter', self.latency_budget_s, self.lookahead_s, rate_hz
         )
 
 
@@ -117,7 +132,7 @@ class VelocityLimiterNode(LimitFilterNode):
             kwargs = {'default_k_s': params.default_k_s} if params.default_k_s != 0.0 else {}
             return VelocityOptions(
                 k_s=k_s,
-                lookahead_s=params.lookahead_s,
+                lookahead_s=params.lookahead_at(rate),
                 rate_hz=rate,
                 k_s_rate_hz=params.k_s_rate_hz,
                 **kwargs,
@@ -134,7 +149,8 @@ class VelocityLimiterNode(LimitFilterNode):
         )
         self.continue_across_trials = params.continue_across_trials
         self.get_logger().info(
-            f'{len(names)} joints, lookahead {params.lookahead_s:g} s, k_s quoted at '
+            f'{len(names)} joints, lookahead {params.lookahead_at(params.rate_hz):g} s at '
+            f'{params.rate_hz:g} Hz (latency budget {params.latency_budget_s:g} s), k_s quoted at '
             f'{params.k_s_rate_hz:g} Hz, acceleration limits on '
             f'{int(sum(limits.acceleration < math.inf))} joints'
         )

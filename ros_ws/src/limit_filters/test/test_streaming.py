@@ -224,8 +224,15 @@ def test_an_excursion_longer_than_the_buffer_falls_back_safely() -> None:
     # The small oscillation is kept (scaled) while the joint is held near its limit.
     top = slice(60, 90)
     assert np.ptp(out[top, 0]) > 0.01 and out[top, 0].max() <= 1.0
-    # And it recovers: frames well inside the limits, long after an excursion, are untouched.
-    calm = np.abs(q[:, 0]) < 0.3
+    # And it recovers: frames inside the limits more than the recovery time (0.25 s: S from 0
+    # to 1) plus the lookahead after an input outside them, and not within the lookahead of
+    # the next one's margin, are untouched.
+    outside = np.flatnonzero(np.abs(q[:, 0]) > 1.0)
+    at = np.searchsorted(outside, t)
+    since = t - outside[np.maximum(at - 1, 0)]
+    until = outside[np.minimum(at, outside.size - 1)] - t
+    calm = (np.abs(q[:, 0]) <= 1.0) & (since > 30 + 10) & (until > 10 + 1)
+    assert calm.sum() > 10
     assert np.array_equal(out[calm, 0], q[calm, 0])
 
 
@@ -240,13 +247,17 @@ def test_coupled_group_shares_one_factor_in_the_fallback() -> None:
     assert stream.fallback.tolist()[0] == stream.fallback.tolist()[1] > 0
     assert_inside(out, -1.0, 1.0)
     # In the first fallback episode both members keep their ratio about their pivots (the
-    # values of the frame before it started).
+    # values of the frame before it started), while every input is within half the range of
+    # its pivot (beyond, the pivot follows the input's side band) and no member is held at its
+    # limit by the final clip (the shared factor may fall only at a bounded rate).
     moved = np.any(out != q, axis=1)
     start = int(np.argmax(moved))
     end = start + int(np.argmin(moved[start:]))
     pivot = q[start - 1]
     assert np.array_equal(out[start - 1], pivot)
     away = np.all(np.abs(q[start:end] - pivot) > 1e-6, axis=1)  # θ = c: 0/0
+    away &= np.all(np.abs(q[start:end] - pivot) <= 1.0, axis=1)  # pivots unmoved
+    away &= np.all(np.abs(out[start:end]) < 1.0, axis=1)  # not clipped
     ratio = (out[start:end] - pivot)[away] / (q[start:end] - pivot)[away]
     assert ratio.shape[0] > 20
     np.testing.assert_allclose(ratio[:, 0], ratio[:, 1], rtol=0, atol=1e-9)

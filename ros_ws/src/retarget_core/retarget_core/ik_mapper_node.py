@@ -2,8 +2,9 @@
 
 The performer's URDF gives, with Pinocchio, the world pose of each segment from a joint-state
 frame (:class:`retarget_core.poses.HumanUrdfKinematics`); the streaming retargeter maps them
-onto the robot's joints (SPEC §2.1, limits not applied) with a lookahead of ``lookahead_s``
-for the singular-region interpolation. Output frames keep the input frames' stamps.
+onto the robot's joints (SPEC §2.1, limits not applied) with a lookahead — its share of
+``latency_budget_s``, or ``lookahead_s`` — for the singular-region interpolation and the glitch
+repair. Output frames keep the input frames' stamps.
 
 Frames that arrive before the performer's URDF — or while the node still holds another
 performer's (a trial's start event names the one it needs by digest) — wait, up to
@@ -22,7 +23,7 @@ from typing import Any
 import numpy as np
 from std_msgs.msg import String
 
-from mocap_bridge import ros_io
+from mocap_bridge import latency_budget, ros_io
 from mocap_bridge.joint_stream import Dropped, JointFrameChecker
 from mocap_bridge.trial import TrialEvent, description_digest
 
@@ -58,7 +59,10 @@ class IkParams:
             performer's segments).
         singular_threshold_deg: a shoulder within this of its singularity gets the
             singular-region treatment [deg].
-        lookahead_s: lookahead for the singular-region interpolation [s] = added latency,
+        latency_budget_s: the chain's lookahead budget [s] (performer frame → robot command,
+            :mod:`mocap_bridge.latency_budget`: 0.75 ``fidelity``, 0.15 ``live``); this stage
+            takes its share by the module's rule.
+        lookahead_s: -1 (the share), or this stage's own lookahead [s] = the latency it adds,
             at most :data:`MAX_LOOKAHEAD_S`.
         kinematics_delay_s: a frame whose arrival released the frame then due is taken
             through the kinematics this much later [s], at most half a frame period (0 = at
@@ -77,7 +81,8 @@ class IkParams:
     robot_map_file: str = ''
     skeleton_map_file: str = ''
     singular_threshold_deg: float = 10.0
-    lookahead_s: float = 0.25
+    latency_budget_s: float = latency_budget.PROFILES['fidelity']
+    lookahead_s: float = latency_budget.SHARE
     kinematics_delay_s: float = 0.004
     rate_hz: float = 120.0
     idle_timeout_s: float = 0.5
@@ -93,11 +98,13 @@ class IkParams:
                     f'got {value}'
                 )
         bounded = {  # name: (low, low excluded, sanity upper bound, unit)
-            'lookahead_s': (0.0, False, MAX_LOOKAHEAD_S, 's'),
             'kinematics_delay_s': (0.0, False, MAX_KINEMATICS_DELAY_S, 's'),
             'rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
         }
-        if bad := ros_io.out_of_bounds(self, bounded):
+        bad = ros_io.out_of_bounds(self, bounded) or latency_budget.check_stage(
+            self.latency_budget_s, self.lookahead_s, MAX_LOOKAHEAD_S
+        )
+        if bad:
             raise RetargetConfigError(bad)
         t = self.singular_threshold_deg
         if not 0.0 < t < 45.0:
@@ -106,7 +113,12 @@ class IkParams:
             )
 
     def lookahead_frames(self, rate_hz: float) -> int:
-        return max(0, math.ceil(self.lookahead_s * rate_hz - 1e-9))
+        """The lookahead [frames] at ``rate_hz``: ``lookahead_s``, or this stage's budget
+        share."""
+        seconds = latency_budget.stage_lookahead_s(
+            'ik_mapper', self.latency_budget_s, self.lookahead_s, rate_hz
+        )
+        return max(0, math.ceil(seconds * rate_hz - 1e-9))
 
     def kinematics_delay_ns(self, rate_hz: float) -> int:
         return round(min(self.kinematics_delay_s, 0.5 / rate_hz) * 1e9)
@@ -170,7 +182,8 @@ class IkMapperNode(ros_io.StageNode):
             self.robot_description.publish(String(data=self.robot.urdf_path.read_text()))
         self.get_logger().info(
             f'robot {self.robot.urdf_path.name}: {len(self.robot.robot_map.joints)} joints; '
-            f'lookahead {p.lookahead_s:g} s; waiting for {ros_io.HUMAN_DESCRIPTION}'
+            f'lookahead {p.lookahead_frames(p.rate_hz)} frames at {p.rate_hz:g} Hz '
+            f'(latency budget {p.latency_budget_s:g} s); waiting for {ros_io.HUMAN_DESCRIPTION}'
         )
 
     # --- the performer --------------------------------------------------------------------

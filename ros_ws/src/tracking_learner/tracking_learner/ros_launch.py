@@ -14,6 +14,7 @@ data (:func:`puppet_nodes`, :func:`stage_nodes`), checked by ``tests/test_launch
 
 from __future__ import annotations
 
+import math
 import os
 import tempfile
 from collections.abc import Mapping, Sequence
@@ -22,6 +23,9 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+
+from mocap_bridge import latency_budget
+from mocap_bridge.ros_io import MAX_LOOKAHEAD_S
 
 from . import graph_spec
 from .graph_spec import GraphNode
@@ -52,6 +56,7 @@ PARAMETER_ARGUMENTS: dict[str, tuple[str, ...]] = {
     'record': ('output_dir',),
     'db_sim': ('mode',),
     'learner': ('save_dir',),
+    **{stage: ('latency_budget_s',) for stage in latency_budget.STAGES},
 }
 
 
@@ -148,12 +153,17 @@ def _parameter_overrides(node: GraphNode, args: Mapping[str, str]) -> dict[str, 
 
 
 def graph_overrides(
-    executable: str, mode: str, output_dir: str = '', save_dir: str = ''
+    executable: str,
+    mode: str,
+    output_dir: str = '',
+    save_dir: str = '',
+    latency_budget_s: float | None = None,
 ) -> dict[str, Any]:
     """What ``run_trials`` changes in a graph node's parameter file for a run in ``mode``.
 
     lockstep: each iteration's command starts at the trial's own first frame (the simulator
-    brings the robot there) and the simulator waits for each command's feedforward.
+    brings the robot there) and the simulator waits for each command's feedforward. A
+    ``latency_budget_s`` goes to every buffering stage (None: the files' own).
     """
     lockstep = mode == 'lockstep'
     overrides: dict[str, dict[str, Any]] = {
@@ -162,7 +172,38 @@ def graph_overrides(
         'db_sim': {'mode': mode, 'feedforward': 'wait' if lockstep else 'optional'},
         'learner': {'save_dir': save_dir} if save_dir else {},
     }
-    return dict(overrides.get(executable, {}))
+    out = dict(overrides.get(executable, {}))
+    if latency_budget_s is not None and executable in latency_budget.STAGES:
+        out['latency_budget_s'] = float(latency_budget_s)
+    return out
+
+
+def budget_argument(args: Mapping[str, str]) -> float | None:
+    """The latency budget [s] the ``profile`` / ``latency_budget`` arguments ask for (None:
+    neither: the parameter files' own).
+
+    Raises:
+        ValueError: an unknown profile or a budget that is not a number in [0, 10] s.
+    """
+    text = args.get('latency_budget', '')
+    if text:
+        try:
+            budget = float(text)
+        except ValueError:
+            budget = math.nan
+        if not 0.0 <= budget <= MAX_LOOKAHEAD_S:  # NaN fails
+            raise ValueError(
+                f'launch argument latency_budget:={text!r}: expected seconds in '
+                f'[0, {MAX_LOOKAHEAD_S:g}]'
+            )
+        return budget
+    profile = args.get('profile', '')
+    if not profile:
+        return None
+    try:
+        return latency_budget.profile_budget(profile)
+    except ValueError as err:
+        raise ValueError(f'launch argument {err}') from None
 
 
 def _subscribers(nodes: Sequence[GraphNode], topic: str) -> int:
@@ -235,6 +276,19 @@ def puppet_arguments() -> list[Argument]:
             MODES,
         ),
         Argument(
+            'profile',
+            '',
+            'latency budget of ik_mapper + joint_limit_scaler + velocity_limiter: '
+            + ', '.join(f'{k} {v:g} s' for k, v in latency_budget.PROFILES.items())
+            + " ('' = the parameter files' latency_budget_s)",
+            ('', *latency_budget.PROFILES),
+        ),
+        Argument(
+            'latency_budget',
+            '',
+            "the budget itself [s], performer frame -> robot command ('' = profile's)",
+        ),
+        Argument(
             'output_dir',
             '',
             f"record: one bag per trial here ('' = {record.get('output_dir')!r})",
@@ -269,6 +323,7 @@ def puppet_nodes(args: Mapping[str, str]) -> list[NodeLaunch]:
     source = _choice(args, 'source', SOURCES)
     mode = _choice(args, 'mode', MODES)
     driver = _choice(args, 'robot_driver', ROBOT_DRIVERS)
+    budget = budget_argument(args)
     graph = [
         node
         for node in graph_spec.NODES
@@ -284,7 +339,11 @@ def puppet_nodes(args: Mapping[str, str]) -> list[NodeLaunch]:
             node,
             str(node.config()),
             graph_overrides(
-                node.executable, mode, args.get('output_dir', ''), args.get('save_dir', '')
+                node.executable,
+                mode,
+                args.get('output_dir', ''),
+                args.get('save_dir', ''),
+                budget,
             ),
             _remappings(node, args),
         )

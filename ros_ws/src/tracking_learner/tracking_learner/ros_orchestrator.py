@@ -1,9 +1,11 @@
-"""``run_trials --trials FILES --iterations K --out DIR [--mode lockstep|live]``: the main job.
+"""``run_trials --trials FILES --iterations K --out DIR [--mode lockstep|live] [--profile
+live|fidelity | --latency-budget S]``: the main job.
 
 Starts the graph — ``record``, ``ik_mapper``, ``joint_limit_scaler``, ``velocity_limiter``,
 ``db_sim``, ``learner`` — as separate processes, each with its package's parameter file from
 ``config/`` (plus the few overrides this run needs: the output folders, the simulator's
-mode, and in lockstep mode trials that start at their own first frame), waits until every
+mode, the latency budget of ``--profile`` / ``--latency-budget`` for the three buffering
+stages, and in lockstep mode trials that start at their own first frame), waits until every
 topic has its publishers and subscribers, then plays each trial K + 1 times: one ``replay``
 process serves every motion file, an iteration per request (``trial/requests``), so the
 graph need not discover a new process per iteration.
@@ -44,7 +46,7 @@ from typing import Any
 
 import numpy as np
 
-from mocap_bridge import ros_io
+from mocap_bridge import latency_budget, ros_io
 from mocap_bridge.bag import bag_closed, open_bag
 from mocap_bridge.errors import BagError, MocapBridgeError
 from mocap_bridge.graph import (
@@ -57,11 +59,13 @@ from mocap_bridge.graph import (
     running_executables,
 )
 from mocap_bridge.readers import read_motion
+from mocap_bridge.ros_io import MAX_LOOKAHEAD_S
 from mocap_bridge.trial import TrialEvent, TrialRequest
 
 from . import graph_spec
 from .assessment import rms_error
 from .errors import LearningError
+from .ros_launch import graph_overrides
 
 #: Stages whose frames a trial's bag must hold in full (one per replayed frame).
 STAGE_TOPICS = (
@@ -99,6 +103,9 @@ class RunOptions:
     mode: str = 'lockstep'
     rate_scale: float = 1.0
     timeout_s: float = 120.0
+    #: the chain's lookahead budget [s] (``--profile`` / ``--latency-budget``), given to
+    #: every buffering stage (:mod:`mocap_bridge.latency_budget`)
+    latency_budget_s: float = latency_budget.PROFILES['fidelity']
 
 
 class GraphFailed(Exception):
@@ -220,15 +227,6 @@ class Orchestrator:
         self.source: NodeProcess | None = None  # a recorded bag's player, while it plays
         out = options.out
         self.bags, self.learned, self.logs = out / 'bags', out / 'feedforward', out / 'logs'
-        lockstep = options.mode == 'lockstep'
-        overrides: dict[str, dict[str, object]] = {
-            'record': {'output_dir': str(self.bags)},
-            # lockstep: each iteration's command starts at the trial's own first frame, and
-            # the simulator brings the robot there before it (a repeatable trial to learn on)
-            'velocity_limiter': {'continue_across_trials': not lockstep},
-            'db_sim': {'mode': options.mode, 'feedforward': 'wait' if lockstep else 'optional'},
-            'learner': {'save_dir': str(self.learned)},
-        }
         self.nodes = [
             NodeProcess(
                 node.package,
@@ -236,7 +234,13 @@ class Orchestrator:
                 log_dir=self.logs,
                 env=env,
                 params_files=[node.config()],
-                params=overrides.get(node.executable),
+                params=graph_overrides(
+                    node.executable,
+                    options.mode,
+                    str(self.bags),
+                    str(self.learned),
+                    options.latency_budget_s,
+                ),
                 group=self.group,
             )
             for node in graph_spec.NODES
@@ -460,6 +464,21 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument('--iterations', type=int, default=2, help='learning iterations (2)')
     parser.add_argument('--out', type=Path, required=True, help='output directory')
     parser.add_argument('--mode', choices=('lockstep', 'live'), default='lockstep')
+    parser.add_argument(
+        '--profile',
+        choices=tuple(latency_budget.PROFILES),
+        default='fidelity',
+        help='latency budget of the chain: '
+        + ', '.join(f'{k} {v:g} s' for k, v in latency_budget.PROFILES.items())
+        + ' (fidelity)',
+    )
+    parser.add_argument(
+        '--latency-budget',
+        type=float,
+        metavar='S',
+        help='the budget [s] itself (performer frame -> robot command, every lookahead); '
+        'overrides --profile',
+    )
     parser.add_argument('--rate-scale', type=float, default=1.0, help='replay speed (1; inf)')
     parser.add_argument('--timeout', type=float, default=120.0, help='longest wait [s] (120)')
     return parser
@@ -519,6 +538,13 @@ def _options(args: argparse.Namespace) -> RunOptions:
         raise LearningError(f'--rate-scale: expected > 0, got {args.rate_scale}')
     if not (math.isfinite(args.timeout) and args.timeout > 0):
         raise LearningError(f'--timeout: expected a finite time > 0 [s], got {args.timeout}')
+    budget = latency_budget.profile_budget(args.profile)
+    if args.latency_budget is not None:
+        budget = args.latency_budget
+        if not 0.0 <= budget <= MAX_LOOKAHEAD_S:  # NaN fails
+            raise LearningError(
+                f'--latency-budget: expected 0 <= S <= {MAX_LOOKAHEAD_S:g} [s], got {budget}'
+            )
     out = args.out.resolve()
     if out.exists() and not out.is_dir():
         raise LearningError(f'--out: {out} exists and is not a folder')
@@ -529,6 +555,7 @@ def _options(args: argparse.Namespace) -> RunOptions:
         args.mode,
         args.rate_scale,
         args.timeout,
+        budget,
     )
     # every motion file read and every recorded bag read through the checked reader, and no
     # two plays of one trial and iteration (one bag name), before anything starts
@@ -603,7 +630,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             )
             orchestrator.start()
             print(
-                f'graph up ({len(orchestrator.nodes)} nodes, {options.mode} mode, domain '
+                f'graph up ({len(orchestrator.nodes)} nodes, {options.mode} mode, latency budget '
+                f'{options.latency_budget_s:g} s, domain '
                 f'{domain_of(env)}); {len(options.trials)} trials × {options.iterations + 1}',
                 flush=True,
             )
@@ -636,6 +664,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         'trials': [str(t) for t in options.trials],
         'iterations': options.iterations,
         'mode': options.mode,
+        'latency_budget_s': options.latency_budget_s,
         'rate_scale': options.rate_scale if math.isfinite(options.rate_scale) else 'inf',
         'rms_rad': results,
         'exit_codes': codes,
