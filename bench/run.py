@@ -17,6 +17,9 @@ Figures:
         load_1khz_source_rate_hz (below 1000: the graph's backpressure slowed the source),
         load_1khz_cpu_ms_per_frame: the graph at 1 kHz input for 60 s
         (bench_graph.bench_load).
+    fidelity_vs_budget, live_fidelity_rms_rad, ruckig_fidelity_rms_rad,
+        live_vs_ruckig_rms_ratio, command_accel_ratio_max, live_latency_ms_p50/_p99:
+        bench/bench_live.py (the latency budget's trade-off, Ruckig as the peer).
     replay_timing_error_ms_p50, replay_timing_error_ms_p99: |arrival − schedule| of the
         ``replay`` node's frames at 1× (the schedule is the frame's stamp), seen by a
         subscriber in another process (so DDS transport is included), over the 10 HDM05
@@ -39,7 +42,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / 'data' / 'mocap'
 SHARED = ROOT.parent / 'shared' / 'mocap'
-BENCHES = ('readers', 'limits', 'retarget', 'robot', 'replay', 'graph', 'load')
+BENCHES = ('readers', 'limits', 'retarget', 'robot', 'replay', 'graph', 'load', 'live')
 
 
 def machine() -> str:
@@ -175,6 +178,10 @@ def main() -> int:
         from bench_graph import bench_load
 
         results.update(bench_load())
+    if 'live' in only:
+        from bench_live import bench_live
+
+        results.update(bench_live())
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2, sort_keys=True) + '\n')
     for key in sorted(results):

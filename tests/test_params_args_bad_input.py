@@ -101,6 +101,7 @@ HUGE = [
     ('joint_limit_scaler', 'rate_hz', '0 < rate_hz <= 10000 [Hz]'),
     ('velocity_limiter', 'latency_budget_s', '0 <= latency_budget_s <= 10 [s]'),
     ('velocity_limiter', 'lookahead_s', '0 <= lookahead_s <= 10 [s]'),
+    ('velocity_limiter', 'predict_s', '0 <= predict_s <= 10 [s]'),
     ('velocity_limiter', 'rate_hz', '0 < rate_hz <= 10000 [Hz]'),
     ('db_sim', 'rate_hz', '0 < rate_hz <= 10000 [Hz]'),
 ]

@@ -15,6 +15,8 @@ velocity_limiter:
                                  # share it (mocap_bridge/latency_budget.py). 0.75 = profile
                                  # fidelity, 0.15 = live (give all three the same value)
     lookahead_s: -1.0            # [s] -1 = this node's share of the budget; >= 0 overrides it
+    predict_s: 0.25              # [s] the backward pass starts this far beyond the newest frame,
+                                 # the newest step continued (<= the lookahead; 0 = on it)
     rate_hz: 120.0               # [Hz] until a trial start event gives the rate
     idle_timeout_s: 1.0          # [s] flush the buffer after this long without input (more
                                  # than joint_limit_scaler's 0.75 s: its idle flush first)

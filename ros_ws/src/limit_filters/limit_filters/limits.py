@@ -415,6 +415,12 @@ class VelocityOptions:
             ``rate_hz == k_s_rate_hz`` the filter is SPEC §2.3's exactly; at another rate
             its gains are those of :func:`filter_gains` (the same response in seconds), which
             needs k_s <= :data:`MAX_RATE_FREE_K_S`.
+        predict_s: Streaming only: how far beyond the buffer's newest frame the backward pass
+            of a frame emitted by lookahead starts [s] (0.25; never further than the lookahead
+            itself; 0: at the newest frame, SPEC §2.3's streaming form). The frames between
+            continue the newest frame's step (constant velocity, clipped into the position
+            limits): the pass then starts from where the motion is heading instead of
+            assuming it stops at the buffer's end (module docstring of ``streaming``).
 
     Raises:
         LimitFiltersError: Naming the parameter (e.g. ``k_s.L_SFE``).
@@ -425,6 +431,7 @@ class VelocityOptions:
     lookahead_s: float = 0.25
     rate_hz: float = 120.0
     k_s_rate_hz: float = REFERENCE_RATE_HZ
+    predict_s: float = 0.25
 
     def __post_init__(self) -> None:
         object.__setattr__(self, 'default_k_s', _stiffness(self.default_k_s, 'default_k_s'))
@@ -440,6 +447,9 @@ class VelocityOptions:
             self, 'lookahead_s', _number(self.lookahead_s, 'lookahead_s', 0.0, strict=False)
         )
         object.__setattr__(self, 'rate_hz', _number(self.rate_hz, 'rate_hz', 0.0, strict=True))
+        object.__setattr__(
+            self, 'predict_s', _number(self.predict_s, 'predict_s', 0.0, strict=False)
+        )
         object.__setattr__(
             self, 'k_s_rate_hz', _number(self.k_s_rate_hz, 'k_s_rate_hz', 0.0, strict=True)
         )
@@ -459,6 +469,11 @@ class VelocityOptions:
     def lookahead_frames(self) -> int:
         """The lookahead L [frames] (see :func:`lookahead_frames`)."""
         return lookahead_frames(self.lookahead_s, self.rate_hz)
+
+    @property
+    def predict_frames(self) -> int:
+        """Frames the backward pass starts beyond the buffer (``predict_s``, at most L)."""
+        return min(lookahead_frames(self.predict_s, self.rate_hz), self.lookahead_frames)
 
     def gains(self, names: Sequence[str]) -> tuple[FloatArray, FloatArray]:
         """``(stiffness, damping)`` per frame at ``rate_hz``, each ``(len(names),)``: the gains

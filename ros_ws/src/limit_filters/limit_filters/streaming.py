@@ -10,21 +10,25 @@ offline output (tested to 1e-12).
 
 **Velocity limiter** (:class:`StreamingVelocityLimiter`, SPEC §2.3). The forward pass is
 causal: its state is advanced by one step per pushed frame, with the same arithmetic as the
-offline pass. When frame ``i + L`` arrives, the backward pass runs over the buffer from its
-newest frame — at rest there, as at a trial end — down to frame ``i``, and frame ``i`` is
-``½ (θ_F,i + θ_B,i)``. The flush runs one backward pass from the true last frame over all
-buffered frames. Because the backward part is recomputed from a different newest frame for
-every emitted frame, consecutive emitted frames come from different backward passes and their
-step can exceed the speed limit. **Safety rule:** every emitted frame is rate-limited against
-the previous emitted frame (``y_i ∈ [y_{i−1} − v, y_{i−1} + v]``, ``v = max_velocity / f``)
-and, with an acceleration limit, against its step (``y_i − y_{i−1} ∈ [s − a, s + a]``,
-``s = y_{i−1} − y_{i−2}``, ``a = max_acceleration / f²``; not for the second frame after a
-fresh start, whose predecessor's step is unknown, as offline) and the braking bound of the
-passes (it can still stop inside the position limits), then clipped to the position limits
-(which keeps both: the window always meets them). The
-rule's activations (corrections > 1e-12 rad) are counted per joint. The reference survives
-:meth:`flush`, so the output stays within the speed limit across trials; :meth:`reset`
-forgets it; :meth:`StreamingVelocityLimiter.continue_from` hands it to a new limiter.
+offline pass. When frame ``i + L`` arrives, the backward pass runs over the buffer down to
+frame ``i``, and frame ``i`` is ``½ (θ_F,i + θ_B,i)``. It starts at rest ``P`` frames beyond
+the newest frame (``P = options.predict_frames``, ``predict_s`` at most ``L``), the frames
+between continuing the newest frame's step ``θ_{i+L} + k (θ_{i+L} − θ_{i+L−1})``, clipped into
+the position limits: a pass that started at rest on the newest frame itself (``P = 0``, the
+paper's streaming form) assumes the motion stops there, which on the HDM05 trials puts the live
+profile 7 % further from offline (``bench/bench_live.py``). The flush runs one backward pass
+from the true last frame over all buffered frames. Because the backward part is recomputed from
+a different newest frame for every emitted frame, consecutive emitted frames come from
+different backward passes and their step can exceed the speed limit. **Safety rule:** every
+emitted frame is rate-limited against the previous emitted frame (``y_i ∈ [y_{i−1} − v, y_{i−1}
++ v]``, ``v = max_velocity / f``) and, with an acceleration limit, against its step (``y_i −
+y_{i−1} ∈ [s − a, s + a]``, ``s = y_{i−1} − y_{i−2}``, ``a = max_acceleration / f²``; not for
+the second frame after a fresh start, whose predecessor's step is unknown, as offline) and the
+braking bound of the passes (it can still stop inside the position limits), then clipped to the
+position limits (which keeps both: the window always meets them). The rule's activations
+(corrections > 1e-12 rad) are counted per joint. The reference survives :meth:`flush`, so the
+output stays within the speed limit across trials; :meth:`reset` forgets it;
+:meth:`StreamingVelocityLimiter.continue_from` hands it to a new limiter.
 
 **Joint-limit scaler** (:class:`StreamingJointLimitScaler`, SPEC §2.2). Per scaling domain (a
 ``local`` joint, or a ``coupled`` group), when frame ``i`` is emitted with frames ``i..j``
@@ -321,6 +325,7 @@ class StreamingVelocityLimiter(_StreamBase):
         self._vmax = per_frame_speed(limits.max_velocity, options.rate_hz, joints)
         self._amax = per_frame_acceleration(limits.acceleration, options.rate_hz, joints)
         self._rate = options.rate_hz
+        self._predict_steps = np.arange(1.0, options.predict_frames + 1.0)[:, None]
         self._theta = _Buffer(joints)
         self._forward = _Buffer(joints)
         self._last_out: FloatArray | None = None
@@ -403,8 +408,7 @@ class StreamingVelocityLimiter(_StreamBase):
         self._forward.append(self._position)
         if len(self._theta) <= self.lookahead:
             return []
-        held = self._theta.view()
-        backward = self._backward(held)[-1]
+        backward = self._backward(self._extended(self._theta.view()))[-1]
         frame = self._emit(self._forward.view()[0], backward)
         self._theta.pop_front()
         self._forward.pop_front()
@@ -425,6 +429,16 @@ class StreamingVelocityLimiter(_StreamBase):
                 out.append(self._emit(forward, back))
         self._start_trial()
         return out
+
+    def _extended(self, held: FloatArray) -> FloatArray:
+        """``held`` and ``P = options.predict_frames`` frames beyond it that continue its
+        newest step, clipped into the position limits (``held`` itself with P = 0 or fewer
+        than two frames)."""
+        steps = self._predict_steps
+        if steps.size == 0 or len(held) < 2:
+            return held
+        ahead = held[-1] + steps * (held[-1] - held[-2])
+        return np.vstack((held, np.clip(ahead, self._lo, self._hi)))
 
     def _backward(self, held: FloatArray) -> FloatArray:
         """The backward pass over ``held`` (oldest first), in reversed time."""

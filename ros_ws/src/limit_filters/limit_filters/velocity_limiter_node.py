@@ -40,6 +40,9 @@ class VelocityParams:
             takes its share by the module's rule.
         lookahead_s: -1 (the share), or this stage's own lookahead [s] = the latency it adds,
             at most :data:`MAX_LOOKAHEAD_S`.
+        predict_s: the backward pass of a frame released by the lookahead starts this far
+            beyond the newest frame, on its continued step [s] (at most the lookahead; 0 =
+            at the newest frame, the paper's streaming form; ``VelocityOptions.predict_s``).
         rate_hz: frame rate until a trial start event gives it [Hz], at most
             :data:`MAX_RATE_HZ`.
         k_s_rate_hz: the rate every ``k_s`` is quoted at [Hz] (the paper's 120), at most
@@ -57,6 +60,7 @@ class VelocityParams:
     k_s_rate_hz: float = 120.0
     latency_budget_s: float = latency_budget.PROFILES['fidelity']
     lookahead_s: float = latency_budget.SHARE
+    predict_s: float = 0.25
     rate_hz: float = 120.0
     idle_timeout_s: float = 1.0
     continue_across_trials: bool = True
@@ -87,6 +91,7 @@ class VelocityParams:
         bounded = {  # name: (low, low excluded, sanity upper bound, unit)
             'rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
             'k_s_rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
+            'predict_s': (0.0, False, MAX_LOOKAHEAD_S, 's'),
         }
         bad = ros_io.out_of_bounds(self, bounded) or latency_budget.check_stage(
             self.latency_budget_s, self.lookahead_s, MAX_LOOKAHEAD_S
@@ -133,6 +138,7 @@ class VelocityLimiterNode(LimitFilterNode):
             return VelocityOptions(
                 k_s=k_s,
                 lookahead_s=params.lookahead_at(rate),
+                predict_s=params.predict_s,
                 rate_hz=rate,
                 k_s_rate_hz=params.k_s_rate_hz,
                 **kwargs,

@@ -342,3 +342,55 @@ def test_zero_lookahead_emits_each_frame_as_it_arrives() -> None:
         (frame,) = limiter.push(int(stamp), row)
         assert frame.stamp == stamp and frame.qd is not None
     assert limiter.flush() == []
+
+
+# --- the predicted start of the backward pass ---------------------------------------------------
+def test_without_prediction_each_frame_is_the_paper_streaming_form() -> None:
+    """predict_s = 0: frame i is ½ (forward pass, backward pass from frame i + L at rest on
+    it), SPEC §2.3's streaming form, on a slow trajectory (no rate-limiter correction); the
+    default continues the newest step and gives other frames."""
+    from limit_filters.velocity_limiting import tracking_pass
+
+    limits = LimitArrays(
+        ('a', 'b'), np.array([-2.0, -2.0]), np.array([2.0, 2.0]), np.array([9.0, 9.0])
+    )
+    t = np.arange(240)[:, None] / RATE
+    q = np.hstack((np.sin(2 * t), 0.5 * np.cos(3 * t)))
+    lookahead = 10
+    options = VelocityOptions(lookahead_s=lookahead / RATE, predict_s=0.0)
+    limiter = StreamingVelocityLimiter(limits, options)
+    _, out, _ = run_stream(limiter, stamps(len(q)), q)
+    assert limiter.rate_limited.sum() == 0
+    k, damping = options.gains(limits.names)
+    vmax, inf = limits.max_velocity / RATE, np.full(2, np.inf)
+    lo, hi = limits.min_position.copy(), limits.max_position.copy()
+    forward = tracking_pass(q.copy(), k, damping, vmax, inf, lo, hi)
+    for i in range(len(q) - lookahead):
+        window = q[i : i + lookahead + 1][::-1].copy()
+        backward = tracking_pass(window, k, damping, vmax, inf, lo, hi)[-1]
+        assert np.allclose(out[i], 0.5 * (forward[i] + backward), rtol=0, atol=1e-12), i
+    predicted = StreamingVelocityLimiter(limits, replace(options, predict_s=0.25))
+    assert predicted.options.predict_frames == lookahead  # never further than L
+    assert not np.allclose(run_stream(predicted, stamps(len(q)), q)[1], out)
+
+
+def test_prediction_brings_real_trials_closer_to_offline(arm_trials, robot) -> None:
+    """On the HDM05 arm trials at the live profile's 15 frames, starting the backward pass on
+    the continued motion is closer to offline than starting it at rest on the newest frame
+    (bench_live.py: 7 % on the whole chain), and stays inside every limit."""
+    errors: dict[float, list[np.ndarray]] = {0.0: [], 0.25: []}
+    for _, names, _, q in arm_trials:
+        limits = robot.limits.select(names)
+        position, _ = scale_trajectory(q, limits)
+        k_s = {n: robot.k_s[n] for n in names}
+        offline, _ = limit_trajectory_velocity(position, limits, VelocityOptions(k_s=k_s))
+        for predict_s, found in errors.items():
+            options = VelocityOptions(k_s=k_s, lookahead_s=15 / RATE, predict_s=predict_s)
+            _, out, _ = run_stream(
+                StreamingVelocityLimiter(limits, options), stamps(len(q)), position
+            )
+            assert_inside(out, limits.min_position, limits.max_position)
+            assert_speed(out, limits.max_velocity / RATE)
+            found.append((out - offline).ravel())
+    rms = {p: float(np.sqrt(np.mean(np.concatenate(e) ** 2))) for p, e in errors.items()}
+    assert rms[0.25] < 0.97 * rms[0.0], rms
