@@ -166,6 +166,13 @@ def test_another_nodes_file_and_integers_for_numbers(
         '[FATAL] command line (-p joint_limits.L_EB.max_position:=3): velocity_limiter: '
         "joint_limits.L_EB.max_position: may only tighten the robot description's limits"
     )
+    code, err = call(
+        'velocity_limiter', '-p', 'joint_limits.L_SFE.max_acceleration:=1000.0', capsys=capsys
+    )
+    assert code == 2
+    assert "joint_limits.L_SFE.max_acceleration: may only tighten the robot description's" in (
+        one_line(err)
+    )
 
 
 @pytest.mark.parametrize('value', ['.nan', '-5.0', '0.9'])

@@ -22,5 +22,6 @@ velocity_limiter:
                                  # than joint_limit_scaler's 0.75 s: its idle flush first)
     continue_across_trials: true # rate-limit a trial's start from the last frame sent; false:
                                  # each trial from its own first frame (the robot approaches it)
-    # joint_limits.<joint>.max_velocity: tighten a velocity limit [rad/s]; acceleration
-    # limits [rad/s²] are the robot YAML's joint_limits (db_robot.yaml)
+    # Limits can be tightened (never widened) in ros2_control's words, e.g.
+    # joint_limits.L_SFE.max_velocity: 2.0 [rad/s]; joint_limits.L_SFE.max_acceleration: 50.0
+    # [rad/s²] (the acceleration limits' defaults are the robot YAML's joint_limits)

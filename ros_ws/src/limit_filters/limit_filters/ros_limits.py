@@ -3,8 +3,9 @@
 Shared by the ``joint_limit_scaler`` and ``velocity_limiter`` nodes. The limits come from the
 robot description (``robot_description_file``, default the DB's URDF); a parameter file may
 set ``joint_limits.<joint>.{has_position_limits, min_position, max_position,
-has_velocity_limits, max_velocity}`` (ros2_control's names, rad, rad/s) to *tighten* them —
-never to widen them: limits are safety, and a wider one is refused at start-up.
+has_velocity_limits, max_velocity, has_acceleration_limits, max_acceleration}`` (ros2_control's
+names, rad, rad/s, rad/s²; the acceleration limits default to the robot YAML's) to *tighten*
+them — never to widen them: limits are safety, and a wider one is refused at start-up.
 """
 
 from __future__ import annotations
@@ -26,6 +27,8 @@ LIMIT_FIELDS = (
     'max_position',
     'has_velocity_limits',
     'max_velocity',
+    'has_acceleration_limits',
+    'max_acceleration',
 )
 
 
@@ -47,12 +50,15 @@ def declare_limits(node: Node, robot: RobotLimits, names: list[str]) -> LimitArr
     for j, name in enumerate(names):
         lo, hi = float(described.min_position[j]), float(described.max_position[j])
         vmax = float(described.max_velocity[j])
+        amax = float(described.acceleration[j])
         defaults: dict[str, bool | float] = {
             'has_position_limits': math.isfinite(lo) and math.isfinite(hi),
             'min_position': lo,
             'max_position': hi,
             'has_velocity_limits': math.isfinite(vmax),
             'max_velocity': vmax,
+            'has_acceleration_limits': math.isfinite(amax),
+            'max_acceleration': amax,
         }
         values = {
             key: ros_io.declare_value(node, f'joint_limits.{name}.{key}', default)
@@ -70,12 +76,16 @@ def declare_limits(node: Node, robot: RobotLimits, names: list[str]) -> LimitArr
             'has_velocity_limits': limit.has_velocity_limits
             or not defaults['has_velocity_limits'],
             'max_velocity': limit.max_velocity <= vmax,
+            'has_acceleration_limits': limit.has_acceleration_limits
+            or not defaults['has_acceleration_limits'],
+            'max_acceleration': limit.max_acceleration <= amax,
         }
         wider = [key for key, ok in keeps.items() if not ok]
         if wider:
             raise LimitFiltersError(
                 f"joint_limits.{name}.{wider[0]}: may only tighten the robot description's "
-                f'limits ([{lo:.6g}, {hi:.6g}] rad, {vmax:.6g} rad/s), got {values[wider[0]]}'
+                f'limits ([{lo:.6g}, {hi:.6g}] rad, {vmax:.6g} rad/s, {amax:.6g} rad/s²), got '
+                f'{values[wider[0]]}'
             )
         limits[name] = limit
     return limit_arrays(limits, names)

@@ -17,7 +17,7 @@ from mocap_bridge import latency_budget, ros_io
 
 from .errors import LimitFiltersError
 from .filter_node import LimitFilterNode
-from .limits import MAX_K_S, LimitArrays, VelocityOptions
+from .limits import MAX_K_S, VelocityOptions
 from .ros_limits import declare_limits, declare_robot
 from .streaming import StreamingVelocityLimiter
 
@@ -118,16 +118,7 @@ class VelocityLimiterNode(LimitFilterNode):
         )
         params = ros_io.declare_options(self, VelocityParams)
         robot, names = declare_robot(self)
-        # declare_limits reads what may be tightened (position, velocity); the acceleration
-        # limits are the description's (robot YAML joint_limits)
-        declared = declare_limits(self, robot, names)
-        limits = LimitArrays(
-            declared.names,
-            declared.min_position,
-            declared.max_position,
-            declared.max_velocity,
-            robot.limits.select(names).acceleration,
-        )
+        limits = declare_limits(self, robot, names)
         k_s = {name: robot.k_s[name] for name in names if name in robot.k_s}
         if params.default_k_s != 0.0:  # one stiffness for all (validated: 0 < k_s < MAX_K_S)
             k_s = {}
