@@ -68,12 +68,17 @@ def test_a_cut_bag_is_refused_and_salvage_reports_its_frames(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     """Issue 20: report scored 87 of 92 frames of a bag cut at 165 kB (of 182) as if whole.
-    (The reference bag's chunks now end at 25.7, 72.5 and 163.9 kB.)"""
-    run = run_dir(tmp_path, lambda a, b: cut_bag(a, b, 90_000))
+    Cut at half the file (inside the chunks), then just after the data (inside the summary:
+    the footer gives where it starts)."""
+    data = the_mcap(A).read_bytes()
+    # footer: opcode, length, summary_start (u64), summary_offset_start, crc; then the magic
+    summary_start = int.from_bytes(data[-37 + 9 : -37 + 17], 'little')
+    assert 0 < summary_start < len(data)
+    run = run_dir(tmp_path, lambda a, b: cut_bag(a, b, len(data) // 2))
     err = refused(run, capsys)
     assert A.name in err and the_mcap(A).name in err and 'unfinished' in err
     assert '/trial/events: 1 message read, metadata.yaml says 2' in err
-    run = run_dir(tmp_path / 'summary_cut', lambda a, b: cut_bag(a, b, 165_000))
+    run = run_dir(tmp_path / 'summary_cut', lambda a, b: cut_bag(a, b, summary_start + 16))
     assert 'unfinished' in refused(run, capsys)  # every message there, the summary cut
     assert main([str(run), '--salvage']) == 0
     err = capsys.readouterr().err
