@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import yaml
 from bag_damage import (
     copy_bag,
     cut_bag,
@@ -112,18 +113,43 @@ def test_topics_are_filtered_but_every_topic_is_checked(tmp_path: Path) -> None:
 # --- cut files ---------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize(('size', 'readable'), [(30_000, 117), (90_000, 258), (165_000, 556)])
-def test_a_cut_file_is_an_error_naming_file_and_counts(
-    tmp_path: Path, size: int, readable: int
-) -> None:
-    """Issue 20: such cuts played 120, 267 and 551 of 556 messages with exit 0 and no word
-    (the bags then; their chunks now end at 25.7, 72.5 and 163.9 kB: a cut inside a chunk
-    loses it, a cut after the last one only the summary)."""
+def chunk_layout(bag: Path) -> tuple[list[tuple[int, int]], int]:
+    """``([(end offset, messages up to that chunk's end)] per chunk, summary start)`` of a
+    bag's MCAP file, from the ``mcap`` library (independent of the checked reader)."""
+    from mcap.reader import make_reader
+
+    with open(the_mcap(bag), 'rb') as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        assert summary is not None
+        times = sorted(m.log_time for _, _, m in reader.iter_messages())
+        ends = [
+            (c.chunk_start_offset + c.chunk_length, sum(t <= c.message_end_time for t in times))
+            for c in summary.chunk_indexes
+        ]
+    data = the_mcap(bag).read_bytes()
+    # the footer: opcode, length, summary_start (u64), summary_offset_start, crc; the magic
+    return ends, int.from_bytes(data[-37 + 9 : -37 + 17], 'little')
+
+
+@pytest.mark.parametrize('where', ['in the first chunk', 'in the middle chunk', 'in the summary'])
+def test_a_cut_file_is_an_error_naming_file_and_counts(tmp_path: Path, where: str) -> None:
+    """Issue 20: cuts like these played 120, 267 and 551 of 556 messages with exit 0 and no
+    word: a cut inside a chunk loses that chunk and what follows, a cut after the last one
+    only the summary."""
+    ends, summary_start = chunk_layout(A)
+    middle = len(ends) // 2
+    size, readable = {
+        'in the first chunk': (ends[0][0] + 100, ends[0][1]),  # into the second chunk
+        'in the middle chunk': (ends[middle][0] - 100, ends[middle - 1][1]),
+        'in the summary': (summary_start + 16, ends[-1][1]),
+    }[where]
+    assert 0 < readable <= 556
     bag = cut_bag(A, tmp_path / 'cut', size)
     text = strict_error(bag)
     assert the_mcap(bag).name in text and 'unfinished MCAP file' in text
     assert f'{readable} complete messages' in text
-    if size == 90_000:
+    if where == 'in the middle chunk':  # the trial's end event is in the last chunk
         assert 'topic /trial/events: 1 message read, metadata.yaml says 2' in text
     messages, warning = salvaged(bag)
     assert len(messages) == readable
@@ -335,7 +361,8 @@ def test_inspect_describes_a_bag(capsys: pytest.CaptureFixture[str]) -> None:
         'message_count': 2,
         'metadata_message_count': 2,
     }
-    assert report['duration_s'] == pytest.approx(1.036163982)
+    metadata = yaml.safe_load((A / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert report['duration_s'] == pytest.approx(metadata['duration']['nanoseconds'] * 1e-9)
     assert inspect_main([str(the_mcap(A))]) == 0  # the .mcap file alone
     assert 'no metadata.yaml' in capsys.readouterr().out
 
@@ -343,7 +370,7 @@ def test_inspect_describes_a_bag(capsys: pytest.CaptureFixture[str]) -> None:
 def test_inspect_on_a_damaged_bag_describes_it_and_exits_2(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    bag = cut_bag(A, tmp_path / 'cut', 165_000)
+    bag = cut_bag(A, tmp_path / 'cut', chunk_layout(A)[1] + 16)  # in the summary
     assert inspect_main([str(bag), '--json']) == 2
     captured = capsys.readouterr()
     report = json.loads(captured.out)
