@@ -18,8 +18,9 @@ offline output breaks the same property.
 
 Inputs: the HDM05 trials the project carries, retargeted; synthetic long excursions with a
 late new extreme; and, when ``../shared/mocap`` is present, the Bandai-Namco
-``wave-both-hands`` takes (take 003: L_HR about 50° above its upper limit, which the old
-fallback sent to −49° after a 77° step). The Bandai data are read in place, never copied.
+``wave-both-hands`` takes, all joints (the issue's case: L_HR about 50° above its upper limit,
+which the old fallback sent to −49° after a 77° step; 7 of the 14 takes fail on the old
+fallback). The Bandai data are read in place, never copied.
 """
 
 from __future__ import annotations
@@ -236,15 +237,6 @@ def check_take(path: Path, robot: RobotLimits, joints: tuple[str, ...]) -> None:
             q[:, cols], y[:, cols], by_fallback[:, cols], chosen, rate, offline[:, cols],
             f'{path.name}, L = {window}',
         )  # fmt: skip
-
-
-WAVE_003 = bandai_takes(r'wave-both-hands_[a-z-]+_003\.bvh$')
-
-
-@pytest.mark.skipif(not WAVE_003, reason='no wave-both-hands take 003 in ../shared/mocap')
-@pytest.mark.parametrize('path', WAVE_003, ids=lambda p: p.name)
-def test_bandai_wave_take_003_l_hr_stays_near_its_upper_limit(path: Path, robot) -> None:
-    check_take(path, robot, ('L_HR',))
 
 
 WAVES = bandai_takes(r'wave-both-hands_[a-z-]+_\d+\.bvh$')
