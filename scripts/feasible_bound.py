@@ -12,6 +12,8 @@ pipeline's own commands (``limits/velocity``, as limited offline), for the best 
 robots, and for the best feasible robots with the speed limits scaled by ``--speed``.
 
     python scripts/feasible_bound.py 'data/mocap/hdm05/amc/rotateArmsBothBackward1Reps/*.amc'
+
+Importable (``scripts/demo.py`` uses it): :func:`feasible_bound` returns the same numbers.
 """
 
 from __future__ import annotations
@@ -19,23 +21,40 @@ from __future__ import annotations
 import argparse
 import glob
 import sys
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
 from limit_filters.limits import load_robot_limits
 from tracking_learner.assessment import best_feasible
-from tracking_learner.report import assessment_joints, error_matrix, performer_of, row_counts
+from tracking_learner.report import (
+    Align,
+    assessment_joints,
+    error_matrix,
+    performer_of,
+    row_counts,
+)
 from tracking_learner.trial_pipeline import LimitedTrial, limited_trial
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('trials', nargs='+', help='motion files or globs (AMC/BVH/C3D)')
-    parser.add_argument('--speed', type=float, nargs='*', default=[2.0, 3.0])
-    parser.add_argument('--align', choices=('common', 'dtw'), default='common')
-    args = parser.parse_args(argv)
-    files = sorted({f for pattern in args.trials for f in glob.glob(pattern) or [pattern]})
-    trials = [limited_trial(f) for f in files]
+def trial_files(patterns: Sequence[str]) -> list[str]:
+    """The motion files of ``patterns`` (files or globs), sorted, each once."""
+    return sorted({f for pattern in patterns for f in glob.glob(pattern) or [pattern]})
+
+
+def feasible_bound(
+    patterns: Sequence[str], speeds: Sequence[float] = (), align: Align = 'common'
+) -> dict[str, Any]:
+    """The bound's numbers for the trials of ``patterns`` (one motion set).
+
+    Returns a JSON-ready dict: ``labels``, ``performers``, ``joints``, ``align``, and per case
+    — ``commands`` (the pipeline's offline commands), ``best`` (best feasible at the robot's
+    limits) and ``best_x<speed>`` for each of ``speeds`` — a dict with ``matrix`` (tenths of
+    rad², rows human, columns robot), ``rows``, ``diagonal_smallest_rows``,
+    ``same_performer_nearest_rows``, ``rows_with_other_take`` and ``mean_diagonal``.
+    """
+    trials = [limited_trial(f) for f in trial_files(patterns)]
     labels = [t.source.stem for t in trials]
     performers = [performer_of(label) for label in labels]
     robot = load_robot_limits()
@@ -44,14 +63,19 @@ def main(argv: list[str] | None = None) -> int:
     def columns(trial: LimitedTrial) -> list[int]:
         return [trial.names.index(j) for j in joints]
 
-    def counts(robots: list[np.ndarray]) -> str:
-        matrix = error_matrix(humans, robots, args.align)
+    humans = [t.q_ik[:, columns(t)] for t in trials]
+
+    def counts(robots: list[np.ndarray]) -> dict[str, Any]:
+        matrix = error_matrix(humans, robots, align)
         c = row_counts(matrix, performers)
-        n = len(labels)
-        return (
-            f'diagonal smallest {c.diagonal_smallest_rows}/{n}, same performer nearest '
-            f'{c.same_performer_nearest_rows}/{n}, mean diagonal {np.trace(matrix) / n:.1f}'
-        )
+        return {
+            'matrix': matrix.tolist(),
+            'rows': len(labels),
+            'diagonal_smallest_rows': c.diagonal_smallest_rows,
+            'same_performer_nearest_rows': c.same_performer_nearest_rows,
+            'rows_with_other_take': c.rows_with_other_take,
+            'mean_diagonal': float(np.trace(matrix) / len(labels)),
+        }
 
     def best(speed: float) -> list[np.ndarray]:
         robots = []
@@ -73,13 +97,44 @@ def main(argv: list[str] | None = None) -> int:
             )
         return robots
 
-    humans = [t.q_ik[:, columns(t)] for t in trials]
-    commands = [t.q_desired[:, columns(t)] for t in trials]
-    print(f'{len(labels)} trials, align {args.align}, joints {", ".join(joints)}')
-    print(f'pipeline commands (offline limits):   {counts(commands)}')
-    print(f'best feasible at the robot limits:    {counts(best(1.0))}')
+    result: dict[str, Any] = {
+        'labels': labels,
+        'performers': performers,
+        'joints': list(joints),
+        'align': align,
+        'commands': counts([t.q_desired[:, columns(t)] for t in trials]),
+        'best': counts(best(1.0)),
+    }
+    for speed in speeds:
+        result[f'best_x{speed:g}'] = counts(best(speed))
+    return result
+
+
+def counts_text(case: dict[str, Any]) -> str:
+    """E.g. 'diagonal smallest 10/10, same performer nearest 9/10, mean diagonal 1.3'."""
+    n = case['rows']
+    return (
+        f'diagonal smallest {case["diagonal_smallest_rows"]}/{n}, same performer nearest '
+        f'{case["same_performer_nearest_rows"]}/{n}, mean diagonal {case["mean_diagonal"]:.1f}'
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('trials', nargs='+', help='motion files or globs (AMC/BVH/C3D)')
+    parser.add_argument('--speed', type=float, nargs='*', default=[2.0, 3.0])
+    parser.add_argument('--align', choices=('common', 'dtw'), default='common')
+    args = parser.parse_args(argv)
+    bound = feasible_bound(args.trials, args.speed, args.align)
+    print(
+        f'{len(bound["labels"])} trials, align {args.align}, joints {", ".join(bound["joints"])}'
+    )
+    print(f'pipeline commands (offline limits):   {counts_text(bound["commands"])}')
+    print(f'best feasible at the robot limits:    {counts_text(bound["best"])}')
     for speed in args.speed:
-        print(f'best feasible, speed limits x{speed:g}:   {counts(best(speed))}')
+        print(
+            f'best feasible, speed limits x{speed:g}:   {counts_text(bound[f"best_x{speed:g}"])}'
+        )
     return 0
 
 
