@@ -1,15 +1,21 @@
-"""Live mode that holds (issue 14, item 6): command-time stamps, learning from live trials.
+"""Live mode that holds (issue 14, item 6): command-time stamps, learning from live trials,
+every frame at a default-QoS reader.
 
-- ``run_trials --mode live`` on a short HDM05 trial, with a CPU hog beside it (one core of
-  the two busy): exit 0, every stage's frames recorded, ``db/joint_states`` stamps strictly
-  increasing over the whole run (command time: see ``db_sim_node``) in the bags and at a
-  reader with ROS's default QoS started before the run, the learner learned from every frame
-  of both plays and the second play tracks better.
+- ``run_trials --mode live --profile live`` on a short HDM05 trial, with a CPU hog beside it
+  (one core of the two busy): exit 0, every stage's frames recorded, ``db/joint_states``
+  stamps strictly increasing over the whole run (command time: see ``db_sim_node``) in the
+  bags and at a reader with ROS's default QoS (keep last 10, reliable) started before the
+  run, the learner learned from every frame of both plays and the second play tracks better.
+  That reader gets *every* frame of ``retarget/joint_states``, ``limits/*/joint_states`` and
+  ``db/joint_states`` the bags hold: the stages pace their end-of-trial flushes
+  (:class:`mocap_bridge.ros_io.StageNode`), and the recorder keeps a trial's bag open for
+  its late frames after the next trial's start (:mod:`mocap_bridge.recording`). The
+  latency of the frames the lookahead releases (not the flushed tail) is within the budget
+  plus 50 ms at the median (bag receive times of one stamp, performer frame → robot
+  command).
+- The same checks on the ``fidelity`` profile (0.75 s: flushes of 90 frames) over two short
+  trials, one after the other: where the long flushes meet the next trial.
 - ``make stress``: the same on the 20 demo trials with two learning iterations.
-
-Not held yet (issue 14): that a default-QoS reader (keep last 10) gets *every* frame: the
-stages' end-of-trial flushes still go out as a burst (pacing them pushed frames past a
-back-to-back next trial's start, at which the recorder closes the bag).
 """
 
 from __future__ import annotations
@@ -23,6 +29,7 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -30,15 +37,18 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 
-from mocap_bridge import ros_io
+from mocap_bridge import latency_budget, ros_io
 from mocap_bridge.bag import open_bag
 from mocap_bridge.graph import child_env, executable
+from mocap_bridge.trial import TrialEvent
 
 ROOT = Path(__file__).resolve().parents[1]
 HDM05 = ROOT / 'data/mocap/hdm05/amc'
 #: the shortest HDM05 trial the project carries (82 frames at 120 Hz: shorter than the
 #: chain's lookahead, so nearly all of it leaves the stages in their end-of-trial flushes)
 SHORT = HDM05 / 'rotateArmsBothBackward1Reps/HDM_tr_rotateArmsBothBackward1Reps_015_120.amc'
+#: the next shortest (83 frames)
+SHORT_TOO = HDM05 / 'rotateArmsBothBackward1Reps/HDM_tr_rotateArmsBothBackward1Reps_014_120.amc'
 DEMO_SETS = ('rotateArmsBothBackward1Reps', 'elbowToKnee1RepsLelbowStart')
 COUNTED = (
     'retarget/joint_states',
@@ -48,6 +58,9 @@ COUNTED = (
 )
 #: ROS's default QoS for a subscription: keep last 10, reliable, volatile
 DEFAULT_QOS = 10
+#: the latency of a frame the lookahead releases may exceed the budget by this at the
+#: median [s] (processing, six hops, a CPU hog beside them)
+LATENCY_SLACK_S = 0.05
 
 
 @contextmanager
@@ -102,16 +115,22 @@ class DefaultQosReader:
 
 
 def run_live(
-    tmp_path: Path, domain: int, trials: list[str], iterations: int, timeout_s: float
+    tmp_path: Path,
+    domain: int,
+    trials: list[str],
+    iterations: int,
+    timeout_s: float,
+    profile: str = 'live',
 ) -> tuple[subprocess.CompletedProcess[str], DefaultQosReader]:
-    """``run_trials --mode live`` beside a CPU hog, watched by a default-QoS reader that is
-    up before the graph (closed by the caller's ``reader.close()``)."""
+    """``run_trials --mode live --profile PROFILE`` beside a CPU hog, watched by a
+    default-QoS reader that is up before the graph (closed by the caller's
+    ``reader.close()``)."""
     reader = DefaultQosReader(domain, ('human/joint_states', *COUNTED))
     command = [str(executable('tracking_learner', 'run_trials')), '--mode', 'live']
     with cpu_hog():
         done = subprocess.run(
-            [*command, '--trials', *trials, '--iterations', str(iterations)]
-            + ['--out', str(tmp_path / 'run'), '--timeout', '60'],
+            [*command, '--profile', profile, '--trials', *trials]
+            + ['--iterations', str(iterations), '--out', str(tmp_path / 'run'), '--timeout', '60'],
             env=child_env(domain),
             capture_output=True,
             text=True,
@@ -121,8 +140,50 @@ def run_live(
     return done, reader
 
 
+def missed_by_reader(bags: list[Path], reader: DefaultQosReader) -> dict[str, tuple[int, int]]:
+    """Per counted topic: (frames the bags hold, of those the default-QoS reader missed)."""
+    out: dict[str, tuple[int, int]] = {}
+    for topic in COUNTED:
+        recorded: set[int] = set()
+        for bag in bags:
+            checked = open_bag(bag, topics=(f'/{topic}',))
+            recorded |= {ros_io.stamp_ns(msg.header.stamp) for msg in checked.decoded}
+        out[topic] = (len(recorded), len(recorded - set(reader.stamps[topic])))
+    return out
+
+
+def release_latencies(bags: list[Path], budget_s: float) -> np.ndarray:
+    """Bag receive time of a stamp on ``/limits/velocity/joint_states`` less that on
+    ``/human/joint_states`` [s], for every frame the chain's lookahead released — a trial's
+    last ``sum of lookaheads`` frames leave the stages in their end-of-trial flushes and are
+    left out."""
+    out: list[float] = []
+    topics = ('/human/joint_states', '/limits/velocity/joint_states', '/trial/events')
+    for bag in bags:
+        checked = open_bag(bag, topics=topics)
+        logged: dict[str, dict[int, int]] = {topic: {} for topic in topics[:2]}
+        start: TrialEvent | None = None
+        for message, msg in zip(checked.messages, checked.decoded, strict=True):
+            if message.topic == '/trial/events':
+                event = TrialEvent.from_json(msg.data)
+                start = event if event.kind == 'start' else start
+            else:
+                logged[message.topic][ros_io.stamp_ns(msg.header.stamp)] = message.log_time_ns
+        assert start is not None, bag.name
+        held = sum(latency_budget.split_budget(budget_s, start.rate_hz).values())
+        human = sorted(logged['/human/joint_states'])
+        for stamp in human[: max(0, len(human) - held)]:
+            sent = logged['/limits/velocity/joint_states'][stamp]
+            out.append((sent - logged['/human/joint_states'][stamp]) * 1e-9)
+    return np.array(out)
+
+
 def check_live_run(
-    tmp_path: Path, done: subprocess.CompletedProcess[str], reader: DefaultQosReader, plays: int
+    tmp_path: Path,
+    done: subprocess.CompletedProcess[str],
+    reader: DefaultQosReader,
+    plays: int,
+    profile: str = 'live',
 ) -> None:
     out = tmp_path / 'run'
     assert done.returncode == 0, done.stdout + done.stderr
@@ -146,6 +207,27 @@ def check_live_run(
     assert backward.size == 0, (
         f'db/joint_states stamps go back at {backward[:5]}: {robot[backward[:5]]}'
     )
+    # the reader with the default QoS got every frame the bags hold (the bags' stamps are the
+    # reference; hold frames of db/joint_states between trials are extra)
+    missed = missed_by_reader(bags, reader)
+    assert all(lost == 0 for _, lost in missed.values()), (
+        f'(recorded, missed by a default-QoS reader) per topic: {missed}'
+    )
+    # the frames the lookahead released reach the robot within the budget (a trial shorter
+    # than the lookaheads leaves the stages in their flushes only: nothing to measure)
+    budget = latency_budget.profile_budget(profile)
+    latency = release_latencies(bags, budget)
+    if profile != 'fidelity' or latency.size:
+        p50, p99, top = np.percentile(latency, [50, 99, 100])
+        ms = ', '.join(
+            f'{k} {v * 1e3:.1f} ms' for k, v in (('p50', p50), ('p99', p99), ('max', top))
+        )
+        print(f'{profile} profile, latency of the frames the lookahead released: {ms}')
+        assert p50 <= budget + LATENCY_SLACK_S, (p50, p99, top)
+    _check_learning(out, summary, plays)
+
+
+def _check_learning(out: Path, summary: dict[str, Any], plays: int) -> None:
     # the learner learned from every frame of every live play, and learning helps
     log = (out / 'logs' / 'learner.log').read_text()
     learned = re.findall(r'learned from (\d+) of (\d+) frames', log)
@@ -160,6 +242,17 @@ def test_live_run_trials_beside_a_cpu_hog_records_every_frame_with_rising_stamps
     done, reader = run_live(tmp_path, ros_domain, [str(SHORT)], 1, timeout_s=150)
     try:
         check_live_run(tmp_path, done, reader, plays=2)
+    finally:
+        reader.close()
+
+
+def test_fidelity_profile_flushes_reach_a_default_qos_reader_over_two_short_trials(
+    tmp_path: Path, ros_domain: int
+) -> None:
+    trials = [str(SHORT), str(SHORT_TOO)]
+    done, reader = run_live(tmp_path, ros_domain, trials, 1, timeout_s=200, profile='fidelity')
+    try:
+        check_live_run(tmp_path, done, reader, plays=4, profile='fidelity')
     finally:
         reader.close()
 

@@ -36,6 +36,14 @@ without trial events, while its source ran on) still drives the robot and its fr
 published (pairing by stamp needs it): that break of the order is logged and counted
 (``stamps_behind_hold``, in the log at exit).
 
+The output is paced as every stage's (:class:`mocap_bridge.ros_io.StageNode`): commands come
+at the frame rate (the stages before pace their end-of-trial flushes) and each is answered
+by one frame; a backlog — answers a live tick reports together, commands that waited for
+their feedforward — goes out at most at ``ros_io.CATCH_UP_RATE`` times the command rate, so
+a reader with ROS's default QoS (keep last 10) loses no frame. Commands of the last trial
+that come after the next trial's start (sent at once by a stage when that trial starts) are
+answered as such: they do not count as the new trial's.
+
 Feedforward frames are matched to commands by stamp (the learner stamps them in trial time).
 ``feedforward: wait`` (lockstep) holds each command until its feedforward frame is there, at
 most ``feedforward_timeout_s`` (then the trial runs without: counted and logged);
@@ -167,6 +175,10 @@ class _Command:
 
 
 class DBSimNode(ros_io.StageNode):
+    #: no lookahead buffer: a trial's start is taken at once, and commands of the last trial
+    #: that come after it are answered all the same (they do not count as the new trial's)
+    defers_start = False
+
     def __init__(self) -> None:
         super().__init__('db_sim', 'limits/velocity/joint_states', 'db/joint_states')
         p = ros_io.declare_options(self, DBSimParams)
@@ -251,7 +263,9 @@ class DBSimNode(ros_io.StageNode):
         self.frame_used(stamp)
         if self.params.mode == 'live':
             self._last_command_stamp = stamp
-            self._window_answered = self._window is not None
+            window = self._window
+            # a command of the trial under way (not a late one of the last trial)
+            self._window_answered |= window is not None and window[0] <= stamp
             ff = self._take_feedforward(stamp)
             if self.live.command(time.monotonic(), stamp, q, qd, ff) and not self._live_stamps:
                 self._publish_state(stamp)

@@ -7,8 +7,16 @@ still in flight, is written when it arrives. Messages go into the open
 bag; an ``end`` event is written, and the bag is closed once every JointState stream that
 has a publisher in the graph (``streams``, given with the event) holds the trial's frames —
 counted by header stamp within the trial, since frames downstream of the source arrive after
-the end event, a slow stage's long after it — or once ``end_grace_s`` pass without a message
-(a stream that lost frames), or at the next ``start``.
+the end event, a slow stage's long after it (the stages pace their end-of-trial flushes at
+the frame rate: ``mocap_bridge.ros_io.StageNode``) — or once ``end_grace_s`` pass without a
+message (a stream that lost frames).
+
+The next trial's ``start`` can come before that (a source that plays trials back to back):
+the next bag opens, and the ended trial's bag stays open beside it for its late frames — a
+JointState frame stamped within an ended trial's stamps goes to that trial's bag, every
+other message to the new one — until its streams hold the trial's frames or ``end_grace_s``
+pass without a late frame. A trial that did not end (no ``end`` event) is closed at the next
+``start``, as it was.
 
 DDS orders messages per topic, not across topics: a trial's first frames can arrive before
 its ``start`` event. So messages that arrive outside any trial are held for ``preroll_s``;
@@ -27,7 +35,7 @@ import logging
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal, Protocol
 
@@ -48,7 +56,8 @@ class RecordOptions:
         topics: topics to record, each ``name`` or ``name:pkg/msg/Type`` (a graph topic's type
             is known; others are found by discovery).
         end_grace_s: a trial's bag whose streams are not all complete closes after its end
-            event once no message came for this long [s].
+            event once no message came for this long [s] (after the next trial's start:
+            no frame of its own trial).
         idle_timeout_s: a bag outside trials is closed after this long without messages [s].
         flush_period_s: longest time a received message waits before it is on disk [s]; a
             SIGKILLed recorder loses at most this tail (see :mod:`mocap_bridge.bag`).
@@ -116,6 +125,43 @@ class _Refused:
         pass
 
 
+@dataclass
+class _OpenBag:
+    """A bag being written, and what decides when it closes.
+
+    Attributes:
+        writer: its writer (a :class:`_Refused` one for a trial whose name is taken).
+        live: a bag of messages outside trials (closed when idle).
+        window: the trial's stamps [ns], from its start event.
+        counts: JointState frames per topic stamped within ``window``.
+        awaited: after the end event: the trial's frames and the streams that must hold them.
+        close_at_ns: closed at this time [ns] unless more of its messages come.
+    """
+
+    writer: Writer
+    live: bool = False
+    window: tuple[int, int] | None = None
+    counts: dict[str, int] = field(default_factory=dict)
+    awaited: tuple[int, frozenset[str]] | None = None
+    close_at_ns: int | None = None
+    topics: set[str] = field(default_factory=set)
+
+    def holds(self, stamp: int | None) -> bool:
+        """Whether a frame of this ``stamp`` [ns] belongs to the bag's trial."""
+        return (
+            stamp is not None
+            and self.window is not None
+            and (self.window[0] <= stamp <= self.window[1])
+        )
+
+    def complete(self) -> bool:
+        """The trial ended and every awaited stream holds its frames."""
+        if self.awaited is None:
+            return False
+        frames, streams = self.awaited
+        return all(self.counts.get(topic, 0) >= frames for topic in streams)
+
+
 class TrialRecorder:
     """Routes messages to per-trial bags.
 
@@ -145,28 +191,24 @@ class TrialRecorder:
         self.refused: list[Path] = []
         self.dropped = 0
         self.options = options
+        self.grace_ns = round(options.end_grace_s * 1e9)
         self.output = Path(options.output_dir)
         self.open_writer = open_writer
         self.latched = latched
         self.qos_of = qos_of
-        self.writer: Writer | None = None
-        self.bag: Path | None = None
+        self.current: _OpenBag | None = None
+        #: ended trials' bags still taking their late frames, beside the current one
+        self.ended: list[_OpenBag] = []
         self.bags: list[Path] = []
-        self.live = False
-        self.close_at_ns: int | None = None
         self.last_message_ns = 0
-        self.topics_in_bag: set[str] = set()
         self.latest: dict[str, tuple[str, bytes, str]] = {}
         self.held: list[tuple[str, str, bytes, int]] = []
         self.messages = 0
-        self.window: tuple[int, int] | None = None  # the open trial's stamps [ns]
-        self.counts: dict[str, int] = {}  # frames per stream within the window
-        self.awaited: tuple[int, frozenset[str]] | None = None  # after the end: frames, streams
 
-    def _open(self, name: str, *, trial: bool = True) -> None:
+    def _open(self, name: str, *, trial: bool = True) -> _OpenBag:
         """Open the bag ``name``; a trial's whose name is taken is refused (its messages are
         dropped until it closes); a live bag's gets a ``_<n>`` suffix."""
-        self._close()
+        self._close_current()
         self.output.mkdir(parents=True, exist_ok=True)
         path = self.output / name
         n = 1
@@ -174,40 +216,31 @@ class TrialRecorder:
             path = self.output / f'{name}_{n}'
             n += 1
         if path.exists():
-            self.writer = _Refused()
+            writer: Writer = _Refused()
             self.refused.append(path)
             self.report(
                 f'{path}: a bag of this name exists already: trial {name} not recorded '
                 f'({len(self.refused)} trials refused so far)'
             )
         else:
-            self.writer = self.open_writer(path)
-            self.bag = path
+            writer = self.open_writer(path)
             self.bags.append(path)
-        self.topics_in_bag = set()
-        self.close_at_ns = None
-        self.counts = {}
-        self.awaited = None
+        self.current = _OpenBag(writer, live=not trial)
+        return self.current
 
-    def _close(self) -> None:
-        if self.writer is not None:
-            self.writer.close()
-        self.writer = None
-        self.bag = None
-        self.live = False
-        self.close_at_ns = None
+    def _close_current(self) -> None:
+        if self.current is not None:
+            self.current.writer.close()
+        self.current = None
 
-    def _write(self, topic: str, msgtype: str, cdr: bytes, now_ns: int) -> None:
-        assert self.writer is not None
-        if topic not in self.topics_in_bag:
-            self.writer.add_topic(topic, msgtype, qos_profiles=self.qos_of(topic))
-            self.topics_in_bag.add(topic)
-        self.writer.write(topic, now_ns, cdr)
-        if self.window is not None and msgtype == JOINT_STATE:
-            stamp = header_stamp_ns(cdr)
-            if stamp is not None and self.window[0] <= stamp <= self.window[1]:
-                self.counts[topic] = self.counts.get(topic, 0) + 1
-        if isinstance(self.writer, _Refused):
+    def _write(self, bag: _OpenBag, topic: str, msgtype: str, cdr: bytes, now_ns: int) -> None:
+        if topic not in bag.topics:
+            bag.writer.add_topic(topic, msgtype, qos_profiles=self.qos_of(topic))
+            bag.topics.add(topic)
+        bag.writer.write(topic, now_ns, cdr)
+        if bag.window is not None and msgtype == JOINT_STATE and bag.holds(header_stamp_ns(cdr)):
+            bag.counts[topic] = bag.counts.get(topic, 0) + 1
+        if isinstance(bag.writer, _Refused):
             self.dropped += 1
         else:
             self.messages += 1
@@ -224,43 +257,59 @@ class TrialRecorder:
         """A trial event arrived (its raw bytes are recorded too); ``streams``: the recorded
         JointState topics that have a publisher now (an end event's bag waits for them)."""
         if event.kind == 'start':
-            self._open(event.bag_name)
+            previous = self.current
+            if previous is not None and previous.awaited is not None:
+                self.ended.append(previous)  # it ended: its late frames still go to it
+                self.current = None
+            bag = self._open(event.bag_name)
             period = 1e9 / event.rate_hz
-            self.window = (event.stamp_ns, event.stamp_ns + round((event.frames - 0.5) * period))
+            bag.window = (event.stamp_ns, event.stamp_ns + round((event.frames - 0.5) * period))
             for latched_topic, (latched_type, data, digest) in self.latest.items():
                 if not (digest and event.description and digest != event.description):
-                    self._write(latched_topic, latched_type, data, now_ns)
-            self._write(topic, msgtype, cdr, now_ns)
+                    self._write(bag, latched_topic, latched_type, data, now_ns)
+            self._write(bag, topic, msgtype, cdr, now_ns)
             self._release_held()
         else:
-            if self.writer is None:
-                self._open_live()
-            self._write(topic, msgtype, cdr, now_ns)
+            bag = self.current or self._open_live()
+            self._write(bag, topic, msgtype, cdr, now_ns)
         if event.kind == 'end':
-            self.close_at_ns = now_ns + round(self.options.end_grace_s * 1e9)
-            self.awaited = (event.frames, streams) if streams else None
+            bag.close_at_ns = now_ns + self.grace_ns
+            bag.awaited = (event.frames, streams) if streams else None
         self.last_message_ns = now_ns
         self._close_if_complete()
 
     def _close_if_complete(self) -> None:
-        if self.writer is None or self.awaited is None:
-            return
-        frames, streams = self.awaited
-        if all(self.counts.get(topic, 0) >= frames for topic in streams):
-            self._close()
+        if self.current is not None and self.current.complete():
+            self._close_current()
 
-    def _open_live(self) -> None:
-        self._open('live_' + time.strftime('%Y%m%d-%H%M%S'), trial=False)
-        self.live = True
+    def _open_live(self) -> _OpenBag:
+        bag = self._open('live_' + time.strftime('%Y%m%d-%H%M%S'), trial=False)
         first = self.held[0][3] if self.held else self.last_message_ns
         for latched_topic, (latched_type, data, _) in self.latest.items():
-            self._write(latched_topic, latched_type, data, first)
+            self._write(bag, latched_topic, latched_type, data, first)
         self._release_held()
+        return bag
 
     def _release_held(self) -> None:
+        assert self.current is not None
         held, self.held = self.held, []
         for topic, msgtype, cdr, received_ns in held:
-            self._write(topic, msgtype, cdr, received_ns)
+            self._write(self.current, topic, msgtype, cdr, received_ns)
+
+    def _late_frame(self, topic: str, msgtype: str, cdr: bytes, now_ns: int) -> bool:
+        """Write a frame of an ended trial whose bag still waits for it; whether it was one."""
+        if msgtype != JOINT_STATE or not self.ended:
+            return False
+        stamp = header_stamp_ns(cdr)
+        for bag in self.ended:
+            if bag.holds(stamp):
+                self._write(bag, topic, msgtype, cdr, now_ns)
+                bag.close_at_ns = now_ns + self.grace_ns
+                if bag.complete():
+                    bag.writer.close()
+                    self.ended.remove(bag)
+                return True
+        return False
 
     def on_message(
         self, topic: str, msgtype: str, cdr: bytes, now_ns: int, digest: str = ''
@@ -268,35 +317,46 @@ class TrialRecorder:
         """Any other recorded message arrived (``digest``: of a description's text)."""
         if topic in self.latched:
             self.latest[topic] = (msgtype, cdr, digest)
-            if self.writer is None:
+            if self.current is None:
                 return  # written at the start of the next bag
-        elif self.writer is None:
+        elif self._late_frame(topic, msgtype, cdr, now_ns):
+            return
+        elif self.current is None:
             self.held.append((topic, msgtype, cdr, now_ns))
             self.last_message_ns = now_ns
             return
-        self._write(topic, msgtype, cdr, now_ns)
+        bag = self.current
+        self._write(bag, topic, msgtype, cdr, now_ns)
         self.last_message_ns = now_ns
-        if self.close_at_ns is not None:  # the trial's frames are still coming
-            self.close_at_ns = max(
-                self.close_at_ns, now_ns + round(self.options.end_grace_s * 1e9)
-            )
+        if bag.close_at_ns is not None:  # the trial's frames are still coming
+            bag.close_at_ns = max(bag.close_at_ns, now_ns + self.grace_ns)
             self._close_if_complete()
 
     def tick(self, now_ns: int) -> None:
         """Called periodically: closes bags whose grace or idle time is over, flushes."""
-        if self.writer is None:
+        for ended in list(self.ended):
+            if ended.close_at_ns is not None and now_ns >= ended.close_at_ns:
+                ended.writer.close()
+                self.ended.remove(ended)
+            else:
+                ended.writer.flush_if_due()
+        bag = self.current
+        if bag is None:
             if self.held and now_ns - self.held[0][3] > self.options.preroll_s * 1e9:
                 self._open_live()
             return
-        if self.close_at_ns is not None and now_ns >= self.close_at_ns:
-            self._close()
-        elif self.live and now_ns - self.last_message_ns > self.options.idle_timeout_s * 1e9:
-            self._close()
+        if bag.close_at_ns is not None and now_ns >= bag.close_at_ns:
+            self._close_current()
+        elif bag.live and now_ns - self.last_message_ns > self.options.idle_timeout_s * 1e9:
+            self._close_current()
         else:
-            self.writer.flush_if_due()
+            bag.writer.flush_if_due()
 
     def close(self) -> None:
-        """Finalize the open bag (on SIGINT/SIGTERM); held messages go to a live bag."""
-        if self.held and self.writer is None:
+        """Finalize the open bags (on SIGINT/SIGTERM); held messages go to a live bag."""
+        for bag in self.ended:
+            bag.writer.close()
+        self.ended = []
+        if self.held and self.current is None:
             self._open_live()
-        self._close()
+        self._close_current()
