@@ -19,6 +19,11 @@ jump that does not come back so (HDM05 ``HDM_mm_throwBasketball_010``: the upper
 from ``R_{k−1}`` to ``R_n`` (:func:`bridge`), so the output moves as if the glitch had not
 been captured. The repaired rows then go through the Euler split and the singular marks like
 any other frame.
+
+**Streaming** (:class:`retarget_core.streaming.StreamingRetargeter`): until a suspect's return
+is in the lookahead buffer the stream holds the group at ``R_{k−1}``; the frames it had to
+emit meanwhile are the glitch's ``held`` frames, the rest is bridged from ``R_{k−1}`` to
+``R_n``. A suspect with no return within ``frames`` is followed from then on.
 """
 
 from __future__ import annotations
@@ -42,8 +47,10 @@ class Glitch:
         start: First glitch frame (0-based, in the trial).
         stop: The frame it returns on (exclusive end of the glitch).
         angle: The jump into the glitch [rad].
-        repaired: False when the stream had emitted the frames before the return came into
-            its lookahead (only then).
+        repaired: False when the stream had emitted the first frames before the return came
+            into its lookahead (only then): it held those frames at the rotation before the
+            jump and bridged the rest.
+        held: How many frames the stream emitted held (0 when repaired).
     """
 
     group: str
@@ -51,11 +58,15 @@ class Glitch:
     stop: int
     angle: float
     repaired: bool = True
+    held: int = 0
 
     def describe(self) -> str:
         """One log line."""
         what = (
-            'repaired' if self.repaired else 'NOT repaired (its return came after the lookahead)'
+            'repaired'
+            if self.repaired
+            else f'held for {self.held} frame(s) at the rotation before it (its return came '
+            'after the lookahead), the rest bridged'
         )
         return (
             f'{self.group}: source glitch on frames {self.start}-{self.stop - 1} (the input '

@@ -24,8 +24,17 @@ values, released sooner by the time one frame's per-frame quantities take.
 
 Source glitches (:mod:`retarget_core.glitch`) are watched for as frames are pushed; one whose
 return arrives while its first frame is still buffered is bridged in the buffer, as the
-batch does (so a glitch up to L frames long); a later one is counted as not repaired. Both
-are in :attr:`~StreamingRetargeter.glitches` and logged (``logging``, warning).
+batch does (so a glitch up to L frames long). While a suspect (a jump of more than
+``glitch_angle``) waits for its return, its group's buffered rows hold the rotation before
+the jump: frames that must go out before the return can be seen are emitted *held* (the
+robot does not copy a 180° hand flip it cannot yet tell from a motion), and when the return
+comes the rows still buffered are bridged from the held rotation to it (the glitch is then
+counted as not repaired, with how many frames were held); the output comes back to the
+batch's branch instead of winding by 2π. A suspect with no return within ``glitch_frames``
+is a real motion: its rows still buffered get their values back, and the group's track
+continues from the frames it emitted held as the batch's does (same 2π offsets), the step
+bound taking the output there. Glitches are in :attr:`~StreamingRetargeter.glitches` and
+logged (``logging``, warning).
 
 The step bound (:mod:`retarget_core.steps`) runs its forward pass as frames are emitted and
 its backward pass over the frames of the buffer that the push before brought (not the
@@ -382,7 +391,16 @@ class StreamingRetargeter:
         self._watches = [
             GlitchWatch(opts.glitch_angle, opts.glitch_frames) for _ in self._euler_names
         ]
-        self._last_rot: FloatArray | None = None  # the last pushed frame's raw rows
+        self._last_rot: FloatArray | None = None  # the last pushed frame's buffered rows
+        self._raw_prev: FloatArray | None = None  # its input rotations as pushed (G3, 3, 3)
+        #: Per 3-DOF group: the rows of an open suspect held in the buffer, as pushed
+        #: ``(frame, rot, euler, near, eps)``, and the held values ``(rot, euler, near, eps)``.
+        self._saved: list[list[tuple[int, FloatArray, FloatArray, bool, float]]] = [
+            [] for _ in self._euler_names
+        ]
+        self._hold_values: list[tuple[FloatArray, FloatArray, bool, float] | None] = [
+            None for _ in self._euler_names
+        ]
         self._last_euler: FloatArray | None = None
         self._last_hinge: FloatArray | None = None
         self._emitted: tuple[FloatArray, FloatArray] | None = None  # last emitted (rot, euler)
@@ -421,7 +439,13 @@ class StreamingRetargeter:
         rot = buf._rot[rows][0]
         euler = buf._euler[rows][0]
         hinge = buf._hinge[rows][0]
-        if self._last_rot is None or self._last_euler is None or self._last_hinge is None:
+        raw_rot = rot.copy()  # as pushed: a hold below overwrites the buffered row
+        if (
+            self._last_rot is None
+            or self._last_euler is None
+            or self._last_hinge is None
+            or self._raw_prev is None
+        ):
             buf._bound3[rows] = np.inf
             buf._boundh[rows] = np.inf
             buf._hot3[rows] = False
@@ -433,10 +457,16 @@ class StreamingRetargeter:
             for k in range(len(self._watches)):
                 watch = self._watches[k]
                 if watch.pending or t3[k] > opts.glitch_angle:
-                    found = watch.step(index, self._last_rot[k], rot[k])
+                    was = watch.pending
+                    found = watch.step(index, self._raw_prev[k], raw_rot[k])
                     if found is not None:
                         self._repair(k, found[0], index, watch)
+                    elif watch.pending:
+                        self._hold(k, r, watch)
+                    elif was:  # no return within glitch_frames: a real motion
+                        self._unhold(k, watch)
         self._last_rot, self._last_euler, self._last_hinge = rot, euler, hinge
+        self._raw_prev = raw_rot
 
     def _bounds(
         self, r: int, prev_rot: FloatArray, prev_euler: FloatArray, prev_hinge: FloatArray
@@ -462,27 +492,113 @@ class StreamingRetargeter:
         buf = self._buf
         rt = self._rt
         name = self._euler_names[k]
-        if start < buf.base or rt is None:  # already emitted: too late
-            self.glitches.append(Glitch(name, start, stop, watch.jump, repaired=False))
-            _LOG.warning('%s', self.glitches[-1].describe())
-            return
-        j0, j1 = start - buf.base, stop - buf.base
-        before = buf._rot[buf.rows(j0 - 1, j0)][0, k] if j0 > 0 else self._emitted_rot(k)
-        after = buf._rot[buf.rows(j1, j1 + 1)][0, k]
-        rows = buf.rows(j0, j1)
-        buf._rot[rows, k] = bridge(before, after, j1 - j0)
-        split = split_xyz(buf._rot[rows].reshape(-1, 3, 3)).reshape(j1 - j0, -1, 3)
-        buf._euler[rows] = split
-        buf._near[rows], buf._eps[rows] = rt.marks(split)
-        for r in range(j0, j1 + 1):
+        self._saved[k] = []
+        self._hold_values[k] = None
+        held = max(0, buf.base - start)  # frames already emitted, held
+        j0, j1 = max(0, start - buf.base), stop - buf.base
+        if j1 > j0 and rt is not None:
+            # from the frame before the glitch, or the last emitted (held) frame
+            before = buf._rot[buf.rows(j0 - 1, j0)][0, k] if j0 > 0 else self._emitted_rot(k)
+            after = buf._rot[buf.rows(j1, j1 + 1)][0, k]
+            rows = buf.rows(j0, j1)
+            buf._rot[rows, k] = bridge(before, after, j1 - j0)
+            split = split_xyz(buf._rot[rows].reshape(-1, 3, 3)).reshape(j1 - j0, -1, 3)
+            buf._euler[rows] = split
+            buf._near[rows], buf._eps[rows] = rt.marks(split)
+            self._rebound(j0, j1)
+        self.glitches.append(Glitch(name, start, stop, watch.jump, repaired=held == 0, held=held))
+        _LOG.warning('%s', self.glitches[-1].describe())
+
+    def _rebound(self, j0: int, j1: int) -> None:
+        """Recompute the step bounds of buffered rows ``j0 .. j1`` (inclusive, as far as
+        buffered) from the rows before them, after rows ``j0 .. j1 − 1`` changed."""
+        buf = self._buf
+        for r in range(j0, min(j1 + 1, len(buf))):
             if r > 0:
                 prev = buf.rows(r - 1, r)
                 self._bounds(r, buf._rot[prev][0], buf._euler[prev][0], buf._hinge[prev][0])
             elif self._emitted is not None:
                 last = self._emitted
                 self._bounds(r, last[0], last[1], self._emitted_hinge)
-        self.glitches.append(Glitch(name, start, stop, watch.jump))
-        _LOG.warning('%s', self.glitches[-1].describe())
+
+    def _hold(self, k: int, r: int, watch: GlitchWatch) -> None:
+        """Group column ``k`` of buffered row ``r`` (inside an open suspect) set to the rotation
+        before the suspect's jump, what it was kept for :meth:`_unhold`.
+
+        Until the suspect's return comes (then :meth:`_repair` bridges what is still
+        buffered) or its window passes without one (:meth:`_unhold`), the stream emits the
+        group as it was before the jump: a hand that flips by 180° in one frame is not a
+        motion to copy before it is known to be one."""
+        buf = self._buf
+        rt = self._rt
+        if rt is None or watch.ref is None:
+            return
+        rows = buf.rows(r, r + 1)
+        values = self._hold_values[k]
+        if values is None:
+            row = np.array(buf._euler[rows])
+            row[0, k] = split_xyz(watch.ref[None])[0]
+            near, eps = rt.marks(row)
+            values = (watch.ref.copy(), row[0, k].copy(), bool(near[0, k]), float(eps[0, k]))
+            self._hold_values[k] = values
+        index = buf.base + r
+        self._saved[k].append(
+            (
+                index,
+                buf._rot[rows][0, k].copy(),
+                buf._euler[rows][0, k].copy(),
+                bool(buf._near[rows][0, k]),
+                float(buf._eps[rows][0, k]),
+            )
+        )
+        buf._rot[rows, k] = values[0]
+        buf._euler[rows, k] = values[1]
+        buf._near[rows, k] = values[2]
+        buf._eps[rows, k] = values[3]
+        self._rebound(r, r + 1)
+
+    def _unhold(self, k: int, watch: GlitchWatch | None = None) -> None:
+        """The held rows of group column ``k`` still buffered back to what was pushed (the
+        suspect did not return in time, or the trial ended)."""
+        buf = self._buf
+        saved = [item for item in self._saved[k] if item[0] >= buf.base]
+        if self._saved[k]:
+            first = self._saved[k][0][0]
+            _LOG.info(
+                '%s: the jump on frame %d did not come back within %d frames: followed '
+                '(%d frame(s) emitted held)',
+                self._euler_names[k],
+                first,
+                self._template.options.glitch_frames,
+                len(self._saved[k]) - len(saved),
+            )
+        emitted = [item[2] for item in self._saved[k] if item[0] < buf.base]
+        if emitted:
+            self._follow(k, emitted)
+        self._saved[k] = []
+        self._hold_values[k] = None
+        if not saved:
+            return
+        for index, rot, euler, near, eps in saved:
+            rows = buf.rows(index - buf.base, index - buf.base + 1)
+            buf._rot[rows, k] = rot
+            buf._euler[rows, k] = euler
+            buf._near[rows, k] = near
+            buf._eps[rows, k] = eps
+        self._rebound(saved[0][0] - buf.base, saved[-1][0] - buf.base + 1)
+
+    def _follow(self, k: int, emitted: list[FloatArray]) -> None:
+        """After a hold that turned out a real motion: group column ``k``'s solver continues
+        its track as if it had followed the frames it emitted held (``emitted``: their raw
+        solutions A, oldest first), so its 2π offsets are the batch's (the step bound takes
+        the output there from the held value)."""
+        state = next(st for st in self._states if not st.is_hinge and st.k == k)
+        if state.mode != 'run' or state.last is None or state.last_raw is None:
+            return
+        vals = track_values(np.array(emitted), state.track)
+        steps = wrap(np.diff(np.concatenate([state.last_raw[None], vals]), axis=0))
+        state.last = state.last + np.sum(steps, axis=0)
+        state.last_raw = vals[-1]
 
     def _emitted_rot(self, k: int) -> FloatArray:
         if self._emitted is None:
@@ -512,6 +628,9 @@ class StreamingRetargeter:
 
     def flush(self) -> list[RetargetFrame]:
         """End the trial: emit every buffered frame, then start a new trial."""
+        for k in range(len(self._saved)):
+            if self._saved[k]:  # an open suspect at the end: no return, as in the batch
+                self._unhold(k)
         out = []
         while len(self._buf):
             out.append(self._emit(ended=True))
