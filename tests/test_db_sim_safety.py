@@ -114,6 +114,10 @@ def test_bad_commands_are_clamped_dropped_and_the_robot_holds(
     for reason in ('position', 'step', 'velocity'):
         assert f"'{reason}'" in clamped.group(1), clamped.group(1)
     assert "'position:L_EB'" in log and "'step:L_SFE'" in log and "'velocity:L_SFE'" in log
+    # acceleration is checked (reported), not enforced: this stream's jumps exceed it
+    ratio = re.search(r'largest \|acceleration\| / limit ([0-9.]+) \((\w+)\)', log)
+    assert ratio and float(ratio.group(1)) > 1.0, log
+    assert "'acceleration:" in log, log
     assert f'{FRAMES} frames in, ' in log
     assert f'{len(NAN_FRAMES)} dropped' in log and 'dropped (non_finite' in log
     assert re.search(r'holds [1-9]', log), log

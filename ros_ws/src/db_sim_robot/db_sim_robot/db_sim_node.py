@@ -416,9 +416,14 @@ class DBSimNode(ros_io.StageNode):
     # --- end ------------------------------------------------------------------------------
     def close(self) -> None:
         driver = self.lockstep if self.params.mode == 'lockstep' else self.live
+        guard = self.guard
+        worst = int(guard.acceleration_ratio.argmax())
         self.get_logger().info(
-            f'safety: clamped {dict(self.guard.clamped)} '
-            f'(per joint {dict(self.guard.clamped_joints)}), holds {driver.holds}, '
+            f'safety: clamped {dict(guard.clamped)} '
+            f'(per joint {dict(guard.clamped_joints)}), beyond a checked limit '
+            f'{dict(guard.exceeded)}, largest |acceleration| / limit '
+            f'{guard.acceleration_ratio[worst]:.3f} ({guard.envelope.names[worst]}), '
+            f'holds {driver.holds}, '
             f'feedforward missing {self.feedforward_missing}'
             + (
                 f', stamps behind hold {behind}'
