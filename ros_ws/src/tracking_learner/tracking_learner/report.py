@@ -1135,21 +1135,8 @@ def write_html(summary: Mapping[str, Any], figures: Sequence[Path], path: Path) 
         'a, robot = executed (/db) in the last iteration of trial b. Bold red: row minimum; '
         'shaded: diagonal.</p>',
         f'<p><strong>{esc(counts_sentence(summary))}</strong>.</p>',
-        '<table><tr><th>human \\ robot</th>'
-        + ''.join(
-            f'<th title="{esc(a)}">{esc(s)}</th>' for a, s in zip(labels, shorts, strict=True)
-        )
-        + '</tr>',
+        matrix_table(e, shorts, labels),
     ]
-    for a, (label, short) in enumerate(zip(labels, shorts, strict=True)):
-        best = int(np.argmin(e[a]))
-        cells = []
-        for b in range(len(labels)):
-            classes = ' '.join(c for c, on in (('diag', a == b), ('min', b == best)) if on)
-            attr = f' class="{classes}"' if classes else ''
-            cells.append(f'<td{attr}>{e[a, b]:.2f}</td>')
-        parts.append(f'<tr><th title="{esc(label)}">{esc(short)}</th>{"".join(cells)}</tr>')
-    parts.append('</table>')
     parts.append(
         '<table><tr><th>trial</th><th>performer</th><th>take</th><th>frames</th>'
         '<th>diagonal smallest</th><th>nearest other</th><th>same performer nearest</th></tr>'
@@ -1440,6 +1427,28 @@ def plot_fidelity_vs_budget(bench: Mapping[str, Any], path: Path) -> Path | None
     return _save(fig, path)
 
 
+def matrix_table(e: np.ndarray, shorts: Sequence[str], labels: Sequence[str] | None = None) -> str:
+    """An error matrix as an HTML table: human trial a (rows) against robot trial b, the
+    diagonal shaded, each row's minimum bold red; ``labels`` (full names) as tooltips."""
+    esc = html.escape
+    titles = [f' title="{esc(label)}"' for label in labels] if labels else [''] * len(shorts)
+    rows = [
+        '<table><tr><th>human \\ robot</th>'
+        + ''.join(f'<th{t}>{esc(s)}</th>' for t, s in zip(titles, shorts, strict=True))
+        + '</tr>'
+    ]
+    for a, (title, short) in enumerate(zip(titles, shorts, strict=True)):
+        best = int(np.argmin(e[a]))
+        cells = []
+        for b in range(len(shorts)):
+            classes = ' '.join(c for c, on in (('diag', a == b), ('min', b == best)) if on)
+            attr = f' class="{classes}"' if classes else ''
+            cells.append(f'<td{attr}>{e[a, b]:.2f}</td>')
+        rows.append(f'<tr><th{title}>{esc(short)}</th>{"".join(cells)}</tr>')
+    rows.append('</table>')
+    return '\n'.join(rows)
+
+
 def _matrix_html(title: str, block: Mapping[str, Any]) -> str:
     esc = html.escape
     e = np.asarray(block['matrix'], dtype=np.float64)
@@ -1447,19 +1456,9 @@ def _matrix_html(title: str, block: Mapping[str, Any]) -> str:
     parts = [
         f'<div><h4>{esc(title)}: diagonal smallest in {block["diagonal_smallest_rows"]} of '
         f'{block["rows"]}, mean diagonal {block["mean_diagonal"]:.2f}</h4>',
-        '<table><tr><th>human \\ robot</th>'
-        + ''.join(f'<th>{esc(s)}</th>' for s in shorts)
-        + '</tr>',
+        matrix_table(e, shorts),
+        '</div>',
     ]
-    for a, short in enumerate(shorts):
-        best = int(np.argmin(e[a]))
-        cells = []
-        for b in range(len(shorts)):
-            classes = ' '.join(c for c, on in (('diag', a == b), ('min', b == best)) if on)
-            attr = f' class="{classes}"' if classes else ''
-            cells.append(f'<td{attr}>{e[a, b]:.2f}</td>')
-        parts.append(f'<tr><th>{esc(short)}</th>{"".join(cells)}</tr>')
-    parts.append('</table></div>')
     return '\n'.join(parts)
 
 
