@@ -141,9 +141,11 @@ def run_live(
 
 
 def missed_by_reader(bags: list[Path], reader: DefaultQosReader) -> dict[str, tuple[int, int]]:
-    """Per counted topic: (frames the bags hold, of those the default-QoS reader missed)."""
+    """Per topic the reader takes: (frames the bags hold, of those the default-QoS reader
+    missed). ``human/joint_states`` (the source, not paced by the graph) tells a reader that
+    fell behind from a stage that sent a burst."""
     out: dict[str, tuple[int, int]] = {}
-    for topic in COUNTED:
+    for topic in ('human/joint_states', *COUNTED):
         recorded: set[int] = set()
         for bag in bags:
             checked = open_bag(bag, topics=(f'/{topic}',))
@@ -210,7 +212,7 @@ def check_live_run(
     # the reader with the default QoS got every frame the bags hold (the bags' stamps are the
     # reference; hold frames of db/joint_states between trials are extra)
     missed = missed_by_reader(bags, reader)
-    assert all(lost == 0 for _, lost in missed.values()), (
+    assert all(lost == 0 for topic, (_, lost) in missed.items() if topic in COUNTED), (
         f'(recorded, missed by a default-QoS reader) per topic: {missed}'
     )
     # the frames the lookahead released reach the robot within the budget (a trial shorter
