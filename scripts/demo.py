@@ -10,7 +10,7 @@ the profiles' style error matrices side by side with the feasible bound's
 (``scripts/feasible_bound.py``: the best the DB's limits allow; ``OUT/feasible_bound.json``),
 and ``bench/results.json``'s fidelity-vs-budget curve when it has one. Trials replay as fast
 as the graph goes (``--rate-scale inf``; lockstep gives bitwise the same robot motion at any
-replay speed, README "Failure behaviour").
+replay speed, docs/failure_behaviour.md).
 
 Prints, per profile and set, in how many rows of the error matrix the diagonal is smallest
 (the paper: all) and the same performer's other take nearest, beside the bound's counts, and

@@ -10,7 +10,7 @@ millisecond per hop, comes on top: ``bench/bench_graph.py``).
 
 **The rule** (:func:`split_budget`), from the measurement ``python bench/bench_live.py
 --splits`` (RMS of the chained streaming stages against the offline chain over the 41 HDM05
-trials; the README quotes the table):
+trials; docs/live_path.md quotes the table):
 
 1. ``ik_mapper`` gets ``floor(n / 6)`` frames, at most :data:`IK_MAX_S`. Lookahead here buys
    little RMS (it costs 0.004 rad at 150 ms), but a source glitch — a segment that flips by

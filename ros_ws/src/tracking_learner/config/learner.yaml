@@ -3,7 +3,7 @@
 # The learning parameters are also the `learn` command's defaults (SPEC §2.4;
 # tracking_learner/learning.py has the rule). The paper's rule alone is gain 1.0,
 # lowpass_hz 0.0, actuator_lag_s 0.0, model_gain 0.0 (`learn --paper-rule`); on the simulated
-# DB it does not converge (README), these values do.
+# DB it does not converge (docs/assessment.md), these values do.
 learner:
   ros__parameters:
     gain: 1.0                    # learning gain (0, 2)

@@ -6,7 +6,7 @@ matrix of the human (mapped, not limited) against the executed robot must have i
 smallest in every row (the paper: 14 of 14). Measured here: 10 of 10, and the same
 performer's other take nearest in 8 of 10 (the paper: 11 of 14). (On
 ``rotateArmsBothBackward1Reps`` — arm circles, which the DB's shoulders, stopping near 100°,
-cannot make — only 4 of 10: README.)
+cannot make — only 4 of 10: docs/assessment.md.)
 """
 
 from __future__ import annotations

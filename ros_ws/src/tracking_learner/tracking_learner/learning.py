@@ -20,7 +20,7 @@ rate), with the tracking error ``e_k = q_des − q_k``. The next trial's feedfor
 
 With the defaults — ``γ = 1``, no filter, ``T = 0``, ``β = 0`` — this is the paper's rule,
 ``τ_ff,k+1(t) = τ_k(t)``: the torque recorded on trial ``k`` (feedback-error learning).
-Measured on the HDM05 trials (README of this package): the paper's rule alone does not
+Measured on the HDM05 trials (docs/assessment.md): the paper's rule alone does not
 converge on our simulated DB (the fast, velocity-limited arm motions put most of the lag
 error near the servo's crossover, where feedback-error learning amplifies it); the shipped
 ``config/learner.yaml`` turns on the lag and model terms and the filter.
