@@ -52,7 +52,6 @@ class Trial:
     retargeter: object
     poses: object
     offline: np.ndarray  # (N, J) q_velocity of the offline chain, retargeter.names order
-    q_ik: np.ndarray  # (N, J) the retargeted angles, limits not applied
 
 
 @cache
@@ -75,7 +74,7 @@ def trials() -> tuple[Trial, ...]:
         limits, velocity = chain_limits(tuple(retargeter.names), motion.rate_hz)
         position, _ = scale_trajectory(q_ik, limits)
         offline, _ = limit_trajectory_velocity(position, limits, velocity)
-        out.append(Trial(path.stem, motion.rate_hz, retargeter, poses, offline, q_ik))
+        out.append(Trial(path.stem, motion.rate_hz, retargeter, poses, offline))
     return tuple(out)
 
 
@@ -139,7 +138,8 @@ def ruckig_track(trial: Trial, target_velocity: bool = True) -> np.ndarray:
     the position limits, is the target of one control cycle of 1/f with the robot's velocity
     and acceleration limits (jerk unbounded, each joint on its own: no synchronisation); the
     target velocity is the frames' backward difference clipped to the limit (``False``: 0,
-    Servo's stop-at-each-target). Returns the positions it commands, (N, J)."""
+    Servo's stop-at-each-target; on the HDM05 trials 0.1327 rad against 0.1323 with it, so
+    the peer gets the better). Returns the positions it commands, (N, J)."""
     from ruckig import InputParameter, OutputParameter, Result, Ruckig, Synchronization
 
     limits, _ = chain_limits(tuple(trial.retargeter.names), trial.rate_hz)
