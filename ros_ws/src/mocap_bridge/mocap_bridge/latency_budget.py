@@ -13,9 +13,13 @@ millisecond per hop, comes on top: ``bench/bench_graph.py``).
 trials; docs/live_path.md quotes the table):
 
 1. ``ik_mapper`` gets ``floor(n / 6)`` frames, at most :data:`IK_MAX_S`. Lookahead here buys
-   little RMS (it costs 0.004 rad at 150 ms), but a source glitch — a segment that flips by
-   about 180° for a frame or two and back — is only repaired when its return is inside the
-   window; without it the flip reaches the velocity limiter as a swing at full speed.
+   little RMS (it cost 0.004 rad at 150 ms), but when the rule was set a source glitch — a
+   segment that flips by about 180° for a frame or two and back — was only repaired when its
+   return was inside the window. The stream now holds a suspected glitch until its return
+   (:mod:`retarget_core.streaming`), and re-measured with that, 0 IK frames is better: 0.0935
+   against 0.0984 rad at 150 ms (0 + 0 + 18 against 3 + 0 + 15), 0.0554 against 0.0559 at
+   750 ms. What the IK share still buys is the singular-region interpolation, which the
+   HDM05 trials hardly need: to be measured on the Bandai takes before the share goes.
 2. ``velocity_limiter`` gets the rest, up to :data:`VELOCITY_MAX_S`: the backward pass is
    where a short budget pays most (at 150 ms every frame moved from it to the scaler or to
    the IK costs about 0.0013 rad of RMS).
