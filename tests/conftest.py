@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 import sys
 from collections.abc import Iterator
 from pathlib import Path
@@ -18,3 +19,14 @@ def ros_domain() -> Iterator[int]:
 
     with domain_id() as domain:
         yield int(domain)
+
+
+@pytest.fixture
+def in_process(ros_domain: int, monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
+    """This process on its own domain, its signal handlers restored after ``run``."""
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(ros_domain))
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    handlers = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+    yield
+    for sig, handler in handlers.items():
+        signal.signal(sig, handler)

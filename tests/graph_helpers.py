@@ -16,3 +16,11 @@ def joint_state(stamp: int, names: Sequence[str], q: Sequence[float]) -> JointSt
     msg.name = list(names)
     msg.position = [float(v) for v in q]
     return msg
+
+
+def one_line(err: str) -> str:
+    """The one non-blank line of a refusal's stderr (asserting there is one, no traceback)."""
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1, err
+    assert 'Traceback' not in err
+    return lines[0]

@@ -14,15 +14,15 @@ import importlib
 import math
 import os
 import re
-import signal
 import subprocess
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from graph_helpers import one_line
 
 from mocap_bridge import ros_io
 from mocap_bridge.graph import child_env
@@ -46,17 +46,6 @@ NODES: dict[str, tuple[str, dict[str, str], str, str]] = {
 }
 
 
-@pytest.fixture
-def in_process(ros_domain: int, monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
-    """This process on its own domain, its signal handlers restored after ``run``."""
-    monkeypatch.setenv('ROS_DOMAIN_ID', str(ros_domain))
-    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    handlers = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
-    yield
-    for sig, handler in handlers.items():
-        signal.signal(sig, handler)
-
-
 def call(node: str, *ros_args: str, capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
     """``main(argv)`` of a node with its required parameters; (exit code, stderr)."""
     module, required, _, _ = NODES[node]
@@ -64,13 +53,6 @@ def call(node: str, *ros_args: str, capsys: pytest.CaptureFixture[str]) -> tuple
     main: Callable[[list[str]], int] = importlib.import_module(module).main
     code = main([*argv, *ros_args])
     return code, capsys.readouterr().err
-
-
-def one_line(err: str) -> str:
-    lines = [line for line in err.splitlines() if line.strip()]
-    assert len(lines) == 1, err
-    assert 'Traceback' not in err
-    return lines[0]
 
 
 def params_file(path: Path, node: str, body: str) -> Path:

@@ -14,13 +14,13 @@ from __future__ import annotations
 import importlib
 import math
 import re
-import signal
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
 import pytest
+from graph_helpers import one_line
 
 ROOT = Path(__file__).resolve().parents[1]
 AMC = ROOT / 'data/mocap/hdm05/amc/rotateArmsBothBackward1Reps'
@@ -34,24 +34,6 @@ MODULES = {
     'velocity_limiter': 'limit_filters.velocity_limiter_node',
     'db_sim': 'db_sim_robot.db_sim_node',
 }
-
-
-@pytest.fixture
-def in_process(ros_domain: int, monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
-    """This process on its own domain, its signal handlers restored after ``run``."""
-    monkeypatch.setenv('ROS_DOMAIN_ID', str(ros_domain))
-    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    handlers = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
-    yield
-    for sig, handler in handlers.items():
-        signal.signal(sig, handler)
-
-
-def one_line(err: str) -> str:
-    lines = [line for line in err.splitlines() if line.strip()]
-    assert len(lines) == 1, err
-    assert 'Traceback' not in err
-    return lines[0]
 
 
 def run_node(node: str, params: Path, capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:

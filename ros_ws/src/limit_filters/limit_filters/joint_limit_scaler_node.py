@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 from mocap_bridge import latency_budget, ros_io
 
@@ -30,7 +31,7 @@ MAX_RATE_HZ = ros_io.MAX_RATE_HZ
 
 
 @dataclass(frozen=True)
-class ScalerParams:
+class ScalerParams(latency_budget.BudgetedStage):
     """Parameters of the node beyond the limits (see :class:`ScalerOptions`).
 
     Attributes:
@@ -51,6 +52,8 @@ class ScalerParams:
         idle_timeout_s: flush the buffer after this long without input [s]; longer than the
             ik_mapper's (0.5 s), so that its idle flush reaches this node first.
     """
+
+    STAGE: ClassVar[str] = 'joint_limit_scaler'
 
     margin: float = 0.2
     default_mode: str = 'local'
@@ -79,18 +82,10 @@ class ScalerParams:
             'margin': (0.0, False, MAX_MARGIN, 'fraction of an excursion'),
             'rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
         }
-        bad = ros_io.out_of_bounds(self, bounded) or latency_budget.check_stage(
-            self.latency_budget_s, self.lookahead_s, MAX_LOOKAHEAD_S
-        )
+        bad = ros_io.out_of_bounds(self, bounded) or self.budget_problem()
         if bad:
             raise LimitFiltersError(bad)
         self.options(self.rate_hz)  # margin, default_mode, lookahead_s, rate_hz, recovery_s
-
-    def lookahead_at(self, rate_hz: float) -> float:
-        """The lookahead [s] at ``rate_hz``: ``lookahead_s``, or this stage's budget share."""
-        return latency_budget.stage_lookahead_s(
-            'joint_limit_scaler', self.latency_budget_s, self.lookahead_s, rate_hz
-        )
 
     def options(self, rate_hz: float) -> ScalerOptions:
         return ScalerOptions(

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 from mocap_bridge import latency_budget, ros_io
 
@@ -28,7 +29,7 @@ MAX_RATE_HZ = ros_io.MAX_RATE_HZ
 
 
 @dataclass(frozen=True)
-class VelocityParams:
+class VelocityParams(latency_budget.BudgetedStage):
     """Parameters of the node beyond the limits (see :class:`VelocityOptions`).
 
     Attributes:
@@ -54,6 +55,8 @@ class VelocityParams:
             own first frame (a repeatable command per iteration; the robot must approach it
             itself, as ``db_sim`` does in lockstep mode).
     """
+
+    STAGE: ClassVar[str] = 'velocity_limiter'
 
     default_k_s: float = 0.0
     k_s: tuple[str, ...] = ()
@@ -93,21 +96,13 @@ class VelocityParams:
             'k_s_rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
             'predict_s': (0.0, False, MAX_LOOKAHEAD_S, 's'),
         }
-        bad = ros_io.out_of_bounds(self, bounded) or latency_budget.check_stage(
-            self.latency_budget_s, self.lookahead_s, MAX_LOOKAHEAD_S
-        )
+        bad = ros_io.out_of_bounds(self, bounded) or self.budget_problem()
         if bad:
             raise LimitFiltersError(bad)
         VelocityOptions(  # their checks
             lookahead_s=self.lookahead_at(self.rate_hz),
             rate_hz=self.rate_hz,
             k_s_rate_hz=self.k_s_rate_hz,
-        )
-
-    def lookahead_at(self, rate_hz: float) -> float:
-        """The lookahead [s] at ``rate_hz``: ``lookahead_s``, or this stage's budget share."""
-        return latency_budget.stage_lookahead_s(
-            'velocity_limiter', self.latency_budget_s, self.lookahead_s, rate_hz
         )
 
 

@@ -34,6 +34,7 @@ A stage's own ``lookahead_s`` (>= 0) overrides its share.
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 #: The buffering stages, source to robot.
 STAGES = ('ik_mapper', 'joint_limit_scaler', 'velocity_limiter')
@@ -70,6 +71,8 @@ def split_budget(budget_s: float, rate_hz: float) -> dict[str, int]:
 
 #: ``lookahead_s`` of a stage that takes its share of the budget.
 SHARE = -1.0
+#: Sanity bound of a budget or a stage's lookahead [s]: a lookahead delays the robot by as much.
+MAX_S = 10.0
 
 
 def check_stage(budget_s: float, lookahead_s: float, max_s: float) -> str | None:
@@ -102,3 +105,23 @@ def profile_budget(profile: str) -> float:
     if profile not in PROFILES:
         raise ValueError(f'profile: expected one of {", ".join(PROFILES)}, got {profile!r}')
     return PROFILES[profile]
+
+
+class BudgetedStage:
+    """The budget parameters of a buffering stage's parameter dataclass (a mixin: no fields).
+
+    The dataclass declares ``latency_budget_s`` and ``lookahead_s`` and sets :attr:`STAGE`;
+    :meth:`budget_problem` is its validation, :meth:`lookahead_at` what the node runs.
+    """
+
+    STAGE: ClassVar[str]
+    latency_budget_s: float
+    lookahead_s: float
+
+    def budget_problem(self) -> str | None:
+        """What is wrong with the two parameters (:func:`check_stage`), or None."""
+        return check_stage(self.latency_budget_s, self.lookahead_s, MAX_S)
+
+    def lookahead_at(self, rate_hz: float) -> float:
+        """The lookahead [s] at ``rate_hz``: ``lookahead_s``, or this stage's budget share."""
+        return stage_lookahead_s(self.STAGE, self.latency_budget_s, self.lookahead_s, rate_hz)

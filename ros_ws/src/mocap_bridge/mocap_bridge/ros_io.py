@@ -35,6 +35,7 @@ from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
+from . import latency_budget
 from .errors import MocapBridgeError
 from .joint_stream import (  # noqa: F401  (the sanity ranges: nodes use them as ros_io.*)
     MAX_ABS_HUMAN_CHANNEL,
@@ -401,7 +402,7 @@ def declare_options(node: Node, cls: type[T]) -> T:
 
 #: Sanity bounds of the nodes' timing parameters: more is a typo, not a setting.
 #: A lookahead [s] delays the robot by as much; no capture system streams faster [Hz].
-MAX_LOOKAHEAD_S = 10.0
+MAX_LOOKAHEAD_S = latency_budget.MAX_S
 MAX_RATE_HZ = 10_000.0
 
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from std_msgs.msg import String
@@ -49,7 +49,7 @@ MAX_KINEMATICS_DELAY_S = 0.5
 
 
 @dataclass(frozen=True)
-class IkParams:
+class IkParams(latency_budget.BudgetedStage):
     """Parameters of ``ik_mapper``.
 
     Attributes:
@@ -77,6 +77,8 @@ class IkParams:
             (transient local) for RViz / Foxglove.
     """
 
+    STAGE: ClassVar[str] = 'ik_mapper'
+
     robot_description_file: str = ''
     robot_map_file: str = ''
     skeleton_map_file: str = ''
@@ -101,9 +103,7 @@ class IkParams:
             'kinematics_delay_s': (0.0, False, MAX_KINEMATICS_DELAY_S, 's'),
             'rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
         }
-        bad = ros_io.out_of_bounds(self, bounded) or latency_budget.check_stage(
-            self.latency_budget_s, self.lookahead_s, MAX_LOOKAHEAD_S
-        )
+        bad = ros_io.out_of_bounds(self, bounded) or self.budget_problem()
         if bad:
             raise RetargetConfigError(bad)
         t = self.singular_threshold_deg
@@ -115,10 +115,7 @@ class IkParams:
     def lookahead_frames(self, rate_hz: float) -> int:
         """The lookahead [frames] at ``rate_hz``: ``lookahead_s``, or this stage's budget
         share."""
-        seconds = latency_budget.stage_lookahead_s(
-            'ik_mapper', self.latency_budget_s, self.lookahead_s, rate_hz
-        )
-        return max(0, math.ceil(seconds * rate_hz - 1e-9))
+        return max(0, math.ceil(self.lookahead_at(rate_hz) * rate_hz - 1e-9))
 
     def kinematics_delay_ns(self, rate_hz: float) -> int:
         return round(min(self.kinematics_delay_s, 0.5 / rate_hz) * 1e9)
