@@ -160,14 +160,13 @@ class BagReplayNode(Node):
             if not self.sender.publish(publisher, message.data):
                 return
             self.sent += 1
-            if message.topic == self.events_topic:
-                # a trial event is in its readers before the next frame goes out: played as
-                # fast as possible, a trial's first frames could otherwise overtake its start
-                # (a stage would take them as the last trial's)
-                publisher.wait_for_all_acked(timeout=Duration(seconds=2))
-            if self.sent == 1:
-                # acknowledged: the subscribers have matched this process's writers (not just
-                # been seen by them); the recorded timing counts from here
+            if message.topic == self.events_topic or self.sent == 1:
+                # acknowledged before the next message goes out: a trial event is in its
+                # readers (played as fast as possible, a trial's first frames could otherwise
+                # overtake its start, and a stage would take them as the last trial's), and
+                # the first message shows the subscribers have matched this process's writers.
+                # The recorded timing counts on from here: the wait delays what follows, it
+                # does not bunch it up (the next frames came in a burst to catch up)
                 waited = time.monotonic()
                 publisher.wait_for_all_acked(timeout=Duration(seconds=2))
                 t0 += time.monotonic() - waited
