@@ -127,16 +127,18 @@ def test_bad_commands_are_clamped_dropped_and_the_robot_holds(
     before = FRAMES // 2 - 1 - len(NAN_FRAMES)  # the last command before the silence
     if mode == 'live':
         # hold frames (command time run on by the robot's clock) while no command came: the
-        # robot stays put, and the stamps of all frames strictly increase
+        # robot reaches its last setpoint (it lagged the moving command by up to ~0.05 rad;
+        # settled ~0.5 s after the silence began) and stays put, and the stamps of all frames
+        # strictly increase
         hold = np.array(
             [
                 m.position
                 for t, m in received
-                if silence[0] + 0.3 < t < silence[1]
+                if silence[0] + 0.6 < t < silence[1]
                 and ros_io.stamp_ns(m.header.stamp) not in sent
             ]
         )
-        assert len(hold) >= 20, len(hold)  # ~50 Hz for ~0.7 s
+        assert len(hold) >= 10, len(hold)  # ~50 Hz for ~0.4 s
         assert np.ptp(hold, axis=0).max() < 0.01
         stamps = np.array([ros_io.stamp_ns(m.header.stamp) for _, m in received])
         assert np.all(np.diff(stamps) > 0), np.flatnonzero(np.diff(stamps) <= 0)

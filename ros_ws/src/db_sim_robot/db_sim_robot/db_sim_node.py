@@ -52,7 +52,8 @@ most ``feedforward_timeout_s`` (then the trial runs without: counted and logged)
 Safety, always on: commands outside the position or speed limits are clamped (counted per
 reason and joint); NaN, malformed or out-of-order frames, and frames beyond the sanity ranges
 (``ros_io.MAX_ABS_JOINT_ANGLE``, ``_VELOCITY``, ``_EFFORT``) are dropped (counted); without a
-command for ``stale_timeout_s`` the robot holds its position (gravity fed forward).
+command for ``stale_timeout_s`` the robot holds (gravity fed forward): in lockstep where it is,
+in live mode at its last setpoint (``driver.LiveDriver``).
 """
 
 from __future__ import annotations

@@ -134,7 +134,8 @@ class LiveDriver:
     Args:
         sim: The simulation (already :meth:`~DBSimulation.reset`).
         guard: Checks every command; its start is the robot's pose.
-        stale_timeout_s: Without a command for this long the robot holds [s].
+        stale_timeout_s: Without a command for this long the robot holds [s]: its last
+            setpoint, where the last command took it, gravity fed forward.
         max_catch_up_s: At most this much physics per :meth:`advance` [s]; a clock that
             jumps further is not caught up (counted in ``skipped_s``).
     """
@@ -155,6 +156,8 @@ class LiveDriver:
         zero = np.zeros(len(sim.names))
         self._target = (sim.q, zero, sim.gravity_torque(sim.q))
         self._desired = sim.q
+        #: the stream's last frame interval [s] (a physics step before there is one)
+        self._interval_s = sim.dt
         self._clock_s: float | None = None
         self._last_command_s: float | None = None
         self._last_stamp_ns: int | None = None
@@ -173,10 +176,12 @@ class LiveDriver:
         """
         self.advance(now_s)
         if self.holding or self._last_stamp_ns is None:
+            # from the held setpoint, a step as long as the stream's last frame interval
             self.guard.restart(self._desired)
-            dt = self.sim.dt
+            dt = self._interval_s
         else:
             dt = max((stamp_ns - self._last_stamp_ns) * 1e-9, self.sim.dt)
+            self._interval_s = dt
         q_safe, qd_safe = self.guard.apply(q, qd, dt)
         self._target = (q_safe, qd_safe, tau_ff)
         self._last_command_s = now_s
@@ -198,9 +203,10 @@ class LiveDriver:
             self.holding = True
             self.hold_since_s = self._last_command_s + self.stale_timeout_s
             self.holds += 1
+            # the last setpoint, where the stream's last command took it: the stream resumes
+            # from there (the velocity limiter continues from its last output)
             zero = np.zeros(len(sim.names))
-            self._target = (sim.q, zero, sim.gravity_torque(sim.q))
-            self._desired = sim.q
+            self._target = (self._desired, zero, sim.gravity_torque(self._desired))
         behind = now_s - self._clock_s
         if behind > self.max_catch_up_s:
             self.skipped_s += behind - self.max_catch_up_s

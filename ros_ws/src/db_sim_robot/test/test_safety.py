@@ -342,13 +342,50 @@ def test_live_driver_holds_when_the_commands_stop(sim: DBSimulation) -> None:
         driver.advance(clock.tick(0.01))
     assert driver.holding
     assert driver.holds == 1
-    settled = driver.state().position
+    positions = []
     for _ in range(100):  # a second of silence
         assert driver.advance(clock.tick(0.01)) in (9, 10, 11)  # whole steps, none lost
+        positions.append(driver.state().position)
     assert driver.holding
-    assert np.abs(driver.state().position - settled).max() < 1e-3
+    # it holds the last command (gravity fed forward): settled there, and still
+    # (the first command, a step from rest checked over one physics step, was clamped)
+    assert np.abs(positions[-1] - driver.guard.last).max() < 5e-3
+    assert np.abs(positions[-1] - positions[50]).max() < 1e-3
     assert abs(driver.state().time - clock.now) <= sim.dt + 1e-9  # 1.16 s: the clock's
     assert driver.holds == 1
+
+
+def test_live_driver_resumes_from_its_held_setpoint_without_a_clamp(sim: DBSimulation) -> None:
+    # a 120 Hz stream at the elbow's speed limit stops (a trial's end), the robot holds, and
+    # the next trial's stream continues from the last command (the velocity limiter's
+    # continue_across_trials): its first frames are inside the limits of the held setpoint,
+    # so none is clamped (it was: the hold took the lagging robot's position as the setpoint
+    # and the first step was checked over one physics step, and ~50 frames of every live
+    # trial were clamped)
+    q0 = typical_pose(sim)
+    sim.reset(q0)
+    guard = CommandGuard(sim.envelope, sim.q)
+    driver = LiveDriver(sim, guard, stale_timeout_s=0.1)
+    clock = FakeClock()
+    driver.advance(clock.now)
+    elbow = sim.names.index('R_EB')
+    step = 0.9 * sim.envelope.max_velocity[elbow] / 120
+    zero = np.zeros_like(q0)
+    ff = sim.gravity_torque(q0)
+    target = q0.copy()
+    for i in range(31):  # a quarter second from the pose at 90 % of the speed limit
+        target[elbow] = q0[elbow] - i * step
+        driver.command(clock.tick(1 / 120), stamp(i), target.copy(), zero, ff)
+    assert abs(sim.q[elbow] - target[elbow]) > step  # the robot lags the command
+    for _ in range(50):  # silence: the robot holds
+        driver.advance(clock.tick(0.01))
+    assert driver.holding
+    assert abs(sim.q[elbow] - target[elbow]) < 0.01  # settled at the last command
+    for i in range(31, 41):  # the next trial, 10 s later in stamps, on from the last command
+        target[elbow] -= step
+        driver.command(clock.tick(1 / 120), stamp(i + 1200), target.copy(), zero, ff)
+    assert guard.clamped['step'] == 0
+    assert np.array_equal(guard.last, target)  # the setpoint is the command, unchanged
 
 
 def test_live_driver_limits_a_burst_to_the_speed_limit(
