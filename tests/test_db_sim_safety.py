@@ -21,7 +21,7 @@ import rclpy
 from graph_helpers import joint_state
 from sensor_msgs.msg import JointState
 
-from db_sim_robot.description import load_limits
+from humanoid_description.limits import load_limits
 from mocap_bridge import ros_io
 from mocap_bridge.graph import NodeProcess, child_env
 

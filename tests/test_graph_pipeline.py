@@ -18,7 +18,7 @@ import pytest
 import rclpy
 from rosbags.typesys import Stores, get_typestore
 
-from db_sim_robot.description import load_limits
+from humanoid_description.limits import load_limits
 from limit_filters.joint_limit_scaling import scale_trajectory
 from limit_filters.limits import ScalerOptions, VelocityOptions, load_robot_limits
 from limit_filters.velocity_limiting import limit_trajectory_velocity

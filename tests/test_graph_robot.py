@@ -18,7 +18,8 @@ import numpy as np
 import pytest
 from rosbags.typesys import Stores, get_typestore
 
-from db_sim_robot.description import load_limits, load_robot_config
+from humanoid_description.limits import load_limits
+from humanoid_description.robot_yaml import load_robot_config
 from mocap_bridge.bag import read_bag
 from mocap_bridge.readers import read_motion
 from tracking_learner.assessment import rms_error

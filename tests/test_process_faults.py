@@ -47,10 +47,11 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from db_sim_robot.db_sim_node import DBSimParams
-from db_sim_robot.description import description_path, load_limits
 from db_sim_robot.driver import LockstepDriver
 from db_sim_robot.safety import CommandGuard, Envelope
 from db_sim_robot.simulation import DBSimulation
+from humanoid_description.files import description_path
+from humanoid_description.limits import load_limits
 from mocap_bridge import ros_io
 from mocap_bridge.bag import bag_closed, read_bag
 from mocap_bridge.graph import NodeProcess, child_env

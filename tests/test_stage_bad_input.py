@@ -22,7 +22,8 @@ from graph_helpers import joint_state
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from db_sim_robot.description import description_path, load_limits
+from humanoid_description.files import description_path
+from humanoid_description.limits import load_limits
 from mocap_bridge import ros_io
 from mocap_bridge.graph import NodeProcess, child_env
 from mocap_bridge.trial import TrialEvent

@@ -34,7 +34,7 @@ from rclpy.experimental import EventsExecutor
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from db_sim_robot.description import load_limits
+from humanoid_description.limits import load_limits
 from mocap_bridge import ros_io
 from mocap_bridge.graph import NodeProcess, child_env
 from mocap_bridge.readers import read_motion

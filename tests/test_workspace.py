@@ -15,7 +15,14 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / 'ros_ws' / 'src'
 INSTALL = ROOT / 'ros_ws' / 'install'
-PACKAGES = ['mocap_bridge', 'retarget_core', 'limit_filters', 'db_sim_robot', 'tracking_learner']
+PACKAGES = [
+    'mocap_bridge',
+    'humanoid_description',
+    'retarget_core',
+    'limit_filters',
+    'db_sim_robot',
+    'tracking_learner',
+]
 
 #: Python module → the package.xml key that provides it.
 DEPENDENCY_KEYS = {

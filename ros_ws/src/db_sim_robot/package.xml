@@ -7,13 +7,12 @@
   <maintainer email="maintainers@puppeteer.invalid">Puppeteer maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-pinocchio</exec_depend>
   <!-- Not in rosdep's base keys: installed from PyPI (mujoco-core) at the version in
        requirements.txt. -->
   <exec_depend>python3-mujoco-pip</exec_depend>
+  <exec_depend>humanoid_description</exec_depend>
   <exec_depend>mocap_bridge</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>

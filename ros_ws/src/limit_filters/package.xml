@@ -10,7 +10,7 @@
   <!-- The core: numpy; robot limits, k_s and chains from the DB description package. -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-numba</exec_depend>
-  <exec_depend>db_sim_robot</exec_depend>
+  <exec_depend>humanoid_description</exec_depend>
   <exec_depend>mocap_bridge</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>

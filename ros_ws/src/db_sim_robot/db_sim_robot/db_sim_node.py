@@ -68,13 +68,14 @@ import numpy as np
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
+from humanoid_description.files import description_path
+from humanoid_description.robot_yaml import load_robot_config
 from mocap_bridge import ros_io
 from mocap_bridge.joint_stream import Dropped, JointFrameChecker
 from mocap_bridge.trial import TrialEvent
 
-from .description import description_path, load_robot_config
 from .driver import LiveDriver, LockstepDriver
-from .errors import DescriptionError
+from .errors import SimulationError
 from .safety import CommandGuard
 from .simulation import DBSimulation
 
@@ -128,25 +129,25 @@ class DBSimParams:
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.approach_speed <= 1.0:
-            raise DescriptionError(f'approach_speed: expected 0 to 1, got {self.approach_speed}')
+            raise SimulationError(f'approach_speed: expected 0 to 1, got {self.approach_speed}')
         if not (self.settle_s >= 0 and math.isfinite(self.settle_s)):
-            raise DescriptionError(f'settle_s: expected a finite number >= 0, got {self.settle_s}')
+            raise SimulationError(f'settle_s: expected a finite number >= 0, got {self.settle_s}')
         if self.mode not in MODES:
-            raise DescriptionError(f'mode: expected one of {MODES}, got {self.mode!r}')
+            raise SimulationError(f'mode: expected one of {MODES}, got {self.mode!r}')
         if self.feedforward not in FEEDFORWARD_MODES:
-            raise DescriptionError(
+            raise SimulationError(
                 f'feedforward: expected one of {FEEDFORWARD_MODES}, got {self.feedforward!r}'
             )
         if not 0 < self.rate_hz <= MAX_RATE_HZ:  # NaN fails
-            raise DescriptionError(
+            raise SimulationError(
                 f'rate_hz: expected 0 < rate_hz <= {MAX_RATE_HZ:g} [Hz], got {self.rate_hz}'
             )
         for key in ('stale_timeout_s', 'feedforward_timeout_s', 'live_tick_s'):
             value = getattr(self, key)
             if not (value > 0 and math.isfinite(value)):
-                raise DescriptionError(f'{key}: expected a finite number > 0, got {value}')
+                raise SimulationError(f'{key}: expected a finite number > 0, got {value}')
         if not (self.hold_publish_hz >= 0 and math.isfinite(self.hold_publish_hz)):
-            raise DescriptionError(
+            raise SimulationError(
                 f'hold_publish_hz: expected a finite number >= 0, got {self.hold_publish_hz}'
             )
 
@@ -158,12 +159,12 @@ class DBSimParams:
             try:
                 q[names.index(name)] = float(value)
             except ValueError:
-                raise DescriptionError(
+                raise SimulationError(
                     f"initial_position: expected 'JOINT:value' with a joint of the robot, "
                     f'got {entry!r}'
                 ) from None
             if not sep:
-                raise DescriptionError(f"initial_position: expected 'JOINT:value', got {entry!r}")
+                raise SimulationError(f"initial_position: expected 'JOINT:value', got {entry!r}")
         return q
 
 
@@ -192,7 +193,7 @@ class DBSimNode(ros_io.StageNode):
         self.names = names
         initial = p.initial(names)
         if not np.array_equal(self.sim.envelope.clip(initial), initial):
-            raise DescriptionError(f'initial_position: outside the position limits: {initial}')
+            raise SimulationError(f'initial_position: outside the position limits: {initial}')
         self.sim.reset(initial)
         self.guard = CommandGuard(self.sim.envelope, self.sim.q)
         self.checker = JointFrameChecker(names, allow_extra=True)

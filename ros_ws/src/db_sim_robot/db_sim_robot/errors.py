@@ -1,14 +1,18 @@
 """Exceptions of the db_sim_robot package.
 
-Every error raised on purpose names the file, the key or joint at fault and what was
-expected, e.g. ``db_robot.yaml: gains.L_EB.kp: expected a finite number > 0, got -1.0``.
+Every error raised on purpose names the parameter, key or joint at fault and what was
+expected, e.g. ``settle_s: expected a finite number >= 0, got -1.0``.
 """
 
 from __future__ import annotations
 
+from humanoid_description.errors import DescriptionError
 
-class DescriptionError(Exception):
-    """The robot description (URDF) or its configuration (YAML) is malformed or inconsistent.
 
-    Base class of every error this package raises on purpose.
+class SimulationError(DescriptionError):
+    """A simulator parameter or a model the simulator cannot use.
+
+    Base class of every error this package raises on purpose; a
+    :class:`~humanoid_description.errors.DescriptionError`, as the robot's own files' errors
+    are, so one ``except`` covers a bad parameter file and a bad robot description.
     """

@@ -26,7 +26,7 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from .errors import DescriptionError
+from .errors import SimulationError
 
 FloatArray = npt.NDArray[np.float64]
 ComplexArray = npt.NDArray[np.complex128]
@@ -66,7 +66,7 @@ def servo_poles(
         The 3 poles (2 when ``lag`` is 0) [rad/s], complex.
     """
     if not inertia > 0 or not lag >= 0:
-        raise DescriptionError(
+        raise SimulationError(
             f'servo_poles: expected inertia > 0 and lag >= 0, got {inertia}, {lag}'
         )
     if lag == 0:
@@ -119,7 +119,7 @@ def joint_configuration(model: pin.Model, angles: Mapping[str, float]) -> FloatA
     q = np.asarray(pin.neutral(model), dtype=np.float64)
     for name, value in angles.items():
         if not model.existJointName(name):
-            raise DescriptionError(f'no joint {name!r} in the model')
+            raise SimulationError(f'no joint {name!r} in the model')
         q[model.joints[model.getJointId(name)].idx_q] = value
     return q
 
@@ -158,7 +158,7 @@ def _velocity_indices(model: pin.Model) -> Sequence[tuple[str, int]]:
     out = []
     for joint_id in range(1, model.njoints):
         if model.joints[joint_id].nv != 1:
-            raise DescriptionError(f'joint {model.names[joint_id]!r} is not a 1-DOF joint')
+            raise SimulationError(f'joint {model.names[joint_id]!r} is not a 1-DOF joint')
         out.append((str(model.names[joint_id]), int(model.joints[joint_id].idx_v)))
     return out
 
@@ -192,8 +192,6 @@ def second_order(
     """
     stiffness = kp + gravity_stiffness
     if not stiffness > 0 or not inertia > 0:
-        raise DescriptionError(
-            f'second_order: expected kp + k_g > 0, inertia > 0, got {stiffness}'
-        )
+        raise SimulationError(f'second_order: expected kp + k_g > 0, inertia > 0, got {stiffness}')
     omega = math.sqrt(stiffness / inertia)
     return omega, (kv + damping) / (2.0 * math.sqrt(stiffness * inertia))

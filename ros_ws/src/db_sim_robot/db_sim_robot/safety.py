@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from .description import JointLimits
+from humanoid_description.urdf import JointLimits
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -7,7 +7,7 @@ Once per physics step (``timestep``, 1 ms by default) the servo computes, per jo
 and hands it to the joint's actuator, which is what makes the servo lag: the actuator's torque
 follows the command through a first-order lag (``actuator_lag``, the hydraulics) and is
 clamped to the joint's effort limit; the joint has the URDF's damping and Coulomb friction,
-gravity acts on every link, the pelvis is fixed (:func:`db_sim_robot.description.mujoco_model`).
+gravity acts on every link, the pelvis is fixed (:func:`humanoid_description.models.mujoco_model`).
 
 The desired trajectory arrives as frames (120 Hz); :meth:`DBSimulation.track` interpolates
 between two frames with the cubic Hermite curve of their positions and velocities (C¹, so
@@ -25,13 +25,10 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from .description import (
-    RobotConfig,
-    load_limits,
-    load_robot_config,
-    mujoco_joint_addresses,
-    mujoco_model,
-)
+from humanoid_description.limits import load_limits
+from humanoid_description.models import mujoco_joint_addresses, mujoco_model
+from humanoid_description.robot_yaml import RobotConfig, load_robot_config
+
 from .safety import Envelope
 
 FloatArray = npt.NDArray[np.float64]

@@ -22,8 +22,13 @@ import numpy as np
 import pinocchio as pin
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / 'humanoid_description'))
 
-from db_sim_robot import description, gains  # noqa: E402
+from db_sim_robot import gains  # noqa: E402
+from humanoid_description.files import description_path  # noqa: E402
+from humanoid_description.models import pinocchio_model  # noqa: E402
+from humanoid_description.robot_yaml import load_robot_config  # noqa: E402
+from humanoid_description.urdf import load_dynamics  # noqa: E402
 
 ZETA_TYPICAL = 0.6
 ZETA_WORST = 0.3
@@ -76,10 +81,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--design', action='store_true', help='search new gains')
     args = parser.parse_args()
-    urdf = description.description_path()
-    config = description.load_robot_config()
-    model = description.pinocchio_model(urdf)
-    dynamics = description.load_dynamics(urdf)
+    urdf = description_path()
+    config = load_robot_config()
+    model = pinocchio_model(urdf)
+    dynamics = load_dynamics(urdf)
     lag = config.actuator_lag
     typical = gains.joint_configuration(
         model, {name: math.radians(v) for name, v in gains.TYPICAL_POSE_DEG.items()}

@@ -3,10 +3,16 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
 from db_sim_robot.simulation import DBSimulation
+
+#: the robot's files, in the humanoid_description package's source tree
+DESCRIPTION_ROOT = Path(__file__).resolve().parents[2] / 'humanoid_description'
+SOURCE_URDF = DESCRIPTION_ROOT / 'urdf' / 'db.urdf'
+SOURCE_CONFIG = DESCRIPTION_ROOT / 'config' / 'db_robot.yaml'
 
 
 def typical_pose(sim: DBSimulation) -> np.ndarray:

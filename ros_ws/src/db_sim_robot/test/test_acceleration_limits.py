@@ -6,28 +6,31 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from db_sim_robot import description
-from db_sim_robot.errors import DescriptionError
 from db_sim_robot.safety import CommandGuard, Envelope
+from humanoid_description.errors import DescriptionError
+from humanoid_description.files import config_path, description_path
+from humanoid_description.limits import load_limits
+from humanoid_description.models import pinocchio_joint_addresses, pinocchio_model
+from humanoid_description.robot_yaml import load_robot_config
 
 
 def test_the_description_holds_acceleration_limits_in_ros2_control_words() -> None:
-    limits = description.load_limits()
+    limits = load_limits()
     assert all(limit.has_acceleration_limits for limit in limits.values())
     assert limits['L_EB'].max_acceleration == 290.0 and limits['B_TFE'].max_acceleration == 11.0
-    urdf_only = description.load_limits(description.description_path())  # a URDF has none
+    urdf_only = load_limits(description_path())  # a URDF has none
     assert not urdf_only['L_EB'].has_acceleration_limits
-    assert description.load_robot_config().max_acceleration('R_SAA') == 110.0
+    assert load_robot_config().max_acceleration('R_SAA') == 110.0
 
 
 def test_the_limits_are_half_of_what_the_torque_limits_give_on_the_model() -> None:
     """Rule of db_robot.yaml: half the smallest acceleration a joint reaches with the torque
     left after gravity, other joints holding against the coupling; the same on both sides."""
-    model = description.pinocchio_model()
+    model = pinocchio_model()
     data = model.createData()
-    limits = description.load_limits()
+    limits = load_limits()
     names = list(limits)
-    qi, vi = description.pinocchio_joint_addresses(model, names)
+    qi, vi = pinocchio_joint_addresses(model, names)
     lo = np.array([limits[n].min_position for n in names])
     hi = np.array([limits[n].max_position for n in names])
     effort = np.array([limits[n].max_effort for n in names])
@@ -53,7 +56,7 @@ def test_the_limits_are_half_of_what_the_torque_limits_give_on_the_model() -> No
 
 
 def test_a_bad_joint_limits_entry_names_the_key(tmp_path) -> None:
-    text = description.config_path().read_text()
+    text = config_path().read_text()
     bad = text.replace(
         'L_EB:  {has_acceleration_limits: true, max_acceleration: 290.0}',
         'L_EB:  {has_acceleration_limits: true, max_acceleration: -1.0}',
@@ -61,11 +64,11 @@ def test_a_bad_joint_limits_entry_names_the_key(tmp_path) -> None:
     path = tmp_path / 'db_robot.yaml'
     path.write_text(bad)
     with pytest.raises(DescriptionError, match='joint_limits.L_EB.max_acceleration'):
-        description.load_limits(config_path=path)
+        load_limits(config_path=path)
 
 
 def test_the_guard_counts_commands_beyond_the_acceleration_limit() -> None:
-    limits = description.load_limits()
+    limits = load_limits()
     envelope = Envelope.from_limits(limits, ['L_EB'])
     dt = 1.0 / 120.0
     guard = CommandGuard(envelope, [1.0])

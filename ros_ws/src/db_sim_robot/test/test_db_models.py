@@ -4,16 +4,24 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from pathlib import Path
 
 import mujoco
 import numpy as np
 import pinocchio as pin
 import pytest
+from db_sim_test_helpers import SOURCE_URDF
 
-from db_sim_robot import description, gains
+from db_sim_robot import gains
+from humanoid_description.files import config_path, description_path
+from humanoid_description.models import (
+    mujoco_joint_addresses,
+    mujoco_model,
+    pinocchio_joint_addresses,
+    pinocchio_model,
+)
+from humanoid_description.robot_yaml import RobotConfig
+from humanoid_description.urdf import JointLimits, load_dynamics
 
-SOURCE_URDF = Path(__file__).resolve().parents[1] / 'urdf' / 'db.urdf'
 FK_CONFIGURATIONS = 200
 #: Largest motion [rad] of any joint over the last 0.2 s of a hold. MuJoCo's Coulomb friction
 #: (frictionloss) is a soft constraint, so a joint held inside its friction band still creeps
@@ -23,26 +31,26 @@ SETTLED = 5e-4
 
 @pytest.fixture(scope='module')
 def pin_model() -> pin.Model:
-    return description.pinocchio_model(SOURCE_URDF)
+    return pinocchio_model(SOURCE_URDF)
 
 
 @pytest.fixture(scope='module')
-def mj_model(config: description.RobotConfig) -> mujoco.MjModel:
-    return description.mujoco_model(SOURCE_URDF, config)
+def mj_model(config: RobotConfig) -> mujoco.MjModel:
+    return mujoco_model(SOURCE_URDF, config)
 
 
 def test_mujoco_model_carries_the_urdf(
     mj_model: mujoco.MjModel,
-    config: description.RobotConfig,
-    limits: dict[str, description.JointLimits],
+    config: RobotConfig,
+    limits: dict[str, JointLimits],
 ) -> None:
     names = list(limits)
-    qpos, dof, actuator = description.mujoco_joint_addresses(mj_model, names)
+    qpos, dof, actuator = mujoco_joint_addresses(mj_model, names)
     assert mj_model.nq == mj_model.nv == mj_model.nu == mj_model.na == 20
     assert mj_model.opt.timestep == config.timestep
     assert mj_model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT
     np.testing.assert_allclose(mj_model.opt.gravity, [0, 0, -9.81])
-    dynamics = description.load_dynamics(SOURCE_URDF)
+    dynamics = load_dynamics(SOURCE_URDF)
     for i, name in enumerate(names):
         limit = limits[name]
         joint = mj_model.joint(name)
@@ -70,7 +78,7 @@ def test_masses_agree(pin_model: pin.Model, mj_model: mujoco.MjModel) -> None:
 
 
 def test_forward_kinematics_agree(
-    pin_model: pin.Model, mj_model: mujoco.MjModel, limits: dict[str, description.JointLimits]
+    pin_model: pin.Model, mj_model: mujoco.MjModel, limits: dict[str, JointLimits]
 ) -> None:
     """Every MuJoCo body against the Pinocchio link frame of the same name, joints by name,
     on random configurations within the limits."""
@@ -78,8 +86,8 @@ def test_forward_kinematics_agree(
     rng = np.random.default_rng(7)
     # joints in opposite orders in the two models prove the mapping is by name
     shuffled = list(rng.permutation(names))
-    mj_qpos, _, _ = description.mujoco_joint_addresses(mj_model, names)
-    pin_q, _ = description.pinocchio_joint_addresses(pin_model, shuffled)
+    mj_qpos, _, _ = mujoco_joint_addresses(mj_model, names)
+    pin_q, _ = pinocchio_joint_addresses(pin_model, shuffled)
     lower = np.array([limits[n].min_position for n in names])
     upper = np.array([limits[n].max_position for n in names])
     bodies = [
@@ -110,13 +118,13 @@ def test_forward_kinematics_agree(
 
 
 def test_dynamics_agree(
-    pin_model: pin.Model, mj_model: mujoco.MjModel, limits: dict[str, description.JointLimits]
+    pin_model: pin.Model, mj_model: mujoco.MjModel, limits: dict[str, JointLimits]
 ) -> None:
     """Mass matrix and gravity torques from both models agree (the gains are designed with
     Pinocchio, the simulation runs MuJoCo): same inertias from the same file."""
     names = list(limits)
-    mj_qpos, mj_dof, _ = description.mujoco_joint_addresses(mj_model, names)
-    pin_q, pin_v = description.pinocchio_joint_addresses(pin_model, names)
+    mj_qpos, mj_dof, _ = mujoco_joint_addresses(mj_model, names)
+    pin_q, pin_v = pinocchio_joint_addresses(pin_model, names)
     rng = np.random.default_rng(8)
     mj_data, pin_data = mujoco.MjData(mj_model), pin_model.createData()
     mass = np.zeros((mj_model.nv, mj_model.nv))
@@ -153,16 +161,16 @@ def test_zero_pose_is_free_of_self_collision(mj_model: mujoco.MjModel) -> None:
 
 
 def test_models_default_to_the_package_files() -> None:
-    assert description.description_path().is_file()
-    assert description.config_path().is_file()
-    assert description.pinocchio_model().nq == 20
-    assert description.mujoco_model().nu == 20
+    assert description_path().is_file()
+    assert config_path().is_file()
+    assert pinocchio_model().nq == 20
+    assert mujoco_model().nu == 20
 
 
 # --- the servo in MuJoCo --------------------------------------------------------------------
 def simulate(
     model: mujoco.MjModel,
-    config: description.RobotConfig,
+    config: RobotConfig,
     q0: np.ndarray,
     q_des: np.ndarray,
     seconds: float,
@@ -176,7 +184,7 @@ def simulate(
     ``step``: (joint index, Δ [rad]) added to q_des after the first half.
     """
     names = list(config.joint_names)
-    qpos, dof, actuator = description.mujoco_joint_addresses(model, names)
+    qpos, dof, actuator = mujoco_joint_addresses(model, names)
     kp, kv = config.gain_vectors(names)
     effort = model.actuator_ctrlrange[actuator, 1]
     data = mujoco.MjData(model)
@@ -198,7 +206,7 @@ def simulate(
     return trace
 
 
-def typical_pose(config: description.RobotConfig) -> np.ndarray:
+def typical_pose(config: RobotConfig) -> np.ndarray:
     names = list(config.joint_names)
     q = np.zeros(len(names))
     for name, degrees in gains.TYPICAL_POSE_DEG.items():
@@ -207,26 +215,24 @@ def typical_pose(config: description.RobotConfig) -> np.ndarray:
 
 
 def gravity_and_friction_bound(
-    pin_model: pin.Model, config: description.RobotConfig, q_held: np.ndarray
+    pin_model: pin.Model, config: RobotConfig, q_held: np.ndarray
 ) -> np.ndarray:
     """(|g_i(q)| + friction_i) / kp_i [rad]: at rest kp_i e_i = g_i(q) ± friction_i, so this
     bounds the static error of the PD servo holding the robot at q."""
     names = list(config.joint_names)
-    q_index, v_index = description.pinocchio_joint_addresses(pin_model, names)
+    q_index, v_index = pinocchio_joint_addresses(pin_model, names)
     q = np.zeros(pin_model.nq)
     q[q_index] = q_held
     g = pin.computeGeneralizedGravity(pin_model, pin_model.createData(), q)[v_index]
-    friction = np.array([d.friction for d in description.load_dynamics(SOURCE_URDF).values()])
+    friction = np.array([d.friction for d in load_dynamics(SOURCE_URDF).values()])
     kp, _ = config.gain_vectors(names)
     return (np.abs(g) + friction) / kp
 
 
 @pytest.mark.parametrize('lag', [True, False], ids=['actuator-lag', 'ideal-actuator'])
-def test_servo_holds_the_zero_pose(
-    lag: bool, pin_model: pin.Model, config: description.RobotConfig
-) -> None:
+def test_servo_holds_the_zero_pose(lag: bool, pin_model: pin.Model, config: RobotConfig) -> None:
     """From 0.05 rad off on every joint, with gravity, the servo returns to zero and stays."""
-    model = description.mujoco_model(
+    model = mujoco_model(
         SOURCE_URDF, config if lag else dataclasses.replace(config, actuator_lag=0.0)
     )
     zero = np.zeros(len(config.joint_names))
@@ -240,11 +246,11 @@ def test_servo_holds_the_zero_pose(
 
 @pytest.mark.parametrize('lag', [True, False], ids=['actuator-lag', 'ideal-actuator'])
 def test_servo_holds_a_pose_against_gravity(
-    lag: bool, pin_model: pin.Model, config: description.RobotConfig
+    lag: bool, pin_model: pin.Model, config: RobotConfig
 ) -> None:
     """Arms forward, elbows bent: the static error is the gravity torque over kp (the sag
     the feedforward learner removes): ≈ 0.12 rad at the elbows, 0.10 rad at SFE."""
-    model = description.mujoco_model(
+    model = mujoco_model(
         SOURCE_URDF, config if lag else dataclasses.replace(config, actuator_lag=0.0)
     )
     q_des = typical_pose(config)
@@ -261,12 +267,10 @@ def test_servo_holds_a_pose_against_gravity(
 
 
 @pytest.mark.parametrize('lag', [True, False], ids=['actuator-lag', 'ideal-actuator'])
-def test_elbow_step_settles_without_oscillation(
-    lag: bool, config: description.RobotConfig
-) -> None:
+def test_elbow_step_settles_without_oscillation(lag: bool, config: RobotConfig) -> None:
     """A 0.1 rad step on L_EB from the typical pose: overshoot < 20 %, 2 % settling < 0.5 s,
     no oscillation left (measured: ~1 % overshoot, ~0.25 s settling with the 20 ms lag)."""
-    model = description.mujoco_model(
+    model = mujoco_model(
         SOURCE_URDF, config if lag else dataclasses.replace(config, actuator_lag=0.0)
     )
     names = list(config.joint_names)

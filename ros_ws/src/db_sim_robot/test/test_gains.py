@@ -3,20 +3,22 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
+from db_sim_test_helpers import SOURCE_URDF
 
-from db_sim_robot import description, gains
-
-SOURCE_URDF = Path(__file__).resolve().parents[1] / 'urdf' / 'db.urdf'
+from db_sim_robot import gains
+from humanoid_description.limits import load_limits
+from humanoid_description.models import pinocchio_joint_addresses, pinocchio_model
+from humanoid_description.robot_yaml import RobotConfig
+from humanoid_description.urdf import load_dynamics
 
 
 @pytest.fixture(scope='module')
 def model() -> pin.Model:
-    return description.pinocchio_model(SOURCE_URDF)
+    return pinocchio_model(SOURCE_URDF)
 
 
 def test_servo_poles_match_the_textbook() -> None:
@@ -34,21 +36,19 @@ def test_servo_poles_match_the_textbook() -> None:
 
 def test_joint_tools_map_by_name(model: pin.Model) -> None:
     q = gains.joint_configuration(model, {'L_EB': 0.5})
-    index, _ = description.pinocchio_joint_addresses(model, ['L_EB'])
+    index, _ = pinocchio_joint_addresses(model, ['L_EB'])
     assert q[index[0]] == 0.5 and np.count_nonzero(q) == 1
     inertia = gains.effective_inertia(model, q)
-    assert list(inertia) == list(description.load_limits(SOURCE_URDF))
+    assert list(inertia) == list(load_limits(SOURCE_URDF))
     assert inertia['L_EB'] == pytest.approx(inertia['R_EB'])
     assert gains.gravity_stiffness(model, np.zeros(model.nq))['B_TFE'] < 0  # upright trunk
 
 
-def test_yaml_gains_are_well_damped_at_every_pose(
-    model: pin.Model, config: description.RobotConfig
-) -> None:
+def test_yaml_gains_are_well_damped_at_every_pose(model: pin.Model, config: RobotConfig) -> None:
     """Every joint: all poles with the lag damped (ζ >= 0.55) at the typical pose and
     ζ >= 0.28 at 200 random poses within the limits (the design rule: 0.6 and 0.3 before
     the gains were rounded); the loops close at 15-40 rad/s (wrists up to ~100 rad/s)."""
-    dynamics = description.load_dynamics(SOURCE_URDF)
+    dynamics = load_dynamics(SOURCE_URDF)
     typical = gains.joint_configuration(
         model, {n: math.radians(v) for n, v in gains.TYPICAL_POSE_DEG.items()}
     )
@@ -74,13 +74,11 @@ def test_yaml_gains_are_well_damped_at_every_pose(
     assert min(worst.values()) >= 0.28, worst
 
 
-def test_stiffness_is_what_the_lag_allows(
-    model: pin.Model, config: description.RobotConfig
-) -> None:
+def test_stiffness_is_what_the_lag_allows(model: pin.Model, config: RobotConfig) -> None:
     """Doubling kp (kv scaled to keep the lag-free ζ) would leave the typical pose badly
     damped: the YAML gains sit near the stiffest well-damped ones, not far below. (SFE is
     softer than its typical pose allows: its worst case is the gimbal-lock pose.)"""
-    dynamics = description.load_dynamics(SOURCE_URDF)
+    dynamics = load_dynamics(SOURCE_URDF)
     typical = gains.joint_configuration(
         model, {n: math.radians(v) for n, v in gains.TYPICAL_POSE_DEG.items()}
     )

@@ -12,10 +12,10 @@ from db_sim_test_helpers import typical_pose
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from db_sim_robot.description import load_limits
 from db_sim_robot.driver import LiveDriver, LockstepDriver
 from db_sim_robot.safety import TOLERANCE, CommandGuard, Envelope
 from db_sim_robot.simulation import DBSimulation
+from humanoid_description.limits import load_limits
 
 PROPERTY = settings(max_examples=60, derandomize=True, deadline=None, database=None)
 RATE_HZ = 120.0

@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 from db_sim_test_helpers import typical_pose
 
-from db_sim_robot.description import load_dynamics, load_limits
 from db_sim_robot.simulation import DBSimulation
+from humanoid_description.limits import load_limits
+from humanoid_description.urdf import load_dynamics
 
 #: How far the executed position may pass a position limit [rad]: MuJoCo's joint-limit
 #: constraint is soft (time constant two physics steps, ``description.mujoco_model``), so a

@@ -2,8 +2,8 @@
 # retarget/joint_states -> limits/position/joint_states (SPEC §2.2)
 joint_limit_scaler:
   ros__parameters:
-    robot_description_file: ''   # '' = the DB's URDF (db_sim_robot/urdf/db.urdf)
-    robot_config_file: ''        # '' = db_sim_robot/config/db_robot.yaml
+    robot_description_file: ''   # '' = the DB's URDF (humanoid_description/urdf/db.urdf)
+    robot_config_file: ''        # '' = humanoid_description/config/db_robot.yaml
     joints: []                   # [] = every joint of the description
     margin: 0.2                  # expansion of each excursion, fraction of its length
     default_mode: local          # local | global | clamp | coupled

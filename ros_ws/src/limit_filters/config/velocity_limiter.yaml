@@ -3,7 +3,7 @@
 velocity_limiter:
   ros__parameters:
     robot_description_file: ''   # '' = the DB's URDF
-    robot_config_file: ''        # '' = db_sim_robot/config/db_robot.yaml (its k_s proposal)
+    robot_config_file: ''        # '' = humanoid_description/config/db_robot.yaml (its k_s proposal)
     joints: []                   # [] = every joint of the description
     default_k_s: 0.0             # [1/frame^2] 0 = the robot YAML's k_s per joint group
     k_s: []                      # per joint, e.g. ['L_SFE:0.3']

@@ -60,7 +60,7 @@ MAX_ABS_ANGLE = MAX_ABS_JOINT_ANGLE
 class JointLimitsLike(Protocol):
     """What :func:`limit_arrays` reads from a joint's limits (ros2_control's names).
 
-    ``db_sim_robot.description.JointLimits`` is one; the core does not import it.
+    ``humanoid_description.urdf.JointLimits`` is one; the core does not import it.
     """
 
     @property
@@ -569,7 +569,7 @@ def load_robot_limits(
     """Limits, velocity-filter stiffness and 3-DOF chains of a robot (default: the DB).
 
     Reads the URDF and the robot YAML's ``joint_limits`` (acceleration) with
-    ``db_sim_robot.description.load_limits`` and the robot YAML with ``load_robot_config``
+    ``humanoid_description.limits.load_limits`` and the robot YAML with ``load_robot_config``
     (its ``velocity_filter_k_s`` per joint group and its ``singularities`` chains).
 
     Args:
@@ -582,9 +582,10 @@ def load_robot_limits(
     Raises:
         LimitFiltersError: ``<file>: <what>`` if a file is missing or malformed.
     """
-    from db_sim_robot.description import config_path as default_config
-    from db_sim_robot.description import load_limits, load_robot_config
-    from db_sim_robot.errors import DescriptionError
+    from humanoid_description.errors import DescriptionError
+    from humanoid_description.files import config_path as default_config
+    from humanoid_description.limits import load_limits
+    from humanoid_description.robot_yaml import load_robot_config
 
     try:  # acceleration limits: the robot YAML's joint_limits (a URDF cannot hold them)
         yaml_path = config_path if config_path is not None else default_config()

@@ -14,8 +14,8 @@ import math
 
 from rclpy.node import Node
 
-from db_sim_robot.description import JointLimits
-from db_sim_robot.errors import DescriptionError
+from humanoid_description.errors import DescriptionError
+from humanoid_description.urdf import JointLimits
 from mocap_bridge import ros_io
 
 from .errors import LimitFiltersError

@@ -22,7 +22,7 @@ from pathlib import Path
 _PACKAGE = Path(__file__).resolve().parents[1]
 for _path in (
     _PACKAGE,
-    _PACKAGE.parent / 'db_sim_robot',
+    _PACKAGE.parent / 'humanoid_description',
     _PACKAGE.parent / 'mocap_bridge',
     _PACKAGE.parent / 'retarget_core',
 ):

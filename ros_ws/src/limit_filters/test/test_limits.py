@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from db_sim_robot.description import MAX_VELOCITY_FILTER_K_S, JointLimits
+from humanoid_description.robot_yaml import MAX_VELOCITY_FILTER_K_S
+from humanoid_description.urdf import JointLimits
 from limit_filters.errors import LimitFiltersError
 from limit_filters.limits import (
     MAX_K_S,

@@ -12,11 +12,11 @@ import pytest
 HERE = Path(__file__).resolve().parent
 SRC = HERE.parents[1]
 sys.path.insert(0, str(HERE.parent))  # retarget_core
-sys.path.insert(0, str(SRC / 'db_sim_robot'))
+sys.path.insert(0, str(SRC / 'humanoid_description'))
 sys.path.insert(0, str(SRC / 'mocap_bridge'))
 sys.path.insert(0, str(HERE))  # test helpers
 
-from db_sim_robot import description  # noqa: E402
+from humanoid_description.files import description_path  # noqa: E402
 from retarget_core.config import load_robot_map  # noqa: E402
 from retarget_core.robot import RobotKinematics  # noqa: E402
 
@@ -32,8 +32,8 @@ REPORT: list[str] = []
 
 @pytest.fixture(scope='session')
 def robot() -> RobotKinematics:
-    """The DB: the shipped robot map on db_sim_robot's URDF (source tree)."""
-    return RobotKinematics(load_robot_map(ROBOT_MAP), description.description_path())
+    """The DB: the shipped robot map on humanoid_description's URDF (source tree)."""
+    return RobotKinematics(load_robot_map(ROBOT_MAP), description_path())
 
 
 @pytest.fixture

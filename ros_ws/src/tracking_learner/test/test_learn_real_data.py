@@ -29,8 +29,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from db_sim_robot.description import load_robot_config
 from db_sim_robot.simulation import DBSimulation
+from humanoid_description.robot_yaml import load_robot_config
 from limit_filters.sample_input import hdm05_trials
 from tracking_learner.assessment import lag_ms, rms_error
 from tracking_learner.learning import LearningOptions

@@ -26,8 +26,8 @@ from typing import Any
 
 import numpy as np
 
-from db_sim_robot.description import load_robot_config
-from db_sim_robot.errors import DescriptionError
+from humanoid_description.errors import DescriptionError
+from humanoid_description.robot_yaml import load_robot_config
 from limit_filters.errors import LimitFiltersError
 
 from .assessment import lag_ms, rms_error

@@ -25,7 +25,7 @@ import rclpy.node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from db_sim_robot.description import load_limits
+from humanoid_description.limits import load_limits
 from mocap_bridge import ros_io
 from mocap_bridge.errors import MocapBridgeError
 from mocap_bridge.joint_stream import Dropped, JointFrameChecker

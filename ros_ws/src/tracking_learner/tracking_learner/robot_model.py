@@ -13,7 +13,8 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from db_sim_robot.description import load_dynamics, pinocchio_joint_addresses, pinocchio_model
+from humanoid_description.models import pinocchio_joint_addresses, pinocchio_model
+from humanoid_description.urdf import load_dynamics
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -1,4 +1,4 @@
-# Robot map of the Sarcos DB upper body (db_sim_robot/urdf/db.urdf) for retarget_core.
+# Robot map of the Sarcos DB upper body (humanoid_description/urdf/db.urdf) for retarget_core.
 # Read and validated by retarget_core.config.load_robot_map; checked against the URDF by
 # retarget_core.robot.RobotKinematics (joints, links, serial chains, orthogonal axes, and the
 # group formula against Pinocchio's forward kinematics). Angles in degrees.
@@ -6,7 +6,7 @@ name: sarcos_db
 description: >-
   Roles are the vocabulary shared with the skeleton maps: a skeleton map drives a role with a
   human segment (or the torso triangle), this file says which URDF link plays the role.
-urdf: package://db_sim_robot/urdf/db.urdf
+urdf: package://humanoid_description/urdf/db.urdf
 
 links:
   pelvis: pelvis              # the fixed root; the human pelvis maps onto it

@@ -78,7 +78,7 @@ def plot_error_matrix(summary: Mapping[str, Any], path: Path) -> Path:
 
 def _limits() -> dict[str, tuple[float, float]]:
     _offscreen_gl()
-    from db_sim_robot.description import load_limits
+    from humanoid_description.limits import load_limits
 
     return {
         name: (limit.min_position, limit.max_position)

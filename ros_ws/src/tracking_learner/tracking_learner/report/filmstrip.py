@@ -130,7 +130,7 @@ def render_robot(
     _offscreen_gl()
     import mujoco
 
-    from db_sim_robot.description import mujoco_joint_addresses, mujoco_model
+    from humanoid_description.models import mujoco_joint_addresses, mujoco_model
 
     model = mujoco_model()
     model.vis.headlight.ambient[:] = (0.45, 0.45, 0.45)

@@ -241,7 +241,7 @@ def short_label(label: str, regex: str = DEFAULT_PERFORMER_REGEX) -> str:
 def assessment_joints() -> tuple[str, ...]:
     """The eight joints of SPEC §2.5, from the robot configuration."""
     _offscreen_gl()
-    from db_sim_robot.description import load_robot_config
+    from humanoid_description.robot_yaml import load_robot_config
 
     return tuple(load_robot_config().assessment_joints)
 

@@ -1,5 +1,5 @@
 # Sarcos DB upper body: what the URDF (urdf/db.urdf) cannot hold. SI units throughout.
-# Read and validated by db_sim_robot.description.load_robot_config (unknown or missing keys,
+# Read and validated by humanoid_description.robot_yaml.load_robot_config (unknown or missing keys,
 # wrong types and joints without gains are errors that name the key).
 
 timestep: 0.001      # [s] physics step = servo period (1 kHz)

@@ -12,7 +12,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from db_sim_robot import description
+from humanoid_description.limits import load_limits
+from humanoid_description.models import pinocchio_joint_addresses, pinocchio_model
+from humanoid_description.robot_yaml import RobotConfig
+from humanoid_description.urdf import JointLimits, load_dynamics
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 SOURCE_URDF = PACKAGE_ROOT / 'urdf' / 'db.urdf'
@@ -87,14 +90,14 @@ UPPER_ARM, FOREARM = 0.258, 0.241
 
 @pytest.fixture(scope='module')
 def model() -> pin.Model:
-    return description.pinocchio_model(SOURCE_URDF)
+    return pinocchio_model(SOURCE_URDF)
 
 
 def poses(model: pin.Model, angles: dict[str, float]) -> dict[str, pin.SE3]:
     """World pose of every link frame at the given angles [rad] (others 0)."""
     data = model.createData()
     q = np.zeros(model.nq)
-    index, _ = description.pinocchio_joint_addresses(model, list(angles))
+    index, _ = pinocchio_joint_addresses(model, list(angles))
     q[index] = list(angles.values())
     pin.framesForwardKinematics(model, data, q)
     return {
@@ -108,7 +111,7 @@ def world_axes(model: pin.Model, angles: dict[str, float]) -> dict[str, np.ndarr
     """Each joint's axis in the world frame at the given angles (the Jacobian's ω columns)."""
     data = model.createData()
     q = np.zeros(model.nq)
-    index, _ = description.pinocchio_joint_addresses(model, list(angles))
+    index, _ = pinocchio_joint_addresses(model, list(angles))
     q[index] = list(angles.values())
     pin.computeJointJacobians(model, data, q)
     return {
@@ -118,7 +121,7 @@ def world_axes(model: pin.Model, angles: dict[str, float]) -> dict[str, np.ndarr
 
 
 def test_joints_and_chain_order(model: pin.Model) -> None:
-    limits = description.load_limits(SOURCE_URDF)
+    limits = load_limits(SOURCE_URDF)
     assert list(limits) == list(SPEC_TABLE)  # the URDF lists them in SPEC order
     assert model.nq == model.nv == 20
     assert model.frames[model.getFrameId('pelvis')].parentJoint == 0  # root, fixed
@@ -132,7 +135,7 @@ def test_joints_and_chain_order(model: pin.Model) -> None:
         assert got == (parent or 'universe'), name
 
 
-def test_limits_equal_spec_table(limits: dict[str, description.JointLimits]) -> None:
+def test_limits_equal_spec_table(limits: dict[str, JointLimits]) -> None:
     for name, (lower, upper, velocity) in SPEC_TABLE.items():
         limit = limits[name]
         assert limit.has_position_limits and limit.has_velocity_limits and limit.has_effort_limits
@@ -142,10 +145,8 @@ def test_limits_equal_spec_table(limits: dict[str, description.JointLimits]) -> 
         assert limit.max_effort == expected_effort(name), name
 
 
-def test_pinocchio_reads_the_same_limits(
-    model: pin.Model, limits: dict[str, description.JointLimits]
-) -> None:
-    q_index, v_index = description.pinocchio_joint_addresses(model, list(limits))
+def test_pinocchio_reads_the_same_limits(model: pin.Model, limits: dict[str, JointLimits]) -> None:
+    q_index, v_index = pinocchio_joint_addresses(model, list(limits))
     lower = np.array([limit.min_position for limit in limits.values()])
     upper = np.array([limit.max_position for limit in limits.values()])
     np.testing.assert_array_equal(model.lowerPositionLimit[q_index], lower)
@@ -230,7 +231,7 @@ def test_right_arm_mirrors_the_left(model: pin.Model) -> None:
     """Same angles on both arms → the right arm is the left one mirrored through x-z."""
     mirror = np.diag([1.0, -1.0, 1.0])
     rng = np.random.default_rng(3)
-    limits = description.load_limits(SOURCE_URDF)
+    limits = load_limits(SOURCE_URDF)
     arm = ['SFE', 'SAA', 'HR', 'EB', 'WR', 'WFE', 'WAA']
     for _ in range(20):
         angles = {
@@ -245,7 +246,7 @@ def test_right_arm_mirrors_the_left(model: pin.Model) -> None:
 
 
 def test_singular_sets_lose_a_dof_where_the_config_says(
-    model: pin.Model, config: description.RobotConfig
+    model: pin.Model, config: RobotConfig
 ) -> None:
     """Shoulders (SPEC §2.1): SFE and HR axes parallel at SAA = ±90°, not at 0; likewise the
     other 3-DOF joints of the YAML, at random values of the other angles."""
@@ -270,7 +271,7 @@ def test_singular_sets_lose_a_dof_where_the_config_says(
 
 
 def test_gimbal_lock_is_inside_the_shoulder_range(
-    limits: dict[str, description.JointLimits],
+    limits: dict[str, JointLimits],
 ) -> None:
     for side in 'LR':
         assert limits[f'{side}_SAA'].contains(math.pi / 2)
@@ -316,7 +317,7 @@ def test_masses(model: pin.Model) -> None:
 
 
 def test_joint_dynamics_are_plausible() -> None:
-    dynamics = description.load_dynamics(SOURCE_URDF)
+    dynamics = load_dynamics(SOURCE_URDF)
     assert list(dynamics) == list(SPEC_TABLE)
     for name, joint in dynamics.items():
         assert 0 < joint.damping <= 10 and 0 < joint.friction <= 5, name

@@ -11,8 +11,12 @@ from typing import Any
 import pytest
 import yaml
 
-from db_sim_robot import description
-from db_sim_robot.errors import DescriptionError
+from humanoid_description import files
+from humanoid_description.errors import DescriptionError
+from humanoid_description.files import config_path, description_path
+from humanoid_description.limits import load_limits
+from humanoid_description.robot_yaml import JointGains, RobotConfig, load_robot_config
+from humanoid_description.urdf import JointLimits
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 SOURCE_URDF = PACKAGE_ROOT / 'urdf' / 'db.urdf'
@@ -31,13 +35,13 @@ def write(tmp_path: Path, data: object) -> Path:
     return path
 
 
-def test_the_package_config_loads(config: description.RobotConfig) -> None:
+def test_the_package_config_loads(config: RobotConfig) -> None:
     assert config.timestep == 0.001
     assert 0.02 <= config.actuator_lag <= 0.04
     assert config.assessment_joints == (
         'L_SFE', 'L_SAA', 'L_HR', 'L_EB', 'R_SFE', 'R_SAA', 'R_HR', 'R_EB',
     )  # fmt: skip
-    assert list(config.joint_names) == list(description.load_limits(SOURCE_URDF))
+    assert list(config.joint_names) == list(load_limits(SOURCE_URDF))
     shoulders = config.singularities['shoulders']
     assert shoulders.chains['left'] == ('L_SFE', 'L_SAA', 'L_HR')
     assert shoulders.chains['right'] == ('R_SFE', 'R_SAA', 'R_HR')
@@ -99,27 +103,27 @@ def test_config_errors_name_the_key(tmp_path: Path, edit: Any, key: str) -> None
     edit(data)
     path = write(tmp_path, data)
     with pytest.raises(DescriptionError) as caught:
-        description.load_robot_config(path, SOURCE_URDF)
+        load_robot_config(path, SOURCE_URDF)
     message = str(caught.value)
     assert message.startswith(f'{path}: ') and key in message, message
 
 
 def test_config_file_errors(tmp_path: Path) -> None:
     with pytest.raises(DescriptionError, match='no such file'):
-        description.load_robot_config(tmp_path / 'absent.yaml', SOURCE_URDF)
+        load_robot_config(tmp_path / 'absent.yaml', SOURCE_URDF)
     broken = tmp_path / 'broken.yaml'
     broken.write_text('timestep: 0.001\ngains: {L_EB: [\n')
     with pytest.raises(DescriptionError, match=r'broken\.yaml:\d+: not valid YAML'):
-        description.load_robot_config(broken, SOURCE_URDF)
+        load_robot_config(broken, SOURCE_URDF)
     listed = tmp_path / 'list.yaml'
     listed.write_text('- 1\n')
     with pytest.raises(DescriptionError, match='expected a mapping'):
-        description.load_robot_config(listed, SOURCE_URDF)
+        load_robot_config(listed, SOURCE_URDF)
 
 
-def test_config_constructed_in_code_is_validated(config: description.RobotConfig) -> None:
+def test_config_constructed_in_code_is_validated(config: RobotConfig) -> None:
     with pytest.raises(DescriptionError, match=r'gains\.X\.kp'):
-        description.JointGains('X', 0.0, 1.0)
+        JointGains('X', 0.0, 1.0)
     with pytest.raises(DescriptionError, match='timestep'):
         dataclasses.replace(config, timestep=math.inf)
     with pytest.raises(DescriptionError, match='gains.L_EXTRA: missing'):
@@ -148,18 +152,18 @@ def urdf_with(tmp_path: Path, old: str, new: str) -> Path:
     return path
 
 
-def test_limits_in_urdf_order_and_by_name(limits: dict[str, description.JointLimits]) -> None:
-    subset = description.load_limits(SOURCE_URDF, names=['R_EB', 'B_TR'])
+def test_limits_in_urdf_order_and_by_name(limits: dict[str, JointLimits]) -> None:
+    subset = load_limits(SOURCE_URDF, names=['R_EB', 'B_TR'])
     assert list(subset) == ['B_TR', 'R_EB']  # URDF order, whatever the order asked
     assert subset['R_EB'] == limits['R_EB']
     with pytest.raises(DescriptionError, match="'L_ELBOW'"):
-        description.load_limits(SOURCE_URDF, names=['L_ELBOW'])
+        load_limits(SOURCE_URDF, names=['L_ELBOW'])
 
 
 def test_inverted_limits_name_joint_and_field(tmp_path: Path) -> None:
     path = urdf_with_limit(tmp_path, 'L_EB', lower='2.5', upper='1.0')
     with pytest.raises(DescriptionError) as caught:
-        description.load_limits(path)
+        load_limits(path)
     message = str(caught.value)
     assert "'L_EB'" in message and 'min_position' in message and str(path) in message
 
@@ -167,7 +171,7 @@ def test_inverted_limits_name_joint_and_field(tmp_path: Path) -> None:
 def test_nan_limit_names_joint_and_field(tmp_path: Path) -> None:
     path = urdf_with_limit(tmp_path, 'R_WFE', velocity='nan')
     with pytest.raises(DescriptionError, match=r"'R_WFE'.*max_velocity"):
-        description.load_limits(path)
+        load_limits(path)
 
 
 @pytest.mark.parametrize(
@@ -183,7 +187,7 @@ def test_nan_limit_names_joint_and_field(tmp_path: Path) -> None:
 def test_malformed_urdf(tmp_path: Path, old: str, new: str, match: str) -> None:
     path = urdf_with(tmp_path, old, new)
     with pytest.raises(DescriptionError, match=match):
-        description.load_limits(path)
+        load_limits(path)
 
 
 def test_joint_limits_validate_on_construction() -> None:
@@ -197,7 +201,7 @@ def test_joint_limits_validate_on_construction() -> None:
         has_effort_limits=True,
         max_effort=10.0,
     )
-    assert description.JointLimits(**good).contains(0.5)  # type: ignore[arg-type]
+    assert JointLimits(**good).contains(0.5)  # type: ignore[arg-type]
     for field, value in [
         ('min_position', math.nan),
         ('max_position', -2.0),
@@ -207,11 +211,9 @@ def test_joint_limits_validate_on_construction() -> None:
         ('max_position', '1'),
     ]:
         with pytest.raises(DescriptionError) as caught:
-            description.JointLimits(**{**good, field: value})  # type: ignore[arg-type]
+            JointLimits(**{**good, field: value})  # type: ignore[arg-type]
         assert "joint 'J'" in str(caught.value) and field.split('_')[0] in str(caught.value)
-    free = description.JointLimits(
-        'F', False, -math.inf, math.inf, False, math.inf, False, math.inf
-    )
+    free = JointLimits('F', False, -math.inf, math.inf, False, math.inf, False, math.inf)
     assert free.contains(1e9)
 
 
@@ -219,7 +221,7 @@ def test_continuous_joint_has_no_position_limits(tmp_path: Path) -> None:
     path = urdf_with(
         tmp_path, '<joint name="B_HR" type="revolute">', '<joint name="B_HR" type="continuous">'
     )
-    limit = description.load_limits(path, names=['B_HR'])['B_HR']
+    limit = load_limits(path, names=['B_HR'])['B_HR']
     assert not limit.has_position_limits and limit.min_position == -math.inf
     assert limit.has_velocity_limits and limit.max_velocity == math.radians(120)
 
@@ -230,15 +232,15 @@ def test_description_path_prefers_the_installed_share(
 ) -> None:
     (tmp_path / 'urdf').mkdir()
     (tmp_path / 'urdf' / 'db.urdf').write_text('<robot name="x"/>')
-    monkeypatch.setattr(description, 'get_package_share_directory', lambda _: str(tmp_path))
-    assert description.description_path() == tmp_path / 'urdf' / 'db.urdf'
-    assert description.config_path() == SOURCE_CONFIG  # not installed there: the source file
+    monkeypatch.setattr(files, 'get_package_share_directory', lambda _: str(tmp_path))
+    assert description_path() == tmp_path / 'urdf' / 'db.urdf'
+    assert config_path() == SOURCE_CONFIG  # not installed there: the source file
 
 
 def test_description_path_falls_back_to_the_source_tree(monkeypatch: pytest.MonkeyPatch) -> None:
     def not_installed(package: str) -> str:
         raise LookupError(package)
 
-    monkeypatch.setattr(description, 'get_package_share_directory', not_installed)
-    assert description.description_path() == SOURCE_URDF
-    assert description.config_path() == SOURCE_CONFIG
+    monkeypatch.setattr(files, 'get_package_share_directory', not_installed)
+    assert description_path() == SOURCE_URDF
+    assert config_path() == SOURCE_CONFIG
