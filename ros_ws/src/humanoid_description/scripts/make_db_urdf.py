@@ -4,7 +4,7 @@
 The URDF is the source of truth that every tool loads (ROS ``robot_description``, Pinocchio,
 MuJoCo); this script only keeps it consistent when a number changes: edit a table here, run
 
-    .venv/bin/python ros_ws/src/db_sim_robot/scripts/make_db_urdf.py
+    .venv/bin/python ros_ws/src/humanoid_description/scripts/make_db_urdf.py
 
 and commit both files. Conventions (REP 103): x forward, y left, z up; every link frame is
 parallel to the pelvis frame at the zero configuration (standing, arms hanging straight down,
