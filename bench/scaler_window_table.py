@@ -44,9 +44,10 @@ for _pkg in ('limit_filters', 'humanoid_description', 'mocap_bridge', 'retarget_
     if _path not in sys.path:
         sys.path.insert(0, _path)
 
+from humanoid_description.limits import LimitArrays  # noqa: E402
 from limit_filters import streaming  # noqa: E402
 from limit_filters.joint_limit_scaling import scale_trajectory  # noqa: E402
-from limit_filters.limits import LimitArrays, ScalerOptions, load_robot_limits, reorder  # noqa: E402
+from limit_filters.limits import ScalerOptions, load_robot_limits, reorder  # noqa: E402
 
 #: Lookahead windows [s].
 WINDOWS_S = (0.0, 0.05, 0.1, 0.15, 0.25, 0.5, 1.0)

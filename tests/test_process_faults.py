@@ -48,10 +48,10 @@ from std_msgs.msg import String
 
 from db_sim_robot.db_sim_node import DBSimParams
 from db_sim_robot.driver import LockstepDriver
-from db_sim_robot.safety import CommandGuard, Envelope
+from db_sim_robot.safety import CommandGuard
 from db_sim_robot.simulation import DBSimulation
 from humanoid_description.files import description_path
-from humanoid_description.limits import load_limits
+from humanoid_description.limits import LimitArrays, limit_arrays, load_limits
 from mocap_bridge import ros_io
 from mocap_bridge.bag import bag_closed, read_bag
 from mocap_bridge.graph import NodeProcess, child_env
@@ -287,7 +287,7 @@ def run_trials_graph(
 
 
 def motion(
-    states: Sequence[JointState], envelope: Envelope
+    states: Sequence[JointState], envelope: LimitArrays
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(stamps [ns], positions, velocities) of a stretch of ``db/joint_states`` (one simulator
     process, one trial), joints in the envelope's order. Checked: the stamps increase, every
@@ -298,12 +298,14 @@ def motion(
     qd = np.array([m.velocity for m in states])[:, order]
     stamps = np.array([stamp(m) for m in states])
     assert np.all(np.diff(stamps) > 0)
-    assert np.all(q >= envelope.lower - STOP_GIVE) and np.all(q <= envelope.upper + STOP_GIVE)
+    assert np.all(q >= envelope.min_position - STOP_GIVE) and np.all(
+        q <= envelope.max_position + STOP_GIVE
+    )
     return stamps, q, qd
 
 
 def beyond(
-    states: Sequence[JointState], event: TrialEvent, envelope: Envelope
+    states: Sequence[JointState], event: TrialEvent, envelope: LimitArrays
 ) -> dict[int, float]:
     """How far the robot's frame-to-frame steps go beyond its speed limits: trial frame (the
     step's end) → the largest step less what the limit allows between the two frames [rad]
@@ -315,7 +317,7 @@ def beyond(
     return dict(zip(frames.tolist(), over.tolist(), strict=True))
 
 
-def peak_speed(states: Sequence[JointState], envelope: Envelope) -> tuple[float, str]:
+def peak_speed(states: Sequence[JointState], envelope: LimitArrays) -> tuple[float, str]:
     """The robot's largest frame-to-frame speed as a multiple of its limit, and the joint."""
     stamps, q, _ = motion(states, envelope)
     ratio = np.abs(np.diff(q, axis=0)) / (
@@ -324,9 +326,9 @@ def peak_speed(states: Sequence[JointState], envelope: Envelope) -> tuple[float,
     return float(ratio.max()), envelope.names[int(ratio.max(axis=0).argmax())]
 
 
-def envelope() -> Envelope:
+def envelope() -> LimitArrays:
     limits = load_limits()
-    return Envelope.from_limits(limits, list(limits))
+    return limit_arrays(limits, list(limits))
 
 
 @pytest.mark.parametrize(
@@ -388,7 +390,9 @@ def test_a_killed_stage_is_restarted_and_the_robot_holds_meanwhile(
     assert len(after) > 100
     names = list(env_limits.names)
     q = np.array([m.position for m in after])[:, [list(after[0].name).index(j) for j in names]]
-    assert np.all(q >= env_limits.lower - 1e-12) and np.all(q <= env_limits.upper + 1e-12)
+    assert np.all(q >= env_limits.min_position - 1e-12) and np.all(
+        q <= env_limits.max_position + 1e-12
+    )
     # the other stages' topics are complete in the trial's bag
     (bag,) = [p for p in (tmp_path / 'bags').iterdir() if p.name.endswith('_iter0')]
     counts = topic_counts(bag)

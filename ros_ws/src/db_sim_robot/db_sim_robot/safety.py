@@ -23,12 +23,11 @@ from __future__ import annotations
 
 from collections import Counter
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 
-from humanoid_description.urdf import JointLimits
+from humanoid_description.limits import LimitArrays
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -43,54 +42,15 @@ CLAMP_REASONS = ('position', 'velocity', 'step')
 CHECK_REASONS = ('acceleration',)
 
 
-@dataclass(frozen=True)
-class Envelope:
-    """Position range [rad], speed [rad/s] and acceleration [rad/s²] limits per joint, in one
-    joint order (``max_acceleration`` None: none)."""
-
-    names: tuple[str, ...]
-    lower: FloatArray
-    upper: FloatArray
-    max_velocity: FloatArray
-    max_acceleration: FloatArray | None = None
-
-    @property
-    def acceleration(self) -> FloatArray:
-        """``(J,)`` acceleration limits [rad/s²] (inf where none)."""
-        if self.max_acceleration is None:
-            return np.full(len(self.names), np.inf)
-        return self.max_acceleration
-
-    def clip(self, q: FloatArray) -> FloatArray:
-        """``q`` [rad] clipped into the position range (any leading shape)."""
-        return np.clip(q, self.lower, self.upper)
-
-    def clip_velocity(self, qd: FloatArray) -> FloatArray:
-        """``qd`` [rad/s] clipped to the speed limit (any leading shape)."""
-        return np.clip(qd, -self.max_velocity, self.max_velocity)
-
-    @classmethod
-    def from_limits(cls, limits: dict[str, JointLimits], names: Sequence[str]) -> Envelope:
-        """The envelope of ``names`` from the description's limits (unset limits: ±inf)."""
-        chosen = [limits[name] for name in names]
-        return cls(
-            tuple(names),
-            np.array([lim.min_position for lim in chosen]),
-            np.array([lim.max_position for lim in chosen]),
-            np.array([lim.max_velocity for lim in chosen]),
-            np.array([lim.max_acceleration for lim in chosen]),
-        )
-
-
 class CommandGuard:
-    """Clamps command frames into an :class:`Envelope` and counts what it clamped.
+    """Clamps command frames into the robot's limits and counts what it clamped.
 
     Args:
         envelope: The robot's limits.
         start: Where the robot is [rad]: the first command's step is limited from here.
     """
 
-    def __init__(self, envelope: Envelope, start: Sequence[float] | FloatArray) -> None:
+    def __init__(self, envelope: LimitArrays, start: Sequence[float] | FloatArray) -> None:
         self.envelope = envelope
         self.clamped: Counter[str] = Counter()  # frames clamped, per reason
         self.clamped_joints: Counter[str] = Counter()  # 'reason:joint' → frames

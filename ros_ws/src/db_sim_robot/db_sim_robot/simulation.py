@@ -25,11 +25,9 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from humanoid_description.limits import load_limits
+from humanoid_description.limits import limit_arrays, load_limits
 from humanoid_description.models import mujoco_joint_addresses, mujoco_model
 from humanoid_description.robot_yaml import RobotConfig, load_robot_config
-
-from .safety import Envelope
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -61,7 +59,7 @@ class DBSimulation:
         limits = load_limits(urdf_path)
         self.names = tuple(names) if names is not None else tuple(limits)
         #: the limits every desired state is clipped into
-        self.envelope = Envelope.from_limits(limits, self.names)
+        self.envelope = limit_arrays(limits, self.names)
         self._qadr, self._dadr, self._act = mujoco_joint_addresses(self.model, self.names)
         self.kp, self.kv = config.gain_vectors(self.names)
         self.dt = float(self.model.opt.timestep)

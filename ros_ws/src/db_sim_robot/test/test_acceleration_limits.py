@@ -6,10 +6,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from db_sim_robot.safety import CommandGuard, Envelope
+from db_sim_robot.safety import CommandGuard
 from humanoid_description.errors import DescriptionError
 from humanoid_description.files import config_path, description_path
-from humanoid_description.limits import load_limits
+from humanoid_description.limits import limit_arrays, load_limits
 from humanoid_description.models import pinocchio_joint_addresses, pinocchio_model
 from humanoid_description.robot_yaml import load_robot_config
 
@@ -69,7 +69,7 @@ def test_a_bad_joint_limits_entry_names_the_key(tmp_path) -> None:
 
 def test_the_guard_counts_commands_beyond_the_acceleration_limit() -> None:
     limits = load_limits()
-    envelope = Envelope.from_limits(limits, ['L_EB'])
+    envelope = limit_arrays(limits, ['L_EB'])
     dt = 1.0 / 120.0
     guard = CommandGuard(envelope, [1.0])
     q, v = 1.0, 0.0

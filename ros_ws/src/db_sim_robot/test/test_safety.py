@@ -13,9 +13,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from db_sim_robot.driver import LiveDriver, LockstepDriver
-from db_sim_robot.safety import TOLERANCE, CommandGuard, Envelope
+from db_sim_robot.safety import TOLERANCE, CommandGuard
 from db_sim_robot.simulation import DBSimulation
-from humanoid_description.limits import load_limits
+from humanoid_description.limits import LimitArrays, limit_arrays, load_limits
 
 PROPERTY = settings(max_examples=60, derandomize=True, deadline=None, database=None)
 RATE_HZ = 120.0
@@ -23,26 +23,29 @@ DT = 1.0 / RATE_HZ
 
 
 @pytest.fixture(scope='module')
-def envelope() -> Envelope:
+def envelope() -> LimitArrays:
     """The DB's limits, all 20 joints in URDF order."""
     limits = load_limits()
-    return Envelope.from_limits(limits, list(limits))
+    return limit_arrays(limits, list(limits))
 
 
-def mid(envelope: Envelope) -> np.ndarray:
-    return 0.5 * (envelope.lower + envelope.upper)
+def mid(envelope: LimitArrays) -> np.ndarray:
+    return 0.5 * (envelope.min_position + envelope.max_position)
 
 
-def index(envelope: Envelope, name: str) -> int:
+def index(envelope: LimitArrays, name: str) -> int:
     return envelope.names.index(name)
 
 
 # --- CommandGuard ---------------------------------------------------------------------------
-def test_envelope_from_limits_keeps_the_requested_order(envelope: Envelope) -> None:
+def test_envelope_from_limits_keeps_the_requested_order(envelope: LimitArrays) -> None:
     limits = load_limits()
-    picked = Envelope.from_limits(limits, ['R_EB', 'B_TR'])
+    picked = limit_arrays(limits, ['R_EB', 'B_TR'])
     assert picked.names == ('R_EB', 'B_TR')
-    assert picked.upper.tolist() == [limits['R_EB'].max_position, limits['B_TR'].max_position]
+    assert picked.max_position.tolist() == [
+        limits['R_EB'].max_position,
+        limits['B_TR'].max_position,
+    ]
     assert picked.max_velocity.tolist() == [
         limits['R_EB'].max_velocity,
         limits['B_TR'].max_velocity,
@@ -50,17 +53,17 @@ def test_envelope_from_limits_keeps_the_requested_order(envelope: Envelope) -> N
     assert len(envelope.names) == 20
 
 
-def test_out_of_range_positions_are_clamped_and_counted(envelope: Envelope) -> None:
+def test_out_of_range_positions_are_clamped_and_counted(envelope: LimitArrays) -> None:
     start = mid(envelope)
     guard = CommandGuard(envelope, start)
     q = start.copy()
     eb, tr = index(envelope, 'L_EB'), index(envelope, 'B_TR')
-    q[eb] = envelope.upper[eb] + 0.5
-    q[tr] = envelope.lower[tr] - 0.5
+    q[eb] = envelope.max_position[eb] + 0.5
+    q[tr] = envelope.min_position[tr] - 0.5
     # a long dt: the step limit does not bind, only the range does
     q_safe, qd_safe = guard.apply(q, np.zeros_like(q), 10.0)
-    assert q_safe[eb] == envelope.upper[eb]
-    assert q_safe[tr] == envelope.lower[tr]
+    assert q_safe[eb] == envelope.max_position[eb]
+    assert q_safe[tr] == envelope.min_position[tr]
     others = np.ones(len(q), dtype=bool)
     others[[eb, tr]] = False
     assert np.array_equal(q_safe[others], q[others])
@@ -72,7 +75,7 @@ def test_out_of_range_positions_are_clamped_and_counted(envelope: Envelope) -> N
     assert guard.clamped_joints['position:L_EB'] == 2
 
 
-def test_a_velocity_spike_is_clamped(envelope: Envelope) -> None:
+def test_a_velocity_spike_is_clamped(envelope: LimitArrays) -> None:
     start = mid(envelope)
     guard = CommandGuard(envelope, start)
     qd = np.zeros_like(start)
@@ -86,12 +89,12 @@ def test_a_velocity_spike_is_clamped(envelope: Envelope) -> None:
     assert guard.clamped_joints == {'velocity:R_SFE': 1}
 
 
-def test_a_jump_is_limited_to_the_speed_limit_and_then_approached(envelope: Envelope) -> None:
+def test_a_jump_is_limited_to_the_speed_limit_and_then_approached(envelope: LimitArrays) -> None:
     start = mid(envelope)
     guard = CommandGuard(envelope, start)
     j = index(envelope, 'L_EB')
     target = start.copy()
-    target[j] = envelope.upper[j] - 0.01  # 1.04 rad away: 47.5 frames at the speed limit
+    target[j] = envelope.max_position[j] - 0.01  # 1.04 rad away: 47.5 frames at the speed limit
     reach = envelope.max_velocity[j] * DT
     q_safe, _ = guard.apply(target, np.zeros_like(target), DT)
     assert q_safe[j] == pytest.approx(start[j] + reach, abs=1e-15)
@@ -110,10 +113,10 @@ def test_a_jump_is_limited_to_the_speed_limit_and_then_approached(envelope: Enve
     assert set(guard.clamped_joints) == {'step:L_EB'}
 
 
-def test_a_limited_stream_is_not_counted(envelope: Envelope) -> None:
+def test_a_limited_stream_is_not_counted(envelope: LimitArrays) -> None:
     # Every joint on a sinusoid spanning its whole range whose peak speed is its speed limit
     # (amplitude · ω = max_velocity): touching every limit, violating none but by rounding.
-    amplitude = 0.5 * (envelope.upper - envelope.lower)
+    amplitude = 0.5 * (envelope.max_position - envelope.min_position)
     omega = envelope.max_velocity / amplitude
     centre = mid(envelope)
     guard = CommandGuard(envelope, centre)
@@ -126,50 +129,52 @@ def test_a_limited_stream_is_not_counted(envelope: Envelope) -> None:
         assert np.allclose(qd_safe, qd, rtol=0, atol=1e-12)
     assert sum(guard.clamped.values()) == 0, guard.clamped
     # a ramp at exactly the speed limit, up to the upper limit and held there
-    guard = CommandGuard(envelope, envelope.lower)
+    guard = CommandGuard(envelope, envelope.min_position)
     reach = envelope.max_velocity * DT
     for i in range(1, 2000):
-        q = np.minimum(envelope.lower + i * reach, envelope.upper)
-        qd = np.where(q < envelope.upper, envelope.max_velocity, 0.0)
+        q = np.minimum(envelope.min_position + i * reach, envelope.max_position)
+        qd = np.where(q < envelope.max_position, envelope.max_velocity, 0.0)
         guard.apply(q, qd, DT)
     assert sum(guard.clamped.values()) == 0, guard.clamped
-    assert np.array_equal(guard.last, envelope.upper)
+    assert np.array_equal(guard.last, envelope.max_position)
 
 
-def test_tolerance_is_slack_for_rounding_only(envelope: Envelope) -> None:
+def test_tolerance_is_slack_for_rounding_only(envelope: LimitArrays) -> None:
     start = mid(envelope)
     j = index(envelope, 'L_SAA')
     q = start.copy()
-    q[j] = envelope.upper[j] * (1 + 10 * TOLERANCE)  # well past rounding: counted
-    guard = CommandGuard(envelope, envelope.upper)
+    q[j] = envelope.max_position[j] * (1 + 10 * TOLERANCE)  # well past rounding: counted
+    guard = CommandGuard(envelope, envelope.max_position)
     guard.apply(q, np.zeros_like(q), 10.0)
     assert guard.clamped == {'position': 1}
-    q[j] = envelope.upper[j] * (1 + 0.1 * TOLERANCE)  # rounding: clamped but not counted
-    guard = CommandGuard(envelope, envelope.upper)
+    q[j] = envelope.max_position[j] * (1 + 0.1 * TOLERANCE)  # rounding: clamped but not counted
+    guard = CommandGuard(envelope, envelope.max_position)
     q_safe, _ = guard.apply(q, np.zeros_like(q), 10.0)
-    assert q_safe[j] == envelope.upper[j]
+    assert q_safe[j] == envelope.max_position[j]
     assert sum(guard.clamped.values()) == 0
 
 
-def test_restart_limits_the_next_step_from_the_given_pose(envelope: Envelope) -> None:
+def test_restart_limits_the_next_step_from_the_given_pose(envelope: LimitArrays) -> None:
     start = mid(envelope)
     guard = CommandGuard(envelope, start)
-    far = envelope.lower.copy()
+    far = envelope.min_position.copy()
     guard.restart(far)
     assert np.array_equal(guard.last, far)
     q_safe, _ = guard.apply(far, np.zeros_like(far), DT)
     assert np.array_equal(q_safe, far)
     assert sum(guard.clamped.values()) == 0
-    guard.restart(envelope.upper + 1.0)  # outside the range: the start is clipped into it
-    assert np.array_equal(guard.last, envelope.upper)
-    q_safe, _ = guard.apply(envelope.lower, np.zeros_like(far), DT)
+    guard.restart(envelope.max_position + 1.0)  # outside the range: the start is clipped into it
+    assert np.array_equal(guard.last, envelope.max_position)
+    q_safe, _ = guard.apply(envelope.min_position, np.zeros_like(far), DT)
     reach = envelope.max_velocity * DT
-    assert np.allclose(q_safe, envelope.upper - reach, rtol=0, atol=1e-12)
+    assert np.allclose(q_safe, envelope.max_position - reach, rtol=0, atol=1e-12)
     # the start of a guard is clipped as well
-    assert np.array_equal(CommandGuard(envelope, envelope.lower - 3.0).last, envelope.lower)
+    assert np.array_equal(
+        CommandGuard(envelope, envelope.min_position - 3.0).last, envelope.min_position
+    )
 
 
-SMALL = Envelope(
+SMALL = LimitArrays(
     ('a', 'b', 'c'),
     np.array([-1.0, 0.0, -0.2]),
     np.array([1.0, 2.5, 0.3]),
@@ -196,10 +201,13 @@ def test_outputs_stay_inside_the_envelope(
 ) -> None:
     guard = CommandGuard(SMALL, start)
     last = guard.last.copy()
-    assert np.all((last >= SMALL.lower) & (last <= SMALL.upper))
+    assert np.all((last >= SMALL.min_position) & (last <= SMALL.max_position))
     for q, qd, dt in commands:
         q_safe, qd_safe = guard.apply(np.array(q), np.array(qd), dt)
-        assert np.all((q_safe >= SMALL.lower) & (q_safe <= SMALL.upper)), (q_safe, last)
+        assert np.all((q_safe >= SMALL.min_position) & (q_safe <= SMALL.max_position)), (
+            q_safe,
+            last,
+        )
         assert np.all(np.abs(qd_safe) <= SMALL.max_velocity)
         assert np.all(np.abs(q_safe - last) <= SMALL.max_velocity * max(dt, 0.0) + 1e-12)
         last = q_safe
@@ -261,7 +269,7 @@ def test_lockstep_approaches_a_far_first_command_at_the_speed_limit(sim: DBSimul
     driver = LockstepDriver(sim, guard, DT, 0.1)
     target = q0.copy()
     j = sim.names.index('L_EB')
-    target[j] = sim.envelope.upper[j] - 0.05  # 1 rad away
+    target[j] = sim.envelope.max_position[j] - 0.05  # 1 rad away
     zero = np.zeros_like(q0)
     ff = sim.gravity_torque(target)
     commanded = [guard.last.copy()]
@@ -289,7 +297,7 @@ def test_approach_moves_to_the_first_command_within_the_speed_limit(sim: DBSimul
     driver = LockstepDriver(sim, guard, DT, 0.1)
     target = q0.copy()
     j = sim.names.index('L_EB')
-    target[j] = sim.envelope.upper[j] + 1.0  # outside: approached to the limit, not beyond
+    target[j] = sim.envelope.max_position[j] + 1.0  # outside: approached to the limit, not beyond
     path = []
     step = sim.step
 
@@ -302,17 +310,17 @@ def test_approach_moves_to_the_first_command_within_the_speed_limit(sim: DBSimul
     sim.step = step  # type: ignore[method-assign]
     desired = np.array(path)
     assert steps == len(desired)
-    assert np.all(desired <= sim.envelope.upper + 1e-12)
+    assert np.all(desired <= sim.envelope.max_position + 1e-12)
     speed = np.abs(np.diff(desired, axis=0)) / sim.dt
     assert np.all(speed <= 0.5 * sim.envelope.max_velocity + 1e-9)
-    assert abs(sim.q[j] - sim.envelope.upper[j]) < 5e-3  # at rest at the (clipped) target
+    assert abs(sim.q[j] - sim.envelope.max_position[j]) < 5e-3  # at rest at the (clipped) target
     assert np.abs(sim.qd).max() < 0.05
     # the stream then starts from there: the first command is not a step
     state = driver.command(
         stamp(0), sim.envelope.clip(target), np.zeros_like(q0), np.zeros_like(q0)
     )
     assert guard.clamped['step'] == 0
-    assert abs(state.position[j] - sim.envelope.upper[j]) < 5e-3
+    assert abs(state.position[j] - sim.envelope.max_position[j]) < 5e-3
 
 
 class FakeClock:
@@ -404,7 +412,7 @@ def test_live_driver_limits_a_burst_to_the_speed_limit(
     monkeypatch.setattr(sim, 'step', recording_step)
     clock = FakeClock()
     driver.advance(clock.now)
-    far = sim.envelope.lower.copy()  # every joint at its lower limit: far from the pose
+    far = sim.envelope.min_position.copy()  # every joint at its lower limit: far from the pose
     zero = np.zeros_like(q0)
     stepped = [driver.command(clock.now, stamp(i), far, zero, zero) for i in range(120)]
     # a second of frames, all at one instant: the first takes its step at once, the others

@@ -89,7 +89,7 @@ def test_interpolated_desired_stays_inside_the_envelope(
     # Both frames at L_EB's upper limit, moving toward it at the speed limit: the Hermite
     # curve between them, upper + h·v·s(2s − 1)(s − 1), overshoots the limit in its first half.
     j = sim.names.index('L_EB')
-    upper, vmax = sim.envelope.upper[j], sim.envelope.max_velocity[j]
+    upper, vmax = sim.envelope.max_position[j], sim.envelope.max_velocity[j]
     q = typical_pose(sim)
     q[j] = upper
     qd = np.zeros(len(sim.names))
@@ -107,7 +107,9 @@ def test_interpolated_desired_stays_inside_the_envelope(
     qd_des = np.array([t[1] for t in ticks])
     executed = np.array([t[2] for t in ticks])
     assert len(ticks) == 1000
-    assert np.all(q_des >= sim.envelope.lower) and np.all(q_des <= sim.envelope.upper)
+    assert np.all(q_des >= sim.envelope.min_position) and np.all(
+        q_des <= sim.envelope.max_position
+    )
     assert np.all(np.abs(qd_des) <= sim.envelope.max_velocity)
     assert q_des[:, j].max() == upper  # clipped at the limit, not short of it
     assert executed[:, j].max() <= upper + LIMIT_PENETRATION_TOL
@@ -116,7 +118,7 @@ def test_interpolated_desired_stays_inside_the_envelope(
 def frames_of_a_motion(sim: DBSimulation) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """Half a second of 120 Hz frames: every joint on a sinusoid about the typical pose."""
     q0 = typical_pose(sim)
-    amplitude = 0.1 * (sim.envelope.upper - sim.envelope.lower)
+    amplitude = 0.1 * (sim.envelope.max_position - sim.envelope.min_position)
     phase = np.arange(len(sim.names))
     frames = []
     for i in range(61):

@@ -15,11 +15,12 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any, Protocol
 
+from humanoid_description.limits import LimitArrays
 from mocap_bridge.joint_stream import Dropped, JointFrameChecker
 from mocap_bridge.ros_io import StageNode, checked_frame
 from mocap_bridge.trial import TrialEvent
 
-from .limits import MAX_ABS_ANGLE, LimitArrays
+from .limits import MAX_ABS_ANGLE
 from .streaming import StreamFrame
 
 

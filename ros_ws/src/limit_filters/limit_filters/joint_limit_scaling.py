@@ -84,8 +84,10 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from humanoid_description.limits import LimitArrays
+
 from .errors import LimitFiltersError
-from .limits import MODES, LimitArrays, Mode, ScalerOptions
+from .limits import MODES, Mode, ScalerOptions
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]

@@ -22,6 +22,8 @@ from typing import cast
 import numpy as np
 import numpy.typing as npt
 
+from humanoid_description.errors import DescriptionError
+
 from .errors import LimitFiltersError
 from .joint_limit_scaling import scale_trajectory
 from .limits import (
@@ -190,7 +192,7 @@ def _options(
             coupled_groups=tuple(groups),
             rate_hz=rate,
         )
-    except LimitFiltersError as err:
+    except (LimitFiltersError, DescriptionError) as err:
         raise LimitFiltersError(f'limit: {err}') from None
 
 
@@ -206,14 +208,14 @@ def run(args: argparse.Namespace) -> str:
     robot = load_robot_limits(args.robot_urdf, args.robot_config)
     try:
         limits = robot.limits.select(names)
-    except LimitFiltersError as err:
+    except (LimitFiltersError, DescriptionError) as err:
         urdf = args.robot_urdf or 'the robot description'
         raise LimitFiltersError(f'{path}: {err} in {urdf}') from None
     scaler = _options(args, names, robot.chains, rate)
     k_s = {n: robot.k_s[n] for n in names} if args.k_s is None else {n: args.k_s for n in names}
     try:
         velocity = VelocityOptions(k_s=k_s, rate_hz=rate)
-    except LimitFiltersError as err:
+    except (LimitFiltersError, DescriptionError) as err:
         raise LimitFiltersError(f'limit: {err}') from None
     q_position, position = scale_trajectory(q, limits, scaler)
     q_velocity, speed = limit_trajectory_velocity(q_position, limits, velocity)
@@ -275,7 +277,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         summary = run(args)
-    except LimitFiltersError as err:
+    except (LimitFiltersError, DescriptionError) as err:
         print(f'{err}', file=sys.stderr)
         return 2
     print(summary)

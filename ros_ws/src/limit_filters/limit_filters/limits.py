@@ -1,8 +1,9 @@
 """Limit arrays with their joint names, the filters' options, and loading a robot's limits.
 
-Arrays travel with their ``names``: :class:`LimitArrays` holds the per-joint limits in one
-joint order, and :func:`reorder` is the one function that moves columns from one joint order
-to another. Options are frozen dataclasses that validate themselves on construction and raise
+Arrays travel with their ``names``: the robot's
+:class:`~humanoid_description.limits.LimitArrays` holds the per-joint limits in one joint order,
+and :func:`reorder` is the one function that moves columns from one joint order to another.
+Options are frozen dataclasses that validate themselves on construction and raise
 :class:`~limit_filters.errors.LimitFiltersError` naming the parameter.
 
 Units: positions [rad], velocities [rad/s], accelerations [rad/s²], rates [Hz], times [s];
@@ -20,11 +21,15 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Literal, Protocol, cast, get_args
+from typing import Literal, cast, get_args
 
 import numpy as np
 import numpy.typing as npt
 
+from humanoid_description.errors import DescriptionError
+from humanoid_description.files import config_path as default_config
+from humanoid_description.limits import LimitArrays, limit_arrays, load_limits, name_index
+from humanoid_description.robot_yaml import load_robot_config
 from mocap_bridge.joint_stream import MAX_ABS_JOINT_ANGLE
 
 from .errors import LimitFiltersError
@@ -57,153 +62,6 @@ MAX_RATE_FREE_K_S = 0.25
 MAX_ABS_ANGLE = MAX_ABS_JOINT_ANGLE
 
 
-class JointLimitsLike(Protocol):
-    """What :func:`limit_arrays` reads from a joint's limits (ros2_control's names).
-
-    ``humanoid_description.urdf.JointLimits`` is one; the core does not import it.
-    """
-
-    @property
-    def has_position_limits(self) -> bool: ...
-
-    @property
-    def min_position(self) -> float: ...
-
-    @property
-    def max_position(self) -> float: ...
-
-    @property
-    def has_velocity_limits(self) -> bool: ...
-
-    @property
-    def max_velocity(self) -> float: ...
-
-    # optional: has_acceleration_limits, max_acceleration [rad/s²] (read with getattr)
-
-
-def _frozen(values: Sequence[float] | FloatArray, size: int, key: str) -> FloatArray:
-    array = np.array(values, dtype=np.float64)
-    if array.shape != (size,):
-        raise LimitFiltersError(f'{key}: expected shape ({size},), got {array.shape}')
-    if np.isnan(array).any():
-        raise LimitFiltersError(
-            f'{key}: NaN at joint index {int(np.flatnonzero(np.isnan(array))[0])}'
-        )
-    array.setflags(write=False)
-    return array
-
-
-@dataclass(frozen=True)
-class LimitArrays:
-    """Per-joint limits in one joint order, validated on construction.
-
-    Attributes:
-        names: Joint names, unique; column ``j`` of every array of this joint order is
-            ``names[j]``.
-        min_position: ``(J,)`` lower position limits [rad] (−inf: none).
-        max_position: ``(J,)`` upper position limits [rad] (+inf: none).
-        max_velocity: ``(J,)`` speed limits, > 0 [rad/s] (+inf: none).
-        max_acceleration: ``(J,)`` acceleration limits, > 0 [rad/s²] (+inf: none; default
-            none for every joint).
-
-    Raises:
-        LimitFiltersError: Duplicate names, a wrong shape, NaN, an inverted range or a speed
-            or acceleration limit that is not > 0 (names the joint).
-    """
-
-    names: tuple[str, ...]
-    min_position: FloatArray
-    max_position: FloatArray
-    max_velocity: FloatArray
-    max_acceleration: FloatArray | None = None
-
-    def __post_init__(self) -> None:
-        names = tuple(self.names)
-        object.__setattr__(self, 'names', names)
-        for name in names:
-            if not isinstance(name, str) or not name:
-                raise LimitFiltersError(f'names: expected non-empty strings, got {name!r}')
-        if len(set(names)) != len(names):
-            twice = sorted({n for n in names if names.count(n) > 1})
-            raise LimitFiltersError(f'names: joint {twice[0]!r} is listed twice')
-        size = len(names)
-        if self.max_acceleration is None:
-            object.__setattr__(self, 'max_acceleration', np.full(size, math.inf))
-        for key in ('min_position', 'max_position', 'max_velocity', 'max_acceleration'):
-            object.__setattr__(self, key, _frozen(getattr(self, key), size, key))
-        for j, name in enumerate(names):
-            lo, hi, vmax = self.min_position[j], self.max_position[j], self.max_velocity[j]
-            if lo > hi:
-                raise LimitFiltersError(
-                    f'joint {name!r}: min_position ({lo}) > max_position ({hi})'
-                )
-            if lo == math.inf or hi == -math.inf:
-                raise LimitFiltersError(f'joint {name!r}: position limits [{lo}, {hi}] are empty')
-            if not vmax > 0:
-                raise LimitFiltersError(f'joint {name!r}: max_velocity: expected > 0, got {vmax}')
-            amax = self.acceleration[j]
-            if not amax > 0:
-                raise LimitFiltersError(
-                    f'joint {name!r}: max_acceleration: expected > 0, got {amax}'
-                )
-
-    @property
-    def acceleration(self) -> FloatArray:
-        """``(J,)`` acceleration limits [rad/s²] (+inf: none)."""
-        assert self.max_acceleration is not None  # set in __post_init__
-        return self.max_acceleration
-
-    @property
-    def size(self) -> int:
-        """Number of joints J."""
-        return len(self.names)
-
-    def select(self, names: Sequence[str]) -> LimitArrays:
-        """The limits of ``names``, in that order.
-
-        Raises:
-            LimitFiltersError: A name this set has no limits for, or a name listed twice.
-        """
-        index = name_index(self.names, names, 'names')
-        return LimitArrays(
-            tuple(names),
-            self.min_position[index],
-            self.max_position[index],
-            self.max_velocity[index],
-            self.acceleration[index],
-        )
-
-
-def name_index(
-    available: Sequence[str], wanted: Sequence[str], key: str = 'names'
-) -> npt.NDArray[np.intp]:
-    """Column indices into ``available`` of each of ``wanted``.
-
-    Args:
-        available: Joint names of the source order.
-        wanted: Joint names of the target order (unique, each in ``available``).
-        key: The parameter named in errors.
-
-    Returns:
-        ``(len(wanted),)`` indices: ``available[index[k]] == wanted[k]``.
-
-    Raises:
-        LimitFiltersError: ``available`` or ``wanted`` lists a name twice, or a wanted name is
-            missing.
-    """
-    position = {name: k for k, name in enumerate(available)}
-    if len(position) != len(available):
-        twice = sorted({n for n in available if list(available).count(n) > 1})
-        raise LimitFiltersError(f'{key}: joint {twice[0]!r} is listed twice in the source')
-    if len(set(wanted)) != len(wanted):
-        twice = sorted({n for n in wanted if list(wanted).count(n) > 1})
-        raise LimitFiltersError(f'{key}: joint {twice[0]!r} is listed twice')
-    missing = [name for name in wanted if name not in position]
-    if missing:
-        raise LimitFiltersError(f'{key}: no joint named {", ".join(map(repr, missing))}')
-    return np.array([position[name] for name in wanted], dtype=np.intp)
-
-
 def reorder(values: npt.ArrayLike, names: Sequence[str], to_names: Sequence[str]) -> FloatArray:
     """Reorder the last axis of ``values`` from joint order ``names`` to ``to_names``.
 
@@ -226,42 +84,11 @@ def reorder(values: npt.ArrayLike, names: Sequence[str], to_names: Sequence[str]
         raise LimitFiltersError(
             f'values: expected a last axis of {len(names)} joints, got shape {array.shape}'
         )
-    return np.ascontiguousarray(array[..., name_index(names, to_names, 'to_names')])
-
-
-def limit_arrays(
-    limits: Mapping[str, JointLimitsLike], names: Sequence[str] | None = None
-) -> LimitArrays:
-    """:class:`LimitArrays` from per-joint limits in ros2_control's words.
-
-    Args:
-        limits: Joint name → limits (``has_position_limits``, ``min_position``,
-            ``max_position`` [rad], ``has_velocity_limits``, ``max_velocity`` [rad/s], and if
-            present ``has_acceleration_limits``, ``max_acceleration`` [rad/s²]); a disabled
-            limit becomes ±inf whatever its value.
-        names: The joint order wanted (default: the mapping's order).
-
-    Returns:
-        The limits of ``names``, in that order.
-
-    Raises:
-        LimitFiltersError: A name without limits, or invalid limits.
-    """
-    order = tuple(limits) if names is None else tuple(names)
-    missing = [name for name in order if name not in limits]
-    if missing:
-        raise LimitFiltersError(f'names: no limits for joint {", ".join(map(repr, missing))}')
-    lo, hi, vmax, amax = [], [], [], []
-    for name in order:
-        limit = limits[name]
-        lo.append(float(limit.min_position) if limit.has_position_limits else -math.inf)
-        hi.append(float(limit.max_position) if limit.has_position_limits else math.inf)
-        vmax.append(float(limit.max_velocity) if limit.has_velocity_limits else math.inf)
-        has_acceleration = getattr(limit, 'has_acceleration_limits', False)
-        amax.append(
-            float(getattr(limit, 'max_acceleration', math.inf)) if has_acceleration else math.inf
-        )
-    return LimitArrays(order, np.array(lo), np.array(hi), np.array(vmax), np.array(amax))
+    try:
+        index = name_index(names, to_names, 'to_names')
+    except DescriptionError as err:
+        raise LimitFiltersError(str(err)) from None
+    return np.ascontiguousarray(array[..., index])
 
 
 # --- options ----------------------------------------------------------------------------------
@@ -582,18 +409,13 @@ def load_robot_limits(
     Raises:
         LimitFiltersError: ``<file>: <what>`` if a file is missing or malformed.
     """
-    from humanoid_description.errors import DescriptionError
-    from humanoid_description.files import config_path as default_config
-    from humanoid_description.limits import load_limits
-    from humanoid_description.robot_yaml import load_robot_config
-
     try:  # acceleration limits: the robot YAML's joint_limits (a URDF cannot hold them)
         yaml_path = config_path if config_path is not None else default_config()
         joint_limits = load_limits(urdf_path, config_path=yaml_path)
         config = load_robot_config(config_path, urdf_path)
+        limits = limit_arrays(joint_limits)
     except DescriptionError as err:
         raise LimitFiltersError(str(err)) from None
-    limits = limit_arrays(joint_limits)
     k_s = {name: float(config.k_s(name)) for name in limits.names}
     chains = tuple(
         tuple(chain) for group in config.singularities.values() for chain in group.chains.values()

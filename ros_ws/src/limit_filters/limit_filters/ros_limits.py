@@ -15,11 +15,12 @@ import math
 from rclpy.node import Node
 
 from humanoid_description.errors import DescriptionError
+from humanoid_description.limits import LimitArrays, limit_arrays
 from humanoid_description.urdf import JointLimits
 from mocap_bridge import ros_io
 
 from .errors import LimitFiltersError
-from .limits import LimitArrays, RobotLimits, limit_arrays, load_robot_limits
+from .limits import RobotLimits, load_robot_limits
 
 LIMIT_FIELDS = (
     'has_position_limits',

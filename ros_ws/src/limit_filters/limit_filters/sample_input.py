@@ -20,8 +20,9 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
+from humanoid_description.limits import LimitArrays
+
 from .errors import LimitFiltersError
-from .limits import LimitArrays
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -91,6 +91,8 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from humanoid_description.limits import LimitArrays
+
 from .errors import LimitFiltersError
 from .joint_limit_scaling import (
     as_trajectory,
@@ -101,7 +103,7 @@ from .joint_limit_scaling import (
     scale_joint_limits,
     segment_plan,
 )
-from .limits import LimitArrays, ScalerOptions, VelocityOptions
+from .limits import ScalerOptions, VelocityOptions
 from .velocity_limiting import (
     check_stiffness,
     pass_step,

@@ -55,9 +55,11 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from humanoid_description.limits import LimitArrays
+
 from .errors import LimitFiltersError
 from .joint_limit_scaling import as_trajectory
-from .limits import MAX_K_S, REFERENCE_RATE_HZ, LimitArrays, VelocityOptions, filter_gains
+from .limits import MAX_K_S, REFERENCE_RATE_HZ, VelocityOptions, filter_gains
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]

@@ -8,8 +8,9 @@ from hypothesis import strategies as st
 from limit_test_helpers import PROPERTY, random_limits, random_trajectory
 from scipy.signal import butter, sosfiltfilt
 
+from humanoid_description.limits import LimitArrays
 from limit_filters.joint_limit_scaling import scale_joint_limits, scale_trajectory
-from limit_filters.limits import LimitArrays, VelocityOptions, filter_gains
+from limit_filters.limits import VelocityOptions, filter_gains
 from limit_filters.streaming import StreamingVelocityLimiter
 from limit_filters.velocity_limiting import limit_trajectory_velocity, limit_velocity
 

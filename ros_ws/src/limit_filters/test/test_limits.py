@@ -8,62 +8,14 @@ import numpy as np
 import pytest
 
 from humanoid_description.robot_yaml import MAX_VELOCITY_FILTER_K_S
-from humanoid_description.urdf import JointLimits
 from limit_filters.errors import LimitFiltersError
 from limit_filters.limits import (
     MAX_K_S,
-    LimitArrays,
     ScalerOptions,
     VelocityOptions,
-    limit_arrays,
     load_robot_limits,
-    name_index,
     reorder,
 )
-
-
-def joint(name: str, **overrides: object) -> JointLimits:
-    values: dict[str, object] = {
-        'name': name,
-        'has_position_limits': True,
-        'min_position': -1.0,
-        'max_position': 2.0,
-        'has_velocity_limits': True,
-        'max_velocity': 3.0,
-        'has_effort_limits': False,
-        'max_effort': math.inf,
-    }
-    values.update(overrides)
-    return JointLimits(**values)  # type: ignore[arg-type]
-
-
-def test_limit_arrays_from_ros2_control_limits() -> None:
-    limits = {
-        'a': joint('a'),
-        'b': joint(
-            'b',
-            has_position_limits=False,
-            min_position=-math.inf,
-            max_position=math.inf,
-            has_velocity_limits=False,
-            max_velocity=math.inf,
-        ),
-        'c': joint('c', min_position=0.0, max_position=0.5, max_velocity=1.0),
-    }
-    arrays = limit_arrays(limits, ['c', 'a', 'b'])
-    assert arrays.names == ('c', 'a', 'b')
-    assert arrays.min_position.tolist() == [0.0, -1.0, -math.inf]
-    assert arrays.max_position.tolist() == [0.5, 2.0, math.inf]
-    assert arrays.max_velocity.tolist() == [1.0, 3.0, math.inf]
-    assert limit_arrays(limits).names == ('a', 'b', 'c')
-    with pytest.raises(LimitFiltersError, match="names: no limits for joint 'z'"):
-        limit_arrays(limits, ['a', 'z'])
-
-
-def test_a_disabled_limit_is_infinite_whatever_its_value() -> None:
-    limits = {'a': joint('a', has_position_limits=False)}
-    arrays = limit_arrays(limits)
-    assert arrays.min_position[0] == -math.inf and arrays.max_position[0] == math.inf
 
 
 def test_the_db_limits(robot) -> None:
@@ -84,41 +36,12 @@ def test_robot_files_that_are_missing_name_the_file(tmp_path) -> None:
         load_robot_limits(missing)
 
 
-@pytest.mark.parametrize(
-    ('kwargs', 'match'),
-    [
-        ({'names': ('a', 'a')}, "names: joint 'a' is listed twice"),
-        ({'min_position': [0.0, 3.0]}, "joint 'b': min_position \\(3.0\\) > max_position"),
-        ({'max_velocity': [1.0, 0.0]}, "joint 'b': max_velocity: expected > 0"),
-        ({'max_position': [1.0]}, 'max_position: expected shape \\(2,\\)'),
-        ({'min_position': [np.nan, 0.0]}, 'min_position: NaN at joint index 0'),
-    ],
-)
-def test_limit_arrays_validate(kwargs, match) -> None:
-    args = {
-        'names': ('a', 'b'),
-        'min_position': [-1.0, -1.0],
-        'max_position': [1.0, 1.0],
-        'max_velocity': [1.0, 1.0],
-    }
-    args.update(kwargs)
-    with pytest.raises(LimitFiltersError, match=match):
-        LimitArrays(**args)
-
-
-def test_limit_arrays_are_read_only() -> None:
-    arrays = LimitArrays(('a',), [-1.0], [1.0], [1.0])
-    with pytest.raises(ValueError, match='read-only'):
-        arrays.max_position[0] = 5.0
-
-
 def test_reorder_by_name() -> None:
     q = np.arange(12.0).reshape(4, 3)
     out = reorder(q, ['a', 'b', 'c'], ['c', 'a'])
     assert np.array_equal(out, q[:, [2, 0]])
     assert np.array_equal(reorder(out, ['c', 'a'], ['a', 'c']), q[:, [0, 2]])
     assert np.array_equal(reorder(q[0], ['a', 'b', 'c'], ['b']), [1.0])
-    assert name_index(['x', 'y'], ['y', 'x']).tolist() == [1, 0]
 
 
 @pytest.mark.parametrize(
@@ -133,12 +56,6 @@ def test_reorder_by_name() -> None:
 def test_reorder_refuses(names, to, match) -> None:
     with pytest.raises(LimitFiltersError, match=match):
         reorder(np.zeros((2, 3)), names, to)
-
-
-def test_select_reorders_limits() -> None:
-    arrays = LimitArrays(('a', 'b'), [-1.0, -2.0], [1.0, 2.0], [1.0, 2.0])
-    picked = arrays.select(['b', 'a'])
-    assert picked.names == ('b', 'a') and picked.min_position.tolist() == [-2.0, -1.0]
 
 
 @pytest.mark.parametrize(

@@ -17,9 +17,10 @@ from limit_test_helpers import (
     random_trajectory,
 )
 
+from humanoid_description.limits import LimitArrays
 from limit_filters.errors import LimitFiltersError
 from limit_filters.joint_limit_scaling import scale_trajectory
-from limit_filters.limits import LimitArrays, ScalerOptions, VelocityOptions
+from limit_filters.limits import ScalerOptions, VelocityOptions
 from limit_filters.streaming import (
     StreamingJointLimitScaler,
     StreamingVelocityLimiter,

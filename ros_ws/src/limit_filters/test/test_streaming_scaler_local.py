@@ -34,8 +34,9 @@ import numpy.typing as npt
 import pytest
 from limit_test_helpers import assert_inside
 
+from humanoid_description.limits import LimitArrays
 from limit_filters.joint_limit_scaling import scale_trajectory
-from limit_filters.limits import LimitArrays, RobotLimits, ScalerOptions, reorder
+from limit_filters.limits import RobotLimits, ScalerOptions, reorder
 from limit_filters.streaming import StreamingJointLimitScaler
 
 FloatArray = npt.NDArray[np.float64]
