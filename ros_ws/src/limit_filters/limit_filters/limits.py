@@ -29,7 +29,7 @@ import numpy.typing as npt
 from humanoid_description.errors import DescriptionError
 from humanoid_description.files import config_path as default_config
 from humanoid_description.limits import LimitArrays, limit_arrays, load_limits, name_index
-from humanoid_description.robot_yaml import load_robot_config
+from humanoid_description.robot_yaml import MAX_VELOCITY_FILTER_K_S, load_robot_config
 from mocap_bridge.joint_stream import MAX_ABS_JOINT_ANGLE
 
 from .errors import LimitFiltersError
@@ -41,8 +41,9 @@ Mode = Literal['local', 'global', 'clamp', 'coupled']
 MODES: tuple[Mode, ...] = get_args(Mode)
 
 #: The SPEC §2.3 filter is stable only for 0 < k_s < (2√2 − 2)² ≈ 0.686 [1/frame²]
-#: (Jury test of its linear part: poles of z² − (2 − k − 2√k) z + (1 − 2√k)).
-MAX_K_S = (2.0 * math.sqrt(2.0) - 2.0) ** 2
+#: (Jury test of its linear part: poles of z² − (2 − k − 2√k) z + (1 − 2√k)); the robot YAML's
+#: validation holds the number.
+MAX_K_S = MAX_VELOCITY_FILTER_K_S
 
 #: Default stiffness of the velocity filter [1/frame²] (the DB configuration's proposal).
 DEFAULT_K_S = 0.2
