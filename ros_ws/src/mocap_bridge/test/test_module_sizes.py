@@ -15,7 +15,12 @@ SRC = Path(__file__).resolve().parents[2]
 #: Longest module allowed [lines].
 MAX_LINES = 600
 #: Folders (relative to ``ros_ws/src``) whose ``.py`` modules, at any depth, are checked.
-CHECKED_FOLDERS = ('mocap_bridge/mocap_bridge/bag', 'tracking_learner/tracking_learner/report')
+CHECKED_FOLDERS = (
+    'mocap_bridge/mocap_bridge/bag',
+    'tracking_learner/tracking_learner/report',
+    'humanoid_description/humanoid_description',
+    'db_sim_robot/db_sim_robot',
+)
 
 
 def _modules() -> list[Path]:
