@@ -31,14 +31,30 @@ LIMIT_FIELDS = (
     'has_acceleration_limits',
     'max_acceleration',
 )
+#: What each ``joint_limits.<joint>.<field>`` means (ros2_control's joint_limits words).
+LIMIT_DOCS = {
+    'has_position_limits': 'whether min_position/max_position apply (may only tighten)',
+    'min_position': "lower position limit [rad], at least the robot description's",
+    'max_position': "upper position limit [rad], at most the robot description's",
+    'has_velocity_limits': 'whether max_velocity applies (may only tighten)',
+    'max_velocity': "speed limit [rad/s], at most the robot description's",
+    'has_acceleration_limits': 'whether max_acceleration applies (may only tighten)',
+    'max_acceleration': "acceleration limit [rad/s²], at most the robot description's",
+}
 
 
 def declare_robot(node: Node) -> tuple[RobotLimits, list[str]]:
     """Declare ``robot_description_file``, ``robot_config_file`` and ``joints``; load the robot."""
-    urdf = ros_io.declare_value(node, 'robot_description_file', '') or None
-    config = ros_io.declare_value(node, 'robot_config_file', '') or None
-    robot = load_robot_limits(urdf, config)
-    joints: tuple[str, ...] = ros_io.declare_value(node, 'joints', ())
+    urdf = ros_io.declare_value(
+        node, 'robot_description_file', '', "the robot's URDF ('' = the DB's)"
+    )
+    config = ros_io.declare_value(
+        node, 'robot_config_file', '', "the robot's YAML: acceleration limits, k_s ('' = the DB's)"
+    )
+    robot = load_robot_limits(urdf or None, config or None)
+    joints: tuple[str, ...] = ros_io.declare_value(
+        node, 'joints', (), 'the joints this stage filters, in this order ([] = all of the robot)'
+    )
     names = list(joints) if joints else list(robot.limits.names)
     robot.limits.select(names)  # refuses a joint the robot does not have
     return robot, names
@@ -62,7 +78,7 @@ def declare_limits(node: Node, robot: RobotLimits, names: list[str]) -> LimitArr
             'max_acceleration': amax,
         }
         values = {
-            key: ros_io.declare_value(node, f'joint_limits.{name}.{key}', default)
+            key: ros_io.declare_value(node, f'joint_limits.{name}.{key}', default, LIMIT_DOCS[key])
             for key, default in defaults.items()
         }
         try:

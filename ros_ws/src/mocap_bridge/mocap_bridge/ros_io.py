@@ -23,7 +23,7 @@ from typing import Any, TypeVar
 import numpy as np
 import rclpy
 from builtin_interfaces.msg import Time
-from rcl_interfaces.msg import SetParametersResult
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy._rclpy_pybind11 import RCLError, UnknownROSArgsError
 from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
@@ -35,7 +35,7 @@ from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from . import latency_budget
+from . import latency_budget, param_docs
 from .errors import MocapBridgeError
 from .joint_stream import (  # noqa: F401  (the sanity ranges: nodes use them as ros_io.*)
     MAX_ABS_HUMAN_CHANNEL,
@@ -355,9 +355,13 @@ def typed_value(name: str, value: Any, default: Any) -> Any:
     return value
 
 
-def declare_value(node: Node, name: str, default: Any) -> Any:
+def declare_value(node: Node, name: str, default: Any, description: str = '') -> Any:
     """Declare one parameter with its default and return the value given, of the default's
     type (:func:`typed_value`); an empty tuple default is a string list.
+
+    The parameter is read-only (the graph's nodes read their parameters at start-up) and its
+    descriptor carries ``description`` with its unit, so ``ros2 param describe`` shows both
+    and ``ros2 param set`` is refused with that reason.
 
     Raises:
         ParameterError: a value of the wrong type (the message does not yet say where from:
@@ -369,11 +373,20 @@ def declare_value(node: Node, name: str, default: Any) -> Any:
         initial: Any = list(value) if value else Parameter.Type.STRING_ARRAY
     else:
         initial = value
-    if override is None:
-        node.declare_parameter(name, initial)
-    else:  # the checked value, not rclpy's strict type match of the override (1 for 1.0)
-        node.declare_parameter(name, initial, ignore_override=True)
+    unit = param_docs.field_unit(description)
+    descriptor = ParameterDescriptor(
+        name=name,
+        description=description,
+        additional_constraints=(f'unit: {unit}; ' if unit else '') + READ_AT_START,
+        read_only=True,
+    )
+    # the checked value, not rclpy's strict type match of the override (1 for 1.0)
+    node.declare_parameter(name, initial, descriptor, ignore_override=override is not None)
     return value
+
+
+#: The constraint every node parameter states: why ``ros2 param set`` is refused.
+READ_AT_START = 'read at start-up only: restart the node with the new value'
 
 
 def declare_options(node: Node, cls: type[T]) -> T:
@@ -393,8 +406,11 @@ def declare_options(node: Node, cls: type[T]) -> T:
     check_file_sections(node)  # another node's file: say so, not "parameter X is required"
     values: dict[str, Any] = {}
     try:
+        docs = param_docs.field_docs(cls)
         for field in fields(cls):  # type: ignore[arg-type]
-            values[field.name] = declare_value(node, field.name, field.default)
+            values[field.name] = declare_value(
+                node, field.name, field.default, docs.get(field.name, '')
+            )
         return cls(**values)
     except Exception as exc:  # a package's option error, or the type check above
         raise ParameterError(located(node, str(exc))) from None

@@ -19,7 +19,7 @@ import time
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import rclpy.node
 from sensor_msgs.msg import JointState
@@ -39,13 +39,16 @@ from .trial_memory import TrialMemory
 
 @dataclass(frozen=True)
 class LearnerParams:
-    """Parameters of the ``learner`` node (the first four: :class:`LearningOptions`).
+    """Parameters of the ``learner`` node (the first four: :class:`LearningOptions`, where they
+    are documented).
 
     Attributes:
         robot_description_file: the robot's URDF ('' = the DB's).
         save_dir: also save each learned feedforward there ('' = no files).
         idle_timeout_s: a trial is over this long after its last frame [s].
     """
+
+    DOCS_FROM: ClassVar[tuple[type, ...]] = (LearningOptions,)
 
     gain: float = 1.0
     lowpass_hz: float = 0.0
