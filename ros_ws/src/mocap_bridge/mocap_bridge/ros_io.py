@@ -360,8 +360,8 @@ def declare_value(node: Node, name: str, default: Any, description: str = '') ->
     type (:func:`typed_value`); an empty tuple default is a string list.
 
     The parameter is read-only (the graph's nodes read their parameters at start-up) and its
-    descriptor carries ``description`` with its unit, so ``ros2 param describe`` shows both
-    and ``ros2 param set`` is refused with that reason.
+    descriptor carries ``description`` and its unit, so ``ros2 param describe`` shows both and
+    why it cannot be set, and rclpy refuses ``ros2 param set`` as a read-only parameter.
 
     Raises:
         ParameterError: a value of the wrong type (the message does not yet say where from:
