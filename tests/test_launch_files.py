@@ -255,7 +255,9 @@ class _DeclaringNode:
     def __init__(self) -> None:
         self.declared: dict[str, Any] = {}
 
-    def declare_parameter(self, name: str, value: Any = None) -> Any:
+    def declare_parameter(
+        self, name: str, value: Any = None, descriptor: Any = None, ignore_override: bool = False
+    ) -> Any:
         from rclpy.parameter import Parameter
 
         self.declared[name] = value

@@ -12,6 +12,7 @@ yet (that is the next step of item 5).
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 from typing import Any
 
@@ -60,15 +61,22 @@ def test_field_docs_read_the_attributes_section() -> None:
     assert field_unit(docs['rate_hz']) == 'Hz' and field_unit(docs['name']) == ''
 
 
-def _call(executor: Any, client: Any, request: Any, timeout: float = 10.0) -> Any:
+def _call(executor: Any, client: Any, request: Any, timeout: float = 30.0) -> Any:
+    """The service's answer, asking again every 5 s until ``timeout``: a response sent before
+    the server has matched this client's reply reader is dropped (rmw_fastrtps logs "failed
+    to send response (timeout)"), as ``ros2 param`` would have to retry too."""
+    deadline = time.monotonic() + timeout
     assert client.wait_for_service(timeout_sec=timeout), client.srv_name
-    future = client.call_async(request)
-    executor.spin_until_future_complete(future, timeout_sec=timeout)
-    assert future.done(), client.srv_name
-    return future.result()
+    while time.monotonic() < deadline:
+        future = client.call_async(request)
+        executor.spin_until_future_complete(future, timeout_sec=5.0)
+        if future.done():
+            return future.result()
+        client.remove_pending_request(future)
+    raise AssertionError(f'{client.srv_name}: no answer in {timeout:g} s')
 
 
-@pytest.mark.timeout(180)
+@pytest.mark.timeout(480)
 def test_every_parameter_is_described_and_refuses_a_live_set(
     tmp_path: Path, ros_domain: int
 ) -> None:
@@ -92,11 +100,11 @@ def test_every_parameter_is_described_and_refuses_a_live_set(
     found: dict[str, list[str]] = {}
     try:
         for name, (_, _, settable) in NODES.items():
-            listed = _call(
-                executor,
+            listed = _call(  # a node answers once it spins: after its start-up (numba
+                executor,  # compiles the filters on a fresh clone: a minute or more)
                 node.create_client(ListParameters, f'/{name}/list_parameters'),
                 ListParameters.Request(),
-                timeout=60.0,
+                timeout=180.0,
             )
             names = [n for n in listed.result.names if n not in RCLPY_OWN]
             assert settable in names, (name, names)
