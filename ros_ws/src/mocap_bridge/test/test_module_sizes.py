@@ -17,6 +17,7 @@ MAX_LINES = 600
 #: Folders (relative to ``ros_ws/src``) whose ``.py`` modules, at any depth, are checked.
 CHECKED_FOLDERS = (
     'mocap_bridge/mocap_bridge/bag',
+    'mocap_bridge/mocap_bridge/c3d',
     'tracking_learner/tracking_learner/report',
     'humanoid_description/humanoid_description',
     'db_sim_robot/db_sim_robot',
