@@ -21,9 +21,10 @@ carries, both at the same stamp: a lag counts as error.
 * ``live_latency_ms_p50`` / ``_p99``: performer frame → robot command in the live graph at the
   ``live`` profile, every lookahead included (:func:`live_latency_ms`).
 
-Run alone: ``python bench/bench_live.py [--no-graph] [--splits BUDGET_S]`` (``--splits``: the
-RMS of other splits of one budget at 120 Hz, the measurement behind the rule in
-:mod:`mocap_bridge.latency_budget`).
+Run alone: ``python bench/bench_live.py [--no-graph] [--splits BUDGET_S] [--decompose
+BUDGET_S]`` (``--splits``: the RMS of other splits of one budget at 120 Hz, the measurement
+behind the rule in :mod:`mocap_bridge.latency_budget`; ``--decompose``: each stage's share of
+the distance, and the bound no causal chain with that lookahead beats, :func:`decompose`).
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -238,6 +240,69 @@ def bench_live(graph: bool = True) -> dict[str, object]:
     return results
 
 
+def decompose(budget_s: float, stride: int = 10) -> None:
+    """Print where the chain's distance from the offline chain comes from at ``budget_s``
+    (split by the rule), and a bound no causal chain with that lookahead can beat.
+
+    * each streaming stage alone, the others offline: the velocity limiter on the offline
+      scaler's output; the scaler (then the offline velocity limiter) on the offline IK;
+    * the velocity limiter alone without its safety rate limiter (steps beyond the speed
+      limit: not a command, the cost of the rate limiter);
+    * the bound: a chain that sees ``n`` frames ahead sees the same on a take and on the take
+      cut ``n`` frames after frame ``t`` with the performer then standing still, so on one of
+      the two it is off by at least half the difference of the offline chain's outputs at
+      ``t`` (every ``stride``-th frame; the RMS over frames and joints).
+    """
+    from dataclasses import replace
+
+    import limit_filters.streaming as streaming
+    from limit_filters.joint_limit_scaling import scale_trajectory
+    from limit_filters.limits import ScalerOptions
+    from limit_filters.streaming import StreamingJointLimitScaler, StreamingVelocityLimiter
+    from limit_filters.velocity_limiting import limit_trajectory_velocity
+    from mocap_bridge.latency_budget import split_budget
+
+    def run(stage: Any, q: np.ndarray) -> np.ndarray:
+        out = [f.q for i, row in enumerate(q) for f in stage.push(i, row)]
+        return np.array(out + [f.q for f in stage.flush()])
+
+    rows: dict[str, list[np.ndarray]] = {k: [] for k in ('vl', 'vl_free', 'scaler', 'bound')}
+    rate_limit = streaming._rate_limit
+    for t in trials():
+        limits, velocity = chain_limits(tuple(t.retargeter.names), t.rate_hz)
+        frames = split_budget(budget_s, t.rate_hz)
+        n_vl, n_sc = frames['velocity_limiter'], frames['joint_limit_scaler']
+        q_ik = t.retargeter.retarget(t.poses).q
+        position, _ = scale_trajectory(q_ik, limits)
+        vl_options = replace(velocity, lookahead_s=n_vl / t.rate_hz)
+        rows['vl'].append(run(StreamingVelocityLimiter(limits, vl_options), position) - t.offline)
+        try:  # the same limiter with its rate limiter's bounds made infinite
+            streaming._rate_limit = lambda f, b, last, step, v, a, *rest: rate_limit(
+                f, b, last, step, np.full_like(v, np.inf), np.full_like(a, np.inf), *rest
+            )
+            free = run(StreamingVelocityLimiter(limits, vl_options), position)
+        finally:
+            streaming._rate_limit = rate_limit
+        rows['vl_free'].append(free - t.offline)
+        scaler = StreamingJointLimitScaler(
+            limits, ScalerOptions(lookahead_s=n_sc / t.rate_hz, rate_hz=t.rate_hz)
+        )
+        scaled, _ = limit_trajectory_velocity(run(scaler, q_ik), limits, velocity)
+        rows['scaler'].append(scaled - t.offline)
+        n = sum(frames.values())
+        for k in range(0, len(q_ik) - n - 1, stride):
+            cut = np.vstack([q_ik[: k + n + 1], np.repeat(q_ik[k + n : k + n + 1], 240, axis=0)])
+            alt, _ = limit_trajectory_velocity(scale_trajectory(cut, limits)[0], limits, velocity)
+            rows['bound'].append(0.5 * (alt[k] - t.offline[k]))
+    print(f'budget {budget_s * 1e3:g} ms, split {split_budget(budget_s, 120.0)} at 120 Hz')
+    chain = rms([q - t.offline for q, t in zip(chain_at(budget_s), trials(), strict=True)])
+    print(f'  the chain:                                {chain:.4f} rad')
+    print(f'  velocity limiter alone:                   {rms(rows["vl"]):.4f} rad')
+    print(f'  ... without its safety rate limiter:      {rms(rows["vl_free"]):.4f} rad')
+    print(f'  scaler alone (offline velocity limiter):  {rms(rows["scaler"]):.4f} rad')
+    print(f'  bound for any causal chain:               {rms(rows["bound"]):.4f} rad')
+
+
 def splits(budget_s: float) -> None:
     """Print the RMS of every split of ``budget_s`` (IK 0-4 frames, scaler in steps of 3)."""
     n = round(budget_s * 120)
@@ -258,10 +323,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--splits', type=float, metavar='BUDGET_S', help='print the splits')
     parser.add_argument('--no-graph', action='store_true', help='without the live graph')
+    parser.add_argument(
+        '--decompose', type=float, metavar='BUDGET_S', help='where the distance comes from'
+    )
     args = parser.parse_args(argv)
     logging.disable(logging.WARNING)  # the retargeter's per-glitch log lines
     if args.splits is not None:
         splits(args.splits)
+        return 0
+    if args.decompose is not None:
+        decompose(args.decompose)
         return 0
     print(json.dumps(bench_live(graph=not args.no_graph), indent=2))
     return 0
