@@ -17,7 +17,7 @@ from rclpy.node import Node
 from humanoid_description.errors import DescriptionError
 from humanoid_description.limits import LimitArrays, limit_arrays
 from humanoid_description.urdf import JointLimits
-from mocap_bridge import ros_io
+from mocap_bridge import param_docs, ros_io
 
 from .errors import LimitFiltersError
 from .limits import RobotLimits, load_robot_limits
@@ -31,16 +31,9 @@ LIMIT_FIELDS = (
     'has_acceleration_limits',
     'max_acceleration',
 )
-#: What each ``joint_limits.<joint>.<field>`` means (ros2_control's joint_limits words).
-LIMIT_DOCS = {
-    'has_position_limits': 'whether min_position/max_position apply (may only tighten)',
-    'min_position': "lower position limit [rad], at least the robot description's",
-    'max_position': "upper position limit [rad], at most the robot description's",
-    'has_velocity_limits': 'whether max_velocity applies (may only tighten)',
-    'max_velocity': "speed limit [rad/s], at most the robot description's",
-    'has_acceleration_limits': 'whether max_acceleration applies (may only tighten)',
-    'max_acceleration': "acceleration limit [rad/s²], at most the robot description's",
-}
+#: What each ``joint_limits.<joint>.<field>`` means: the description's own field text.
+LIMIT_DOCS = param_docs.field_docs(JointLimits)
+TIGHTEN_ONLY = "May only tighten the robot description's limit."
 
 
 def declare_robot(node: Node) -> tuple[RobotLimits, list[str]]:
@@ -78,7 +71,9 @@ def declare_limits(node: Node, robot: RobotLimits, names: list[str]) -> LimitArr
             'max_acceleration': amax,
         }
         values = {
-            key: ros_io.declare_value(node, f'joint_limits.{name}.{key}', default, LIMIT_DOCS[key])
+            key: ros_io.declare_value(
+                node, f'joint_limits.{name}.{key}', default, f'{LIMIT_DOCS[key]} {TIGHTEN_ONLY}'
+            )
             for key, default in defaults.items()
         }
         try:
