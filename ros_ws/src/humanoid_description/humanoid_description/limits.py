@@ -10,7 +10,6 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -63,29 +62,6 @@ def load_limits(
                 except DescriptionError as err:
                     raise DescriptionError(f'{yaml_path}: joint_limits.{joint}: {err}') from None
     return limits
-
-
-class JointLimitsLike(Protocol):
-    """What :func:`limit_arrays` reads from a joint's limits (ros2_control's names):
-    :class:`~humanoid_description.urdf.JointLimits`, or anything with the same fields."""
-
-    @property
-    def has_position_limits(self) -> bool: ...
-
-    @property
-    def min_position(self) -> float: ...
-
-    @property
-    def max_position(self) -> float: ...
-
-    @property
-    def has_velocity_limits(self) -> bool: ...
-
-    @property
-    def max_velocity(self) -> float: ...
-
-    # optional: has_acceleration_limits, max_acceleration [rad/s²], has_effort_limits,
-    # max_effort [N·m] (read with getattr)
 
 
 def _frozen(values: Sequence[float] | FloatArray, size: int, key: str) -> FloatArray:
@@ -240,16 +216,12 @@ def name_index(
 
 
 def limit_arrays(
-    limits: Mapping[str, JointLimitsLike], names: Sequence[str] | None = None
+    limits: Mapping[str, JointLimits], names: Sequence[str] | None = None
 ) -> LimitArrays:
     """:class:`LimitArrays` from per-joint limits in ros2_control's words.
 
     Args:
-        limits: Joint name → limits (``has_position_limits``, ``min_position``,
-            ``max_position`` [rad], ``has_velocity_limits``, ``max_velocity`` [rad/s], and if
-            present ``has_acceleration_limits``, ``max_acceleration`` [rad/s²],
-            ``has_effort_limits``, ``max_effort`` [N·m]); a disabled limit becomes ±inf
-            whatever its value.
+        limits: Joint name → limits; a disabled limit becomes ±inf whatever its value.
         names: The joint order wanted (default: the mapping's order).
 
     Returns:
@@ -268,12 +240,8 @@ def limit_arrays(
         lo.append(float(limit.min_position) if limit.has_position_limits else -math.inf)
         hi.append(float(limit.max_position) if limit.has_position_limits else math.inf)
         vmax.append(float(limit.max_velocity) if limit.has_velocity_limits else math.inf)
-        has_acceleration = getattr(limit, 'has_acceleration_limits', False)
-        amax.append(
-            float(getattr(limit, 'max_acceleration', math.inf)) if has_acceleration else math.inf
-        )
-        has_effort = getattr(limit, 'has_effort_limits', False)
-        effort.append(float(getattr(limit, 'max_effort', math.inf)) if has_effort else math.inf)
+        amax.append(float(limit.max_acceleration) if limit.has_acceleration_limits else math.inf)
+        effort.append(float(limit.max_effort) if limit.has_effort_limits else math.inf)
     return LimitArrays(
         order, np.array(lo), np.array(hi), np.array(vmax), np.array(amax), np.array(effort)
     )
