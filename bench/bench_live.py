@@ -255,7 +255,7 @@ def decompose(budget_s: float, stride: int = 10) -> None:
     """
     from dataclasses import replace
 
-    import limit_filters.streaming as streaming
+    import limit_filters.streaming.velocity as streaming_velocity
     from limit_filters.joint_limit_scaling import scale_trajectory
     from limit_filters.limits import ScalerOptions
     from limit_filters.streaming import StreamingJointLimitScaler, StreamingVelocityLimiter
@@ -267,7 +267,7 @@ def decompose(budget_s: float, stride: int = 10) -> None:
         return np.array(out + [f.q for f in stage.flush()])
 
     rows: dict[str, list[np.ndarray]] = {k: [] for k in ('vl', 'vl_free', 'scaler', 'bound')}
-    rate_limit = streaming._rate_limit
+    rate_limit = streaming_velocity._rate_limit
     for t in trials():
         limits, velocity = chain_limits(tuple(t.retargeter.names), t.rate_hz)
         frames = split_budget(budget_s, t.rate_hz)
@@ -277,12 +277,12 @@ def decompose(budget_s: float, stride: int = 10) -> None:
         vl_options = replace(velocity, lookahead_s=n_vl / t.rate_hz)
         rows['vl'].append(run(StreamingVelocityLimiter(limits, vl_options), position) - t.offline)
         try:  # the same limiter with its rate limiter's bounds made infinite
-            streaming._rate_limit = lambda f, b, last, step, v, a, *rest: rate_limit(
+            streaming_velocity._rate_limit = lambda f, b, last, step, v, a, *rest: rate_limit(
                 f, b, last, step, np.full_like(v, np.inf), np.full_like(a, np.inf), *rest
             )
             free = run(StreamingVelocityLimiter(limits, vl_options), position)
         finally:
-            streaming._rate_limit = rate_limit
+            streaming_velocity._rate_limit = rate_limit
         rows['vl_free'].append(free - t.offline)
         scaler = StreamingJointLimitScaler(
             limits, ScalerOptions(lookahead_s=n_sc / t.rate_hz, rate_hz=t.rate_hz)
