@@ -61,9 +61,10 @@ def trials() -> tuple[Trial, ...]:
     from limit_filters.joint_limit_scaling import scale_trajectory
     from limit_filters.velocity_limiting import limit_trajectory_velocity
     from mocap_bridge.readers import read_motion
-    from retarget_core.config import choose_skeleton_map, load_robot_map
+    from retarget_core.config import choose_skeleton_map
     from retarget_core.poses import human_body_from_skeleton, segment_poses_from_motion
     from retarget_core.retarget import Retargeter, RobotKinematics
+    from retarget_core.robot_map import load_robot_map
 
     robot_kin = RobotKinematics(load_robot_map())
     out = []

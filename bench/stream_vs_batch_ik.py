@@ -61,9 +61,10 @@ def measure() -> list[dict[str, object]]:
     import logging
 
     from mocap_bridge.readers import read_motion
-    from retarget_core.config import choose_skeleton_map, load_robot_map
+    from retarget_core.config import choose_skeleton_map
     from retarget_core.poses import human_body_from_skeleton, segment_poses_from_motion
     from retarget_core.retarget import Retargeter, RobotKinematics
+    from retarget_core.robot_map import load_robot_map
     from retarget_core.streaming import StreamingRetargeter
 
     logging.disable(logging.WARNING)

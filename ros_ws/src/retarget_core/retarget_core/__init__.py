@@ -4,15 +4,9 @@ No ROS here: the ``ik_mapper`` node wraps :class:`StreamingRetargeter`; the ``re
 command (:mod:`retarget_core.retarget_cli`) wraps :func:`retarget_motion`.
 """
 
-from .config import (
-    RetargetOptions,
-    RobotMap,
-    SkeletonMap,
-    choose_skeleton_map,
-    load_robot_map,
-    load_skeleton_map,
-)
+from .config import SkeletonMap, choose_skeleton_map, load_skeleton_map
 from .errors import RetargetConfigError, RetargetError, RetargetInputError
+from .options import RetargetOptions
 from .poses import (
     HumanBody,
     HumanUrdfKinematics,
@@ -22,6 +16,7 @@ from .poses import (
 )
 from .retarget import Retargeter, RetargetResult, retarget_motion
 from .robot import RobotKinematics
+from .robot_map import RobotMap, load_robot_map
 from .streaming import RetargetFrame, StreamingRetargeter
 
 __all__ = [

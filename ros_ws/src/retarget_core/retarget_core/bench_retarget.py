@@ -42,9 +42,10 @@ def default_files() -> list[Path]:
 def _trials(files: Sequence[Path]) -> list[tuple[Retargeter, SegmentPoses]]:
     from mocap_bridge.readers import read_motion
 
-    from .config import choose_skeleton_map, load_robot_map
+    from .config import choose_skeleton_map
     from .poses import human_body_from_skeleton, segment_poses_from_motion
     from .robot import RobotKinematics
+    from .robot_map import load_robot_map
 
     robot = RobotKinematics(load_robot_map())
     out = []

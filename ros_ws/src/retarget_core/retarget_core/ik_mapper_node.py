@@ -27,17 +27,13 @@ from mocap_bridge import latency_budget, ros_io
 from mocap_bridge.joint_stream import Dropped, JointFrameChecker
 from mocap_bridge.trial import TrialEvent, description_digest
 
-from .config import (
-    RetargetOptions,
-    SkeletonMap,
-    choose_skeleton_map,
-    load_robot_map,
-    load_skeleton_map,
-)
+from .config import SkeletonMap, choose_skeleton_map, load_skeleton_map
 from .errors import RetargetConfigError, RetargetError
+from .options import RetargetOptions
 from .poses import HumanUrdfKinematics
 from .retarget import Retargeter
 from .robot import RobotKinematics
+from .robot_map import load_robot_map
 from .streaming import RetargetFrame, StreamingRetargeter
 
 #: Sanity bounds of the parameters (a value beyond them is a typo, not a setting): a lookahead

@@ -48,11 +48,12 @@ import numpy.typing as npt
 from scipy.spatial.transform import Rotation
 
 from .calibration import Calibration, calibrate, human_reference_pose
-from .config import ROOT_ROLE, RetargetOptions, SkeletonMap
+from .config import ROOT_ROLE, SkeletonMap
 from .elbow import hinge_angles, hinge_basis, hinge_rotations
 from .errors import RetargetConfigError, RetargetInputError
 from .euler import choose_track, continue_track, nearest, split_xyz, track_values, wrap
 from .glitch import Glitch, bridge, find_glitches, turn
+from .options import RetargetOptions
 from .poses import HumanBody, SegmentPoses
 from .robot import GroupKinematics, RobotKinematics
 from .singular import fill_period
@@ -732,8 +733,9 @@ def retarget_motion(
         RetargetConfigError: No fitting skeleton map, or inconsistent maps.
         RetargetInputError: A non-finite pose of a needed segment.
     """
-    from .config import choose_skeleton_map, load_robot_map
+    from .config import choose_skeleton_map
     from .poses import human_body_from_skeleton, segment_poses_from_motion
+    from .robot_map import load_robot_map
 
     smap = skeleton_map or choose_skeleton_map(motion.format, motion.skeleton.names)
     kin = robot or RobotKinematics(load_robot_map())

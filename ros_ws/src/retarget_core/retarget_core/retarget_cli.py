@@ -30,10 +30,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import RetargetOptions, choose_skeleton_map, load_robot_map, load_skeleton_map
+from .config import choose_skeleton_map, load_skeleton_map
 from .errors import RetargetError, RetargetInputError
+from .options import RetargetOptions
 from .retarget import retarget_motion
 from .robot import RobotKinematics
+from .robot_map import load_robot_map
 
 
 def _parser() -> argparse.ArgumentParser:

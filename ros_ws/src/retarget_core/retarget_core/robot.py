@@ -1,6 +1,6 @@
 """The robot side, read from its URDF with Pinocchio: joint axes, zero-pose rotations, bones.
 
-For each joint group of the robot map (:class:`retarget_core.config.JointGroup`) this finds,
+For each joint group of the robot map (:class:`retarget_core.robot_map.JointGroup`) this finds,
 at the zero configuration, the joint axes ``a1, a2, a3`` expressed in the parent role's link
 frame and the parent→child rotation ``M0``. Moving a joint's fixed placement past the
 rotations before it gives, for any serial chain,
@@ -30,8 +30,9 @@ import numpy as np
 import numpy.typing as npt
 from scipy.spatial.transform import Rotation
 
-from .config import ROOT_ROLE, JointGroup, RobotMap
+from .config import ROOT_ROLE
 from .errors import RetargetConfigError
+from .robot_map import JointGroup, RobotMap
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]

@@ -60,10 +60,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .config import RetargetOptions
 from .errors import RetargetConfigError
 from .euler import choose_track, nearest, split_xyz, sum_or_difference, track_values, wrap
 from .glitch import Glitch, GlitchWatch, bridge, turn
+from .options import RetargetOptions
 from .poses import SegmentPoses
 from .retarget import RawFrames, Retargeter
 from .robot import GroupKinematics

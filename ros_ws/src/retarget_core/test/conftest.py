@@ -17,8 +17,8 @@ sys.path.insert(0, str(SRC / 'mocap_bridge'))
 sys.path.insert(0, str(HERE))  # test helpers
 
 from humanoid_description.files import description_path  # noqa: E402
-from retarget_core.config import load_robot_map  # noqa: E402
 from retarget_core.robot import RobotKinematics  # noqa: E402
+from retarget_core.robot_map import load_robot_map  # noqa: E402
 
 ROOT = SRC.parents[1]
 DATA = ROOT / 'data' / 'mocap'

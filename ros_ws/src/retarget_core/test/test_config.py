@@ -11,16 +11,11 @@ import pytest
 import yaml
 from retarget_paths import ROBOT_MAP, SKELETON_MAPS
 
-from retarget_core.config import (
-    RetargetOptions,
-    choose_skeleton_map,
-    load_robot_map,
-    load_skeleton_map,
-    robot_map_from_dict,
-    skeleton_map_from_dict,
-)
+from retarget_core.config import choose_skeleton_map, load_skeleton_map, skeleton_map_from_dict
 from retarget_core.errors import RetargetConfigError
+from retarget_core.options import RetargetOptions
 from retarget_core.robot import RobotKinematics
+from retarget_core.robot_map import load_robot_map, robot_map_from_dict
 
 FAMILIES = ('asf_cmu_hdm05', 'bvh_bandai', 'bvh_cmu', 'c3d_segments')
 

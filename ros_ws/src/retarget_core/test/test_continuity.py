@@ -15,8 +15,9 @@ from retarget_streams import release_matches_push
 from scipy.spatial.transform import Rotation
 
 from mocap_bridge.readers import read_motion
-from retarget_core.config import RetargetOptions, choose_skeleton_map
+from retarget_core.config import choose_skeleton_map
 from retarget_core.errors import RetargetConfigError
+from retarget_core.options import RetargetOptions
 from retarget_core.poses import SegmentPoses, human_body_from_skeleton, segment_poses_from_motion
 from retarget_core.retarget import Retargeter
 from retarget_core.robot import RobotKinematics

@@ -1,5 +1,5 @@
 # Robot map of the Sarcos DB upper body (humanoid_description/urdf/db.urdf) for retarget_core.
-# Read and validated by retarget_core.config.load_robot_map; checked against the URDF by
+# Read and validated by retarget_core.robot_map.load_robot_map; checked against the URDF by
 # retarget_core.robot.RobotKinematics (joints, links, serial chains, orthogonal axes, and the
 # group formula against Pinocchio's forward kinematics). Angles in degrees.
 name: sarcos_db
