@@ -14,7 +14,8 @@ from .poses import (
     human_body_from_skeleton,
     segment_poses_from_motion,
 )
-from .retarget import Retargeter, RetargetResult, retarget_motion
+from .results import RetargetResult
+from .retarget import Retargeter, retarget_motion
 from .robot import RobotKinematics
 from .robot_map import RobotMap, load_robot_map
 from .streaming import RetargetFrame, StreamingRetargeter

@@ -19,13 +19,10 @@ A 3-DOF group's parent is its parent's *target*, not what the parent group outpu
 singular period: the groups do not depend on each other's singular-region treatment, and
 one lookahead buffer serves all of them.
 
-Step 2, per group over time (:meth:`Retargeter.solve`, :func:`solve_group`): each run of
-non-singular frames takes one solution track, the one closest to mid-range over the run
-(the two solutions only swap where a motion crosses the singularity, which happens inside a
-singular period, so within a run the tracks are A and B made continuous), the first run's
-2π offsets putting its first frame within π of mid-range; each singular period gets the
-interpolated, constrained solution and fixes the next run's offsets for continuity
-(:mod:`retarget_core.singular`). Joint limits are not applied.
+Step 2, per group over time (:meth:`Retargeter.solve`,
+:func:`retarget_core.tracks.solve_group`): each run of non-singular frames takes one solution
+track, each singular period the interpolated, constrained solution (:mod:`retarget_core.tracks`).
+Joint limits are not applied. The values computed are in :mod:`retarget_core.results`.
 
 Between the steps, source glitches of the 3-DOF groups' inputs (a segment flipping by more
 than 90° for a few frames and back) are found and bridged (:meth:`Retargeter.repair`,
@@ -51,14 +48,15 @@ from .calibration import Calibration, calibrate, human_reference_pose
 from .config import ROOT_ROLE, SkeletonMap
 from .elbow import hinge_angles, hinge_basis, hinge_rotations
 from .errors import RetargetConfigError, RetargetInputError
-from .euler import choose_track, continue_track, nearest, split_xyz, track_values, wrap
+from .euler import split_xyz
 from .glitch import Glitch, bridge, find_glitches, turn
 from .options import RetargetOptions
 from .poses import HumanBody, SegmentPoses
+from .results import RawFrames, RetargetResult
 from .robot import GroupKinematics, RobotKinematics
-from .singular import fill_period
 from .steps import limit_steps, step_bounds
 from .torso import triangle_frames
+from .tracks import solve_group
 
 if TYPE_CHECKING:
     from mocap_bridge.motion import Motion
@@ -72,105 +70,6 @@ _LOG = logging.getLogger(__name__)
 
 def _ints(values: list[int]) -> IntArray:
     return np.array(values, dtype=np.intp)
-
-
-@dataclass(frozen=True)
-class RawFrames:
-    """Per-frame quantities of a stretch of frames, before the tracks are chosen.
-
-    Attributes:
-        euler: ``(N, G3, 3)`` solution A of each 3-DOF group, in φ coordinates [rad].
-        hinge: ``(N, GH)`` hinge angles in [−π, π] [rad].
-        near: ``(N, G3)`` frames near each 3-DOF group's singularity.
-        eps: ``(N, G3)`` ±1, which singularity (meaningful where ``near``).
-        bones: ``(N, arms, bones, 3)`` unit human bone directions in the robot root frame.
-        slots: Per group (robot map order): ``(is_hinge, column in euler or hinge)``.
-        rot: ``(N, G3, 3, 3)`` each 3-DOF group's input rotation (canonical frame), the
-            matrix ``euler`` splits.
-    """
-
-    euler: FloatArray
-    hinge: FloatArray
-    near: BoolArray
-    eps: FloatArray
-    bones: FloatArray
-    slots: tuple[tuple[bool, int], ...]
-    rot: FloatArray
-
-    @property
-    def frames(self) -> int:
-        return int(self.bones.shape[0])
-
-    def group(self, index: int) -> tuple[FloatArray, BoolArray, FloatArray]:
-        """``(angles (N, k), near (N,), eps (N,))`` of group ``index``."""
-        is_hinge, k = self.slots[index]
-        n = self.frames
-        if is_hinge:
-            return self.hinge[:, k : k + 1], np.zeros(n, dtype=bool), np.ones(n)
-        return self.euler[:, k], self.near[:, k], self.eps[:, k]
-
-    def turns(self) -> tuple[FloatArray, FloatArray]:
-        """``(N, G3)``, ``(N, GH)``: how far each group's input turns into each frame [rad]
-        (the 3-DOF groups' rotation angle, the hinges' angle change; row 0: 0)."""
-        t3 = np.zeros(self.euler.shape[:2])
-        th = np.zeros(self.hinge.shape)
-        if self.frames > 1:
-            t3[1:] = turn(self.rot[:-1], self.rot[1:])
-            th[1:] = np.abs(wrap(np.diff(self.hinge, axis=0)))
-        return t3, th
-
-    def singular(self) -> BoolArray:
-        """``(N, G)`` the near marks of every group (False for hinges)."""
-        out = np.zeros((self.frames, len(self.slots)), dtype=bool)
-        for index, (is_hinge, k) in enumerate(self.slots):
-            if not is_hinge:
-                out[:, index] = self.near[:, k]
-        return out
-
-
-@dataclass(frozen=True)
-class RetargetResult:
-    """Robot joint angles of a trial, and the human reference data of the assessment.
-
-    Attributes:
-        names: Robot joint names, shape (J,).
-        q: ``(N, J)`` joint angles [rad], limits not applied (the human mapped to robot DOFs).
-        group_names: Joint group names, shape (G,).
-        singular: ``(N, G)`` frames inside a singular period of each group.
-        arm_sides: Arm names (e.g. ``left``, ``right``), shape (A,).
-        bone_dirs: ``(N, A, B, 3)`` unit directions of the human's arm bones (B = upper arm,
-            forearm, ...) in the robot root frame (calibrated: relative to the human pelvis).
-        limited: ``(N, G)`` frames whose angles the step bound changed
-            (:mod:`retarget_core.steps`).
-        glitches: The source glitches found (and repaired) in the groups' inputs
-            (:mod:`retarget_core.glitch`).
-    """
-
-    names: tuple[str, ...]
-    q: FloatArray
-    group_names: tuple[str, ...]
-    singular: BoolArray
-    arm_sides: tuple[str, ...]
-    bone_dirs: FloatArray
-    limited: BoolArray | None = None
-    glitches: tuple[Glitch, ...] = ()
-
-    @property
-    def treated(self) -> BoolArray:
-        """``(N, G)`` frames not the exact split: singular periods and limited steps."""
-        if self.limited is None:
-            return self.singular
-        return np.asarray(self.singular | self.limited)
-
-    @property
-    def human_upperarm_dir(self) -> FloatArray:
-        """``(N, A, 3)`` unit upper-arm directions of the human (robot root frame)."""
-        return self.bone_dirs[:, :, 0]
-
-    @property
-    def human_forearm_dir(self) -> FloatArray:
-        """``(N, A, 3)`` unit forearm directions of the human (robot root frame)."""
-        return self.bone_dirs[:, :, 1]
 
 
 @dataclass(frozen=True)
@@ -641,77 +540,6 @@ class Retargeter:
                 phi, limited[:, index] = limit_steps(phi, bound)
             q[:, grp.q_index] = phi * grp.signs
         return q, limited
-
-
-def segments_of(near: BoolArray, eps: FloatArray) -> list[tuple[int, int, bool, float]]:
-    """Maximal stretches ``(start, stop, singular, ε)`` of frames with the same mark."""
-    n = near.shape[0]
-    key = np.where(near, eps, 0.0)
-    cuts = np.flatnonzero(np.diff(key)) + 1
-    bounds = [0, *cuts.tolist(), n]
-    return [
-        (s, e, bool(near[s]), float(eps[s]))
-        for s, e in zip(bounds[:-1], bounds[1:], strict=True)
-        if e > s
-    ]
-
-
-def _window(start: int, stop: int, options: RetargetOptions) -> int:
-    """End of the frames a run starting at ``start`` (ending at ``stop``) is judged on."""
-    w = options.track_window
-    return stop if w is None else min(stop, start + w)
-
-
-def solve_group(
-    grp: GroupKinematics,
-    a: FloatArray,
-    near: BoolArray,
-    eps: FloatArray,
-    options: RetargetOptions,
-) -> FloatArray:
-    """One group's angles over a whole trial, in φ coordinates ``(N, k)`` [rad].
-
-    Args:
-        grp: The group.
-        a: ``(N, k)`` raw angles (:meth:`RawFrames.group`).
-        near: ``(N,)`` singular marks.
-        eps: ``(N,)`` which singularity.
-        options: Threshold and middle-angle rule.
-    """
-    n = a.shape[0]
-    if grp.spec.is_hinge:
-        return continue_track(nearest(a[0], grp.mid), a)
-    out = np.empty((n, 3))
-    pending: tuple[int, FloatArray] | None = None
-    parts = segments_of(near, eps)
-    for k, (s, e, singular, side) in enumerate(parts):
-        if not singular:
-            if pending is not None:
-                track, start = pending
-            else:
-                track = choose_track(a[s : _window(s, e, options)], grp.mid, grp.half)
-                start = nearest(track_values(a[s], track), grp.mid)
-            out[s:e] = continue_track(start, track_values(a[s:e], track))
-            pending = None
-            continue
-        prev = out[s - 1] if s > 0 else None
-        nxt = None
-        if k + 1 < len(parts) and not parts[k + 1][2]:
-            stop = parts[k + 1][1]
-            track = choose_track(a[e : _window(e, stop, options)], grp.mid, grp.half)
-            nxt = track_values(a[e], track)
-        out[s:e], start_next = fill_period(
-            a[s:e],
-            side,
-            prev,
-            nxt,
-            grp.mid,
-            grp.half,
-            options.singular_threshold,
-            options.singular_middle,
-        )
-        pending = (track, start_next) if nxt is not None and start_next is not None else None
-    return out
 
 
 def retarget_motion(

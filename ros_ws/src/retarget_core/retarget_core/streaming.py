@@ -3,7 +3,7 @@
 :class:`StreamingRetargeter` computes each pushed frame's per-frame quantities at once
 (:meth:`Retargeter.raw`) and emits frame ``i`` when frame ``i + L`` has been pushed (``L`` the
 lookahead), or at :meth:`~StreamingRetargeter.flush`. The decisions are the batch's
-(:func:`retarget_core.retarget.solve_group`), taken on what the buffer shows:
+(:func:`retarget_core.tracks.solve_group`), taken on what the buffer shows:
 
 * a run's solution track is chosen on its frames in the buffer when its first frame is
   emitted (at most ``options.track_window`` of them), and its 2π offsets as in the batch;
@@ -65,7 +65,8 @@ from .euler import choose_track, nearest, split_xyz, sum_or_difference, track_va
 from .glitch import Glitch, GlitchWatch, bridge, turn
 from .options import RetargetOptions
 from .poses import SegmentPoses
-from .retarget import RawFrames, Retargeter
+from .results import RawFrames
+from .retarget import Retargeter
 from .robot import GroupKinematics
 from .singular import causal_frame, causal_start, fill_period, next_start
 from .steps import backward, step_bounds

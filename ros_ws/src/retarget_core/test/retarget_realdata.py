@@ -12,7 +12,8 @@ from mocap_bridge.motion import Motion
 from mocap_bridge.readers import read_motion
 from retarget_core.config import choose_skeleton_map
 from retarget_core.poses import human_body_from_skeleton, segment_poses_from_motion
-from retarget_core.retarget import RawFrames, Retargeter, RetargetResult
+from retarget_core.results import RawFrames, RetargetResult
+from retarget_core.retarget import Retargeter
 from retarget_core.robot import RobotKinematics
 
 __all__ = ['BANDAI', 'CMU_BVH', 'FAMILIES', 'Trial', 'family_files', 'trials']

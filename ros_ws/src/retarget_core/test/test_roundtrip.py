@@ -18,7 +18,8 @@ from scipy.spatial.transform import Rotation
 from retarget_core.config import skeleton_map_from_dict
 from retarget_core.euler import wrap
 from retarget_core.poses import SegmentPoses
-from retarget_core.retarget import Retargeter, RetargetResult
+from retarget_core.results import RetargetResult
+from retarget_core.retarget import Retargeter
 from retarget_core.robot import RobotKinematics
 from retarget_core.streaming import StreamingRetargeter
 

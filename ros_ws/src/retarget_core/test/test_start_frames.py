@@ -11,7 +11,8 @@ from retarget_roundtrip import fake_human, robot_motion
 
 from retarget_core.euler import wrap
 from retarget_core.poses import segment_poses_from_motion
-from retarget_core.retarget import Retargeter, RetargetResult
+from retarget_core.results import RetargetResult
+from retarget_core.retarget import Retargeter
 from retarget_core.robot import RobotKinematics
 
 STARTS = (10, 37)
