@@ -9,7 +9,7 @@ BUILT := ros_ws/install/.built
 PKG_SOURCES := $(shell find ros_ws/src -name package.xml -o -name setup.py -o -name setup.cfg \
 	-o -path '*/config/*' -o -path '*/launch/*' -o -path '*/resource/*' 2>/dev/null)
 CORE_MODULES = $(shell find ros_ws/src/*/* -maxdepth 2 -name '*.py' ! -name '*_node.py' \
-	! -name 'ros_*.py' ! -name '*.launch.py' ! -name 'setup.py' ! -path '*/test/*')
+	! -name 'ros_*.py' ! -path '*/ros_io/*' ! -name '*.launch.py' ! -name 'setup.py' ! -path '*/test/*')
 PYTEST_ARGS ?=
 ENV := source scripts/env.sh &&
 

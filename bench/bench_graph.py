@@ -80,7 +80,8 @@ from typing import Any
 
 import numpy as np
 
-from mocap_bridge.graph import NodeProcess, child_env
+from puppet_graph import topics
+from puppet_graph.processes import NodeProcess, child_env
 
 ROOT = Path(__file__).resolve().parents[1]
 BENCH = Path(__file__).resolve().parent
@@ -88,14 +89,14 @@ BENCH = Path(__file__).resolve().parent
 TRIAL = ROOT / 'data/mocap/hdm05/amc/throwBasketball/HDM_tr_throwBasketball_012_120.amc'
 RATE_HZ = 120.0
 FAST_RATE_HZ = 1000.0
-HUMAN = 'human/joint_states'
-COMMAND = 'limits/velocity/joint_states'
-ROBOT = 'db/joint_states'
+HUMAN = topics.HUMAN_JOINT_STATES
+COMMAND = topics.ROBOT_COMMAND
+ROBOT = topics.ROBOT_STATE
 #: (stage, input topic, output topic), source to robot.
 HOPS = (
-    ('ik_mapper', HUMAN, 'retarget/joint_states'),
-    ('joint_limit_scaler', 'retarget/joint_states', 'limits/position/joint_states'),
-    ('velocity_limiter', 'limits/position/joint_states', COMMAND),
+    ('ik_mapper', HUMAN, topics.RETARGETED),
+    ('joint_limit_scaler', topics.RETARGETED, topics.POSITION_LIMITED),
+    ('velocity_limiter', topics.POSITION_LIMITED, COMMAND),
     ('db_sim', COMMAND, ROBOT),
 )
 RELAYS = 4
@@ -149,10 +150,10 @@ def source_main(argv: Sequence[str]) -> int:
     from sensor_msgs.msg import JointState
     from std_msgs.msg import String
 
-    from mocap_bridge import ros_io
     from mocap_bridge.readers import read_motion
-    from mocap_bridge.trial import TrialEvent, description_digest
     from mocap_bridge.urdf import skeleton_to_urdf
+    from puppet_graph import ros_io
+    from puppet_graph.trial import TrialEvent, description_digest
 
     parser = argparse.ArgumentParser(prog='bench_graph.py --source')
     parser.add_argument('--source', type=Path, required=True, help='motion file')
@@ -175,9 +176,9 @@ def source_main(argv: Sequence[str]) -> int:
 
     rclpy.init(args=list(argv))
     node = rclpy.create_node('bench_source')
-    joint_pub = node.create_publisher(JointState, ros_io.HUMAN_JOINT_STATES, ros_io.STREAM_QOS)
-    event_pub = node.create_publisher(String, ros_io.TRIAL_EVENTS, ros_io.EVENT_QOS)
-    description_pub = node.create_publisher(String, ros_io.HUMAN_DESCRIPTION, ros_io.LATCHED_QOS)
+    joint_pub = node.create_publisher(JointState, topics.HUMAN_JOINT_STATES, ros_io.STREAM_QOS)
+    event_pub = node.create_publisher(String, topics.TRIAL_EVENTS, ros_io.EVENT_QOS)
+    description_pub = node.create_publisher(String, topics.HUMAN_DESCRIPTION, ros_io.LATCHED_QOS)
     description_pub.publish(String(data=urdf))
 
     def wait(pubs: list[Any], count: int) -> None:
@@ -336,7 +337,7 @@ class Probe:
     def __init__(self, node: Any, topics: Sequence[str]) -> None:
         from sensor_msgs.msg import JointState
 
-        from mocap_bridge import ros_io
+        from puppet_graph import ros_io
 
         self.arrivals: dict[str, dict[int, int]] = {topic: {} for topic in topics}
         self.subscriptions = []
@@ -618,7 +619,7 @@ def play_chain(
 ) -> tuple[Played, Played | None]:
     """Start a chain of processes, wait for its endpoints, play a trial at 120 Hz then one at
     1 kHz (``seconds`` long each; none at 1 kHz if 0) through it, stop it."""
-    from mocap_bridge import ros_io
+    from puppet_graph import ros_io
 
     fast = None
     try:
@@ -651,7 +652,7 @@ def run_graph(
 ) -> tuple[Played, Played | None]:
     """The graph in live mode, each node with its parameter file (and ``budget_s`` as every
     buffering stage's ``latency_budget_s``); a trial at 120 Hz, one at 1 kHz."""
-    from mocap_bridge import latency_budget
+    from puppet_graph import latency_budget
     from tracking_learner import graph_spec
 
     specs = [

@@ -36,7 +36,13 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-for _pkg in ('limit_filters', 'humanoid_description', 'mocap_bridge', 'retarget_core'):
+for _pkg in (
+    'limit_filters',
+    'humanoid_description',
+    'mocap_bridge',
+    'puppet_graph',
+    'retarget_core',
+):
     _path = str(ROOT / 'ros_ws' / 'src' / _pkg)
     if _path not in sys.path:
         sys.path.insert(0, _path)

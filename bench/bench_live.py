@@ -8,7 +8,7 @@ carries, both at the same stamp: a lag counts as error.
 * ``fidelity_vs_budget``: budget [ms] → RMS [rad] of the three streaming stages chained
   (``StreamingRetargeter`` → ``StreamingJointLimitScaler`` → ``StreamingVelocityLimiter``,
   the cores the nodes run, each with its share of the budget by
-  :func:`mocap_bridge.latency_budget.split_budget`).
+  :func:`puppet_graph.latency_budget.split_budget`).
 * ``ruckig_fidelity_rms_rad``: the peer a MoveIt Servo user would have — the retargeted
   angles clipped into the position limits, then Ruckig (``ruckig`` from PyPI) tracking each
   new frame as its target, with the same velocity and acceleration limits, one control
@@ -23,7 +23,7 @@ carries, both at the same stamp: a lag counts as error.
 
 Run alone: ``python bench/bench_live.py [--no-graph] [--splits BUDGET_S] [--decompose
 BUDGET_S]`` (``--splits``: the RMS of other splits of one budget at 120 Hz, the measurement
-behind the rule in :mod:`mocap_bridge.latency_budget`; ``--decompose``: each stage's share of
+behind the rule in :mod:`puppet_graph.latency_budget`; ``--decompose``: each stage's share of
 the distance, and the bound no causal chain with that lookahead beats, :func:`decompose`).
 """
 
@@ -176,7 +176,7 @@ def rms(errors: Sequence[np.ndarray]) -> float:
 
 def chain_at(budget_s: float) -> list[np.ndarray]:
     """Every trial's commands from the streaming chain at ``budget_s`` split by the rule."""
-    from mocap_bridge.latency_budget import split_budget
+    from puppet_graph.latency_budget import split_budget
 
     return [stream_chain(t, split_budget(budget_s, t.rate_hz)) for t in trials()]
 
@@ -216,7 +216,7 @@ def live_latency_ms(budget_s: float, seconds: float = 20.0, rounds: int = 3) -> 
 
 def bench_live(graph: bool = True) -> dict[str, object]:
     """The module's figures (``graph=False``: without the live graph's latency)."""
-    from mocap_bridge.latency_budget import PROFILES
+    from puppet_graph.latency_budget import PROFILES
 
     live = chain_at(PROFILES['live'])
     live_rms = rms([q - t.offline for q, t in zip(live, trials(), strict=True)])
@@ -261,7 +261,7 @@ def decompose(budget_s: float, stride: int = 10) -> None:
     from limit_filters.limits import ScalerOptions
     from limit_filters.streaming import StreamingJointLimitScaler, StreamingVelocityLimiter
     from limit_filters.velocity_limiting import limit_trajectory_velocity
-    from mocap_bridge.latency_budget import split_budget
+    from puppet_graph.latency_budget import split_budget
 
     def run(stage: Any, q: np.ndarray) -> np.ndarray:
         out = [f.q for i, row in enumerate(q) for f in stage.push(i, row)]

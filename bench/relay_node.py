@@ -2,7 +2,7 @@
 
 Each received ``sensor_msgs/JointState`` is republished as it is (stamp, names, values), with
 the graph's stream QoS on both ends and the graph's own node plumbing
-(:func:`mocap_bridge.ros_io.run`: the same executor loop as every stage), so a chain of these
+(:func:`puppet_graph.ros_io.run`: the same executor loop as every stage), so a chain of these
 is the baseline the stages' added latency is compared with. Run as a plain script, topics
 remapped: ``python bench/relay_node.py --ros-args -r __node:=relay1
 -r relay/in:=human/joint_states -r relay/out:=bench/relay1/joint_states``.
@@ -15,7 +15,7 @@ import sys
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from mocap_bridge import ros_io
+from puppet_graph import ros_io
 
 
 class RelayNode(Node):

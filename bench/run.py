@@ -77,8 +77,8 @@ def replay_timing(files: list[Path], repeats: int = 5) -> tuple[float, float]:
     from sensor_msgs.msg import JointState
     from std_msgs.msg import String
 
-    from mocap_bridge import ros_io
-    from mocap_bridge.graph import NodeProcess, child_env, wait_until
+    from puppet_graph import ros_io, topics
+    from puppet_graph.processes import NodeProcess, child_env, wait_until
 
     p50s: list[float] = []
     p99s: list[float] = []
@@ -92,9 +92,9 @@ def replay_timing(files: list[Path], repeats: int = 5) -> tuple[float, float]:
         stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
         arrivals.append((now - stamp) * 1e-6)
 
-    node.create_subscription(JointState, ros_io.HUMAN_JOINT_STATES, received, ros_io.STREAM_QOS)
-    node.create_subscription(String, ros_io.TRIAL_EVENTS, lambda _: None, ros_io.EVENT_QOS)
-    node.create_subscription(String, ros_io.HUMAN_DESCRIPTION, lambda _: None, ros_io.LATCHED_QOS)
+    node.create_subscription(JointState, topics.HUMAN_JOINT_STATES, received, ros_io.STREAM_QOS)
+    node.create_subscription(String, topics.TRIAL_EVENTS, lambda _: None, ros_io.EVENT_QOS)
+    node.create_subscription(String, topics.HUMAN_DESCRIPTION, lambda _: None, ros_io.LATCHED_QOS)
     try:
         for _ in range(repeats):
             errors: list[float] = []

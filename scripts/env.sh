@@ -13,7 +13,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST
 export ROS_LOG_DIR="${ROS_LOG_DIR:-$_root/log/ros}"
 export PUPPET_ROOT="$_root"
 # the project's Fast DDS profiles: faster discovery announcements and heartbeats
-export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$_root/ros_ws/src/mocap_bridge/config/fastdds_profiles.xml}"
+export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$_root/ros_ws/src/puppet_graph/config/fastdds_profiles.xml}"
 # offscreen MuJoCo rendering on the CPU (the report's filmstrip)
 export MUJOCO_GL="${MUJOCO_GL:-osmesa}" PYOPENGL_PLATFORM="${PYOPENGL_PLATFORM:-osmesa}"
 mkdir -p "$ROS_LOG_DIR"

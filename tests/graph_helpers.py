@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 from sensor_msgs.msg import JointState
 
-from mocap_bridge import ros_io
+from puppet_graph import ros_io
 
 
 def joint_state(stamp: int, names: Sequence[str], q: Sequence[float]) -> JointState:

@@ -22,8 +22,8 @@ from graph_helpers import joint_state
 from sensor_msgs.msg import JointState
 
 from humanoid_description.limits import load_limits
-from mocap_bridge import ros_io
-from mocap_bridge.graph import NodeProcess, child_env
+from puppet_graph import ros_io
+from puppet_graph.processes import NodeProcess, child_env
 
 RATE = 120.0
 FRAMES = 240  # before and after the silence, 120 each

@@ -24,9 +24,9 @@ import numpy as np
 import pytest
 from graph_helpers import one_line
 
-from mocap_bridge import ros_io
-from mocap_bridge.graph import child_env
-from mocap_bridge.joint_stream import Dropped, JointFrameChecker
+from puppet_graph import ros_io
+from puppet_graph.joint_stream import Dropped, JointFrameChecker
+from puppet_graph.processes import child_env
 
 ROOT = Path(__file__).resolve().parents[1]
 AMC = ROOT / 'data/mocap/hdm05/amc/rotateArmsBothBackward1Reps'
@@ -36,7 +36,7 @@ BAG = ROOT / 'bags/reference/HDM_bd_rotateArmsBothBackward1Reps_001_120_iter0'
 #: node → (module with main, required parameters, a float parameter, a value out of its range)
 NODES: dict[str, tuple[str, dict[str, str], str, str]] = {
     'replay': ('mocap_bridge.replay_node', {'file': str(AMC)}, 'rate_scale', '-1.0'),
-    'record': ('mocap_bridge.record_node', {}, 'flush_period_s', '0.0'),
+    'record': ('puppet_graph.record_node', {}, 'flush_period_s', '0.0'),
     'bag_replay': ('mocap_bridge.bag_replay_node', {'bag': str(BAG)}, 'rate_scale', '0.0'),
     'ik_mapper': ('retarget_core.ik_mapper_node', {}, 'rate_hz', '0.0'),
     'joint_limit_scaler': ('limit_filters.joint_limit_scaler_node', {}, 'margin', '-1.0'),

@@ -22,10 +22,10 @@ from humanoid_description.limits import load_limits
 from limit_filters.joint_limit_scaling import scale_trajectory
 from limit_filters.limits import ScalerOptions, VelocityOptions, load_robot_limits
 from limit_filters.velocity_limiting import limit_trajectory_velocity
-from mocap_bridge import ros_io
-from mocap_bridge.bag import bag_closed, read_bag
-from mocap_bridge.graph import NodeProcess, child_env, wait_until
 from mocap_bridge.readers import read_motion
+from puppet_graph import ros_io
+from puppet_graph.bag import bag_closed, read_bag
+from puppet_graph.processes import NodeProcess, child_env, wait_until
 from retarget_core.retarget import retarget_motion
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -57,7 +57,7 @@ def run_graph(tmp_path: Path, domain: int, lookahead_s: float) -> Path:
     stage = {'lookahead_s': lookahead_s}
     nodes = [
         NodeProcess(
-            'mocap_bridge',
+            'puppet_graph',
             'record',
             log_dir=logs,
             env=env,

@@ -20,8 +20,8 @@ from rosbags.typesys import Stores, get_typestore
 
 from humanoid_description.limits import load_limits
 from humanoid_description.robot_yaml import load_robot_config
-from mocap_bridge.bag import read_bag
 from mocap_bridge.readers import read_motion
+from puppet_graph.bag import read_bag
 from tracking_learner.assessment import rms_error
 from tracking_learner.ros_orchestrator import main as run_trials
 

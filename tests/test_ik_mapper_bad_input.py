@@ -16,11 +16,11 @@ from graph_helpers import joint_state
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from mocap_bridge import ros_io
-from mocap_bridge.graph import NodeProcess, child_env
 from mocap_bridge.readers import read_motion
-from mocap_bridge.trial import TrialEvent, description_digest
 from mocap_bridge.urdf import skeleton_to_urdf
+from puppet_graph import ros_io, topics
+from puppet_graph.processes import NodeProcess, child_env
+from puppet_graph.trial import TrialEvent, description_digest
 from retarget_core.retarget import retarget_motion
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -43,9 +43,9 @@ def test_ik_mapper_waits_drops_and_never_crashes(tmp_path: Path, ros_domain: int
     robot_urdf: list[str] = []
     try:
         node = rclpy.create_node('ik_bad_input_source')
-        joints = node.create_publisher(JointState, ros_io.HUMAN_JOINT_STATES, ros_io.STREAM_QOS)
-        events = node.create_publisher(String, ros_io.TRIAL_EVENTS, ros_io.EVENT_QOS)
-        description = node.create_publisher(String, ros_io.HUMAN_DESCRIPTION, ros_io.LATCHED_QOS)
+        joints = node.create_publisher(JointState, topics.HUMAN_JOINT_STATES, ros_io.STREAM_QOS)
+        events = node.create_publisher(String, topics.TRIAL_EVENTS, ros_io.EVENT_QOS)
+        description = node.create_publisher(String, topics.HUMAN_DESCRIPTION, ros_io.LATCHED_QOS)
         node.create_subscription(
             JointState, 'retarget/joint_states', received.append, ros_io.STREAM_QOS
         )
@@ -55,9 +55,9 @@ def test_ik_mapper_waits_drops_and_never_crashes(tmp_path: Path, ros_domain: int
         ros_io.wait_for_graph(
             node,
             {
-                ros_io.HUMAN_JOINT_STATES: (1, 1),
-                ros_io.TRIAL_EVENTS: (1, 1),
-                ros_io.HUMAN_DESCRIPTION: (1, 1),
+                topics.HUMAN_JOINT_STATES: (1, 1),
+                topics.TRIAL_EVENTS: (1, 1),
+                topics.HUMAN_DESCRIPTION: (1, 1),
                 'retarget/joint_states': (1, 1),
             },
             timeout=30.0,

@@ -17,8 +17,8 @@ from limit_filters.errors import LimitFiltersError
 from limit_filters.joint_limit_scaler_node import ScalerParams
 from limit_filters.limits import lookahead_frames
 from limit_filters.velocity_limiter_node import VelocityParams
-from mocap_bridge import latency_budget
-from mocap_bridge.latency_budget import PROFILES, STAGES, split_budget
+from puppet_graph import latency_budget
+from puppet_graph.latency_budget import PROFILES, STAGES, split_budget
 from retarget_core.errors import RetargetConfigError
 from retarget_core.ik_mapper_node import IkParams
 from tracking_learner import ros_orchestrator

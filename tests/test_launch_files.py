@@ -30,7 +30,7 @@ import pytest
 import yaml
 from ament_index_python.packages import get_package_share_directory
 
-from mocap_bridge.graph import NodeProcessError, executable
+from puppet_graph.processes import NodeProcessError, executable
 from tracking_learner import graph_spec
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -49,7 +49,7 @@ GRAPH = {
 OPTIONS = {
     'replay': ('mocap_bridge.replay', 'ReplayOptions'),
     'bag_replay': ('mocap_bridge.bag_replay_node', 'BagReplayOptions'),
-    'record': ('mocap_bridge.recording', 'RecordOptions'),
+    'record': ('puppet_graph.recording', 'RecordOptions'),
     'ik_mapper': ('retarget_core.ik_mapper_node', 'IkParams'),
     'joint_limit_scaler': ('limit_filters.joint_limit_scaler_node', 'ScalerParams'),
     'velocity_limiter': ('limit_filters.velocity_limiter_node', 'VelocityParams'),
@@ -575,7 +575,7 @@ def test_puppet_refuses_bad_arguments(given: dict[str, str]) -> None:
 @pytest.mark.usefixtures('launch_api')
 @pytest.mark.parametrize(('mode', 'profile'), [('lockstep', 'fidelity'), ('live', 'live')])
 def test_puppet_is_the_graph_run_trials_starts(tmp_path: Path, mode: str, profile: str) -> None:
-    from mocap_bridge.latency_budget import PROFILES
+    from puppet_graph.latency_budget import PROFILES
     from tracking_learner.ros_orchestrator import Orchestrator, RunOptions
 
     options = RunOptions((), 0, tmp_path, mode, latency_budget_s=PROFILES[profile])

@@ -8,8 +8,8 @@ every frame at a default-QoS reader.
   run, the learner learned from every frame of both plays and the second play tracks better.
   That reader gets *every* frame of ``retarget/joint_states``, ``limits/*/joint_states`` and
   ``db/joint_states`` the bags hold: the stages pace their end-of-trial flushes
-  (:class:`mocap_bridge.ros_io.StageNode`), and the recorder keeps a trial's bag open for
-  its late frames after the next trial's start (:mod:`mocap_bridge.recording`). The
+  (:class:`puppet_graph.ros_io.StageNode`), and the recorder keeps a trial's bag open for
+  its late frames after the next trial's start (:mod:`puppet_graph.recording`). The
   latency of the frames the lookahead releases (not the flushed tail) is within the budget
   plus 50 ms at the median (bag receive times of one stamp, performer frame → robot
   command).
@@ -37,10 +37,10 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 
-from mocap_bridge import latency_budget, ros_io
-from mocap_bridge.bag import open_bag
-from mocap_bridge.graph import child_env, executable
-from mocap_bridge.trial import TrialEvent
+from puppet_graph import latency_budget, ros_io
+from puppet_graph.bag import open_bag
+from puppet_graph.processes import child_env, executable
+from puppet_graph.trial import TrialEvent
 
 ROOT = Path(__file__).resolve().parents[1]
 HDM05 = ROOT / 'data/mocap/hdm05/amc'

@@ -23,8 +23,8 @@ from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import DescribeParameters, ListParameters, SetParameters
 from rclpy.executors import SingleThreadedExecutor
 
-from mocap_bridge.graph import NodeProcess, child_env
-from mocap_bridge.param_docs import field_docs, field_unit
+from puppet_graph.param_docs import field_docs, field_unit
+from puppet_graph.processes import NodeProcess, child_env
 
 ROOT = Path(__file__).resolve().parents[1]
 BAG = ROOT / 'bags/reference/HDM_bd_rotateArmsBothBackward1Reps_001_120_iter0'
@@ -33,7 +33,7 @@ RCLPY_OWN = {'use_sim_time', 'start_type_description_service'}
 #: node → (package, parameters it needs to start and stay up, a float parameter to set)
 NODES: dict[str, tuple[str, dict[str, object], str]] = {
     'replay': ('mocap_bridge', {'serve': True}, 'rate_scale'),
-    'record': ('mocap_bridge', {}, 'flush_period_s'),
+    'record': ('puppet_graph', {}, 'flush_period_s'),
     'bag_replay': ('mocap_bridge', {'bag': str(BAG), 'start_delay': 120.0}, 'rate_scale'),
     'ik_mapper': ('retarget_core', {}, 'rate_hz'),
     'joint_limit_scaler': ('limit_filters', {}, 'margin'),

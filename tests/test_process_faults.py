@@ -52,11 +52,11 @@ from db_sim_robot.safety import CommandGuard
 from db_sim_robot.simulation import DBSimulation
 from humanoid_description.files import description_path
 from humanoid_description.limits import LimitArrays, limit_arrays, load_limits
-from mocap_bridge import ros_io
-from mocap_bridge.bag import bag_closed, read_bag
-from mocap_bridge.graph import NodeProcess, child_env
 from mocap_bridge.readers import read_motion
-from mocap_bridge.trial import TrialEvent, TrialRequest
+from puppet_graph import ros_io, topics
+from puppet_graph.bag import bag_closed, read_bag
+from puppet_graph.processes import NodeProcess, child_env
+from puppet_graph.trial import TrialEvent, TrialRequest
 from tracking_learner import graph_spec
 from tracking_learner.ros_orchestrator import (
     Orchestrator,
@@ -118,7 +118,7 @@ class Graph:
         self.executor = SingleThreadedExecutor()
         for topic in watch:
             self.probe.create_subscription(
-                String if topic == ros_io.TRIAL_EVENTS else JointState,
+                String if topic == topics.TRIAL_EVENTS else JointState,
                 topic,
                 lambda m, t=topic: self._received(t, m),
                 ros_io.STREAM_QOS,
@@ -127,7 +127,7 @@ class Graph:
 
     def _received(self, topic: str, msg: Any) -> None:
         self.received[topic].append((time.monotonic(), msg))
-        if topic == ros_io.TRIAL_EVENTS:
+        if topic == topics.TRIAL_EVENTS:
             self.events.append(TrialEvent.from_json(msg.data))
 
     def add(self, node: NodeProcess) -> NodeProcess:
@@ -281,8 +281,8 @@ def run_trials_graph(
     for topic in watch:
         pubs, subs = endpoints[topic]
         endpoints[topic] = (pubs, subs + 1)
-    endpoints[ros_io.TRIAL_REQUESTS] = (1, 1)  # the probe → replay
-    endpoints[ros_io.TRIAL_REQUEST_STATUS] = (1, 1)  # and back
+    endpoints[topics.TRIAL_REQUESTS] = (1, 1)  # the probe → replay
+    endpoints[topics.TRIAL_REQUEST_STATUS] = (1, 1)  # and back
     return orchestrator.nodes, endpoints
 
 
@@ -404,7 +404,7 @@ def test_a_killed_stage_is_restarted_and_the_robot_holds_meanwhile(
 def test_a_killed_simulator_is_restarted_and_the_next_trial_runs_inside_the_limits(
     tmp_path: Path, ros_domain: int
 ) -> None:
-    watch = ['db/joint_states', COMMANDS, ros_io.TRIAL_EVENTS]
+    watch = ['db/joint_states', COMMANDS, topics.TRIAL_EVENTS]
     nodes, endpoints = run_trials_graph(tmp_path, ros_domain, watch)
     bags = tmp_path / 'bags'
     urdfs: list[str] = []
@@ -510,7 +510,7 @@ def db_sim_params() -> DBSimParams:
 
 
 def test_a_killed_learner_does_not_stall_the_robot(tmp_path: Path, ros_domain: int) -> None:
-    watch = ['db/joint_states', COMMANDS, ros_io.TRIAL_EVENTS]
+    watch = ['db/joint_states', COMMANDS, topics.TRIAL_EVENTS]
     nodes, endpoints = run_trials_graph(tmp_path, ros_domain, watch)
     bags = tmp_path / 'bags'
     with running(nodes, ros_domain, watch, endpoints) as graph:

@@ -30,10 +30,10 @@ from typing import Any
 
 import pytest
 
-from mocap_bridge.bag import BagWriter, read_bag
-from mocap_bridge.graph import NodeProcess, child_env, executable, group_members
-from mocap_bridge.recording import RecordOptions, TrialRecorder
-from mocap_bridge.trial import TrialEvent
+from puppet_graph.bag import BagWriter, read_bag
+from puppet_graph.processes import NodeProcess, child_env, executable, group_members
+from puppet_graph.recording import RecordOptions, TrialRecorder
+from puppet_graph.trial import TrialEvent
 from tracking_learner import graph_spec
 from tracking_learner.ros_orchestrator import (
     GraphFailed,
@@ -175,7 +175,7 @@ def test_a_graph_already_running_on_the_domain_is_refused(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], ros_domain: int
 ) -> None:
     orphan = NodeProcess(
-        'mocap_bridge',
+        'puppet_graph',
         'record',
         log_dir=tmp_path / 'orphan',
         env=child_env(ros_domain),

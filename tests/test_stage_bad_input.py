@@ -24,9 +24,9 @@ from std_msgs.msg import String
 
 from humanoid_description.files import description_path
 from humanoid_description.limits import load_limits
-from mocap_bridge import ros_io
-from mocap_bridge.graph import NodeProcess, child_env
-from mocap_bridge.trial import TrialEvent
+from puppet_graph import ros_io, topics
+from puppet_graph.processes import NodeProcess, child_env
+from puppet_graph.trial import TrialEvent
 
 RATE = 120.0
 
@@ -48,7 +48,7 @@ def test_bad_frames_are_dropped_and_limits_hold(tmp_path: Path, ros_domain: int)
     try:
         node = rclpy.create_node('bad_input_source')
         pub = node.create_publisher(JointState, 'retarget/joint_states', ros_io.STREAM_QOS)
-        events = node.create_publisher(String, ros_io.TRIAL_EVENTS, ros_io.EVENT_QOS)
+        events = node.create_publisher(String, topics.TRIAL_EVENTS, ros_io.EVENT_QOS)
         node.create_subscription(
             JointState, 'limits/velocity/joint_states', received.append, ros_io.STREAM_QOS
         )
@@ -58,7 +58,7 @@ def test_bad_frames_are_dropped_and_limits_hold(tmp_path: Path, ros_domain: int)
                 'retarget/joint_states': (1, 1),
                 'limits/position/joint_states': (1, 1),
                 'limits/velocity/joint_states': (1, 1),
-                ros_io.TRIAL_EVENTS: (1, 2),
+                topics.TRIAL_EVENTS: (1, 2),
             },
             timeout=30.0,
         )
@@ -152,7 +152,7 @@ NEEDS_LIMIT = "joint 'L_EB': a revolute joint needs <limit>"
         ('tracking_learner', 'learner', 'gain:=2.5', 'gain: expected 0 < gain < 2'),
         ('tracking_learner', 'learner', 'lowpas_hz:=5.0', 'unknown parameter(s) lowpas_hz'),
         ('limit_filters', 'velocity_limiter', 'lookahead:=0.1', 'unknown parameter(s) lookahead'),
-        ('mocap_bridge', 'record', 'output:=x', 'unknown parameter(s) output'),
+        ('puppet_graph', 'record', 'output:=x', 'unknown parameter(s) output'),
         # a robot description with a limit missing: the DB's URDF, L_EB's <limit> removed
         ('limit_filters', 'joint_limit_scaler', 'robot_description_file:=NO_LIMIT', NEEDS_LIMIT),
         ('limit_filters', 'velocity_limiter', 'robot_description_file:=NO_LIMIT', NEEDS_LIMIT),

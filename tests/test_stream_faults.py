@@ -35,11 +35,11 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from humanoid_description.limits import load_limits
-from mocap_bridge import ros_io
-from mocap_bridge.graph import NodeProcess, child_env
 from mocap_bridge.readers import read_motion
-from mocap_bridge.trial import TrialEvent, description_digest
 from mocap_bridge.urdf import skeleton_to_urdf
+from puppet_graph import ros_io, topics
+from puppet_graph.processes import NodeProcess, child_env
+from puppet_graph.trial import TrialEvent, description_digest
 from tracking_learner import graph_spec
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -144,9 +144,9 @@ def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int
     stop = threading.Event()
     try:
         src = rclpy.create_node('fault_source')
-        joints = src.create_publisher(JointState, ros_io.HUMAN_JOINT_STATES, ros_io.STREAM_QOS)
-        events = src.create_publisher(String, ros_io.TRIAL_EVENTS, ros_io.EVENT_QOS)
-        description = src.create_publisher(String, ros_io.HUMAN_DESCRIPTION, ros_io.LATCHED_QOS)
+        joints = src.create_publisher(JointState, topics.HUMAN_JOINT_STATES, ros_io.STREAM_QOS)
+        events = src.create_publisher(String, topics.TRIAL_EVENTS, ros_io.EVENT_QOS)
+        description = src.create_publisher(String, topics.HUMAN_DESCRIPTION, ros_io.LATCHED_QOS)
         # what reaches the simulator is taken by a node of its own, spun by its own thread:
         # a source blocked by the graph's backpressure must not stop the graph's last reader
         # (its queue would fill and push back up to the source: a deadlock)
@@ -185,12 +185,12 @@ def run_faults(tmp_path: Path, domain: int, frames: int, rate: float, burst: int
         ros_io.wait_for_graph(
             src,
             {
-                ros_io.HUMAN_JOINT_STATES: (1, 1),
+                topics.HUMAN_JOINT_STATES: (1, 1),
                 'retarget/joint_states': (1, 1),
                 'limits/position/joint_states': (1, 1),
                 'limits/velocity/joint_states': (1, 2),
                 'db/joint_states': (1, 1),
-                ros_io.TRIAL_EVENTS: (1, 4),
+                topics.TRIAL_EVENTS: (1, 4),
             },
             timeout=30.0,
             settle=2.0,

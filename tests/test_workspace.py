@@ -16,6 +16,7 @@ ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / 'ros_ws' / 'src'
 INSTALL = ROOT / 'ros_ws' / 'install'
 PACKAGES = [
+    'puppet_graph',
     'mocap_bridge',
     'humanoid_description',
     'retarget_core',

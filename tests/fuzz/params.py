@@ -31,8 +31,8 @@ from .outcome import ROOT, Invocation
 
 #: node -> package (the config file is ros_ws/src/<package>/config/<node>.yaml)
 NODES = {
-    'replay': 'mocap_bridge',
-    'record': 'mocap_bridge',
+    'replay': 'puppet_graph',
+    'record': 'puppet_graph',
     'bag_replay': 'mocap_bridge',
     'ik_mapper': 'retarget_core',
     'joint_limit_scaler': 'limit_filters',

@@ -13,7 +13,7 @@
        requirements.txt. -->
   <exec_depend>python3-mujoco-pip</exec_depend>
   <exec_depend>humanoid_description</exec_depend>
-  <exec_depend>mocap_bridge</exec_depend>
+  <exec_depend>puppet_graph</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>

@@ -12,6 +12,7 @@
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>humanoid_description</exec_depend>
   <exec_depend>mocap_bridge</exec_depend>
+  <exec_depend>puppet_graph</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
 

@@ -3,10 +3,11 @@
 <package format="3">
   <name>mocap_bridge</name>
   <version>0.1.0</version>
-  <description>Motion-capture files (BVH, ASF/AMC, C3D) and bags in, human skeleton URDF and JointState out; records every trial to a rosbag2 MCAP bag.</description>
+  <description>Motion-capture files (BVH, ASF/AMC, C3D) and recorded bags in, human skeleton URDF and JointState out.</description>
   <maintainer email="maintainers@puppeteer.invalid">Puppeteer maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>puppet_graph</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>

@@ -18,12 +18,11 @@ setup(
     zip_safe=True,
     maintainer='Puppeteer maintainers',
     maintainer_email='maintainers@puppeteer.invalid',
-    description='Motion-capture files and bags in, human skeleton URDF and JointState out.',
+    description='Motion-capture files and recorded bags in, human skeleton URDF and JointState out.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
             'replay = mocap_bridge.replay_node:main',
-            'record = mocap_bridge.record_node:main',
             'bag_replay = mocap_bridge.bag_replay_node:main',
             'inspect = mocap_bridge.inspect_cli:main',
         ],

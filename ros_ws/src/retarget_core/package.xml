@@ -13,6 +13,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-pinocchio</exec_depend>
   <exec_depend>mocap_bridge</exec_depend>
+  <exec_depend>puppet_graph</exec_depend>
   <exec_depend>humanoid_description</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>

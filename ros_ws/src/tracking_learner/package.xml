@@ -16,6 +16,7 @@
   <exec_depend>db_sim_robot</exec_depend>
   <exec_depend>limit_filters</exec_depend>
   <exec_depend>mocap_bridge</exec_depend>
+  <exec_depend>puppet_graph</exec_depend>
   <exec_depend>retarget_core</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>

@@ -36,7 +36,7 @@ without trial events, while its source ran on) still drives the robot and its fr
 published (pairing by stamp needs it): that break of the order is logged and counted
 (``stamps_behind_hold``, in the log at exit).
 
-The output is paced as every stage's (:class:`mocap_bridge.ros_io.StageNode`): commands come
+The output is paced as every stage's (:class:`puppet_graph.ros_io.StageNode`): commands come
 at the frame rate (the stages before pace their end-of-trial flushes) and each is answered
 by one frame; a backlog — answers a live tick reports together, commands that waited for
 their feedforward — goes out at most at ``ros_io.CATCH_UP_RATE`` times the command rate, so
@@ -70,9 +70,9 @@ from std_msgs.msg import String
 
 from humanoid_description.files import description_path
 from humanoid_description.robot_yaml import load_robot_config
-from mocap_bridge import ros_io
-from mocap_bridge.joint_stream import Dropped, JointFrameChecker
-from mocap_bridge.trial import TrialEvent
+from puppet_graph import ros_io, topics
+from puppet_graph.joint_stream import Dropped, JointFrameChecker
+from puppet_graph.trial import TrialEvent
 
 from .driver import LiveDriver, LockstepDriver
 from .errors import SimulationError
@@ -182,7 +182,7 @@ class DBSimNode(ros_io.StageNode):
     defers_start = False
 
     def __init__(self) -> None:
-        super().__init__('db_sim', 'limits/velocity/joint_states', 'db/joint_states')
+        super().__init__('db_sim', topics.ROBOT_COMMAND, topics.ROBOT_STATE)
         p = ros_io.declare_options(self, DBSimParams)
         ros_io.freeze_parameters(self)
         self.params = p
@@ -222,9 +222,11 @@ class DBSimNode(ros_io.StageNode):
             self.tick = self.create_timer(p.live_tick_s, self._tick)
         if p.feedforward != 'off':
             self.create_subscription(
-                JointState, 'feedforward/effort', self._feedforward_received, ros_io.STREAM_QOS
+                JointState, topics.FEEDFORWARD, self._feedforward_received, ros_io.STREAM_QOS
             )
-        self.description = self.create_publisher(String, 'robot_description', ros_io.LATCHED_QOS)
+        self.description = self.create_publisher(
+            String, topics.ROBOT_DESCRIPTION, ros_io.LATCHED_QOS
+        )
         path = p.robot_description_file or str(description_path())
         with open(path, encoding='utf-8') as handle:
             self.description.publish(String(data=handle.read()))

@@ -11,7 +11,7 @@ joint_limit_scaler:
     coupled_groups: []           # e.g. ['L_SFE,L_SAA,L_HR']
     latency_budget_s: 0.75       # [s] the chain's lookahead budget, performer frame -> robot
                                  # command: ik_mapper, joint_limit_scaler and velocity_limiter
-                                 # share it (mocap_bridge/latency_budget.py). 0.75 = profile
+                                 # share it (puppet_graph/latency_budget.py). 0.75 = profile
                                  # fidelity, 0.15 = live (give all three the same value)
     lookahead_s: -1.0            # [s] -1 = this node's share of the budget; >= 0 overrides it
     rate_hz: 120.0               # [Hz] until a trial start event gives the rate

@@ -12,7 +12,7 @@ velocity_limiter:
                                  # (k_s 0.2: time constants 31.6 ms, 4.2 ms); k_s <= 0.25 then
     latency_budget_s: 0.75       # [s] the chain's lookahead budget, performer frame -> robot
                                  # command: ik_mapper, joint_limit_scaler and velocity_limiter
-                                 # share it (mocap_bridge/latency_budget.py). 0.75 = profile
+                                 # share it (puppet_graph/latency_budget.py). 0.75 = profile
                                  # fidelity, 0.15 = live (give all three the same value)
     lookahead_s: -1.0            # [s] -1 = this node's share of the budget; >= 0 overrides it
     predict_s: 0.25              # [s] the backward pass starts this far beyond the newest frame,

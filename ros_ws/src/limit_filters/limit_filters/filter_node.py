@@ -1,11 +1,11 @@
 """The part the two limit-filter nodes share: frames in by name, a streaming filter, frames out.
 
-Input frames are checked by :class:`mocap_bridge.joint_stream.JointFrameChecker` (NaN,
+Input frames are checked by :class:`puppet_graph.joint_stream.JointFrameChecker` (NaN,
 missing, unknown or duplicate joints, duplicate or out-of-order stamps) and against the sanity
 range |q| <= :data:`~limit_filters.limits.MAX_ABS_ANGLE` [rad]: counted, logged, dropped.
 Accepted frames go through the streaming filter; each frame it releases is published
 with the stamp of the input frame it came from. The lookahead buffer is flushed as
-:class:`mocap_bridge.ros_io.StageNode` says (trial end, idle). A trial's start event resets
+:class:`puppet_graph.ros_io.StageNode` says (trial end, idle). A trial's start event resets
 the filter, at the trial's frame rate; the velocity limiter then starts from the last frame
 it sent.
 """
@@ -16,9 +16,9 @@ from collections.abc import Callable
 from typing import Any, Protocol
 
 from humanoid_description.limits import LimitArrays
-from mocap_bridge.joint_stream import Dropped, JointFrameChecker
-from mocap_bridge.ros_io import StageNode, checked_frame
-from mocap_bridge.trial import TrialEvent
+from puppet_graph.joint_stream import Dropped, JointFrameChecker
+from puppet_graph.ros_io import StageNode, checked_frame
+from puppet_graph.trial import TrialEvent
 
 from .limits import MAX_ABS_ANGLE
 from .streaming import StreamFrame

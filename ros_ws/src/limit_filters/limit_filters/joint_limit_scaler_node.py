@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
-from mocap_bridge import latency_budget, ros_io
+from puppet_graph import latency_budget, ros_io, topics
 
 from .errors import LimitFiltersError
 from .filter_node import LimitFilterNode
@@ -41,7 +41,7 @@ class ScalerParams(latency_budget.BudgetedStage):
         modes: per-joint modes, entries ``JOINT:mode``.
         coupled_groups: joints scaled together, entries ``A,B,C``.
         latency_budget_s: the chain's lookahead budget [s] (performer frame → robot command,
-            :mod:`mocap_bridge.latency_budget`: 0.75 ``fidelity``, 0.15 ``live``); this stage
+            :mod:`puppet_graph.latency_budget`: 0.75 ``fidelity``, 0.15 ``live``); this stage
             takes its share by the module's rule.
         lookahead_s: -1 (the share), or this stage's own lookahead [s] = the latency it adds,
             at most :data:`MAX_LOOKAHEAD_S`.
@@ -101,9 +101,7 @@ class ScalerParams(latency_budget.BudgetedStage):
 
 class JointLimitScalerNode(LimitFilterNode):
     def __init__(self) -> None:
-        super().__init__(
-            'joint_limit_scaler', 'retarget/joint_states', 'limits/position/joint_states'
-        )
+        super().__init__('joint_limit_scaler', topics.RETARGETED, topics.POSITION_LIMITED)
         params = ros_io.declare_options(self, ScalerParams)
         robot, names = declare_robot(self)
         limits = declare_limits(self, robot, names)

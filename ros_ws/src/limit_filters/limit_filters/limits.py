@@ -30,7 +30,7 @@ from humanoid_description.errors import DescriptionError
 from humanoid_description.files import config_path as default_config
 from humanoid_description.limits import LimitArrays, limit_arrays, load_limits, name_index
 from humanoid_description.robot_yaml import MAX_VELOCITY_FILTER_K_S, load_robot_config
-from mocap_bridge.joint_stream import MAX_ABS_JOINT_ANGLE
+from puppet_graph.joint_stream import MAX_ABS_JOINT_ANGLE
 
 from .errors import LimitFiltersError
 

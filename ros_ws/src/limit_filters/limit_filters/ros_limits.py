@@ -17,7 +17,7 @@ from rclpy.node import Node
 from humanoid_description.errors import DescriptionError
 from humanoid_description.limits import LimitArrays, limit_arrays
 from humanoid_description.urdf import JointLimits
-from mocap_bridge import param_docs, ros_io
+from puppet_graph import param_docs, ros_io
 
 from .errors import LimitFiltersError
 from .limits import RobotLimits, load_robot_limits

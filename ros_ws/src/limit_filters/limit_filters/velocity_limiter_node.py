@@ -14,7 +14,7 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
-from mocap_bridge import latency_budget, ros_io
+from puppet_graph import latency_budget, ros_io, topics
 
 from .errors import LimitFiltersError
 from .filter_node import LimitFilterNode
@@ -37,7 +37,7 @@ class VelocityParams(latency_budget.BudgetedStage):
             per joint, else 0 < k_s < ``MAX_K_S`` (≈ 0.686, the filter's stability bound).
         k_s: per-joint stiffness, entries ``JOINT:value``.
         latency_budget_s: the chain's lookahead budget [s] (performer frame → robot command,
-            :mod:`mocap_bridge.latency_budget`: 0.75 ``fidelity``, 0.15 ``live``); this stage
+            :mod:`puppet_graph.latency_budget`: 0.75 ``fidelity``, 0.15 ``live``); this stage
             takes its share by the module's rule.
         lookahead_s: -1 (the share), or this stage's own lookahead [s] = the latency it adds,
             at most :data:`MAX_LOOKAHEAD_S`.
@@ -108,9 +108,7 @@ class VelocityParams(latency_budget.BudgetedStage):
 
 class VelocityLimiterNode(LimitFilterNode):
     def __init__(self) -> None:
-        super().__init__(
-            'velocity_limiter', 'limits/position/joint_states', 'limits/velocity/joint_states'
-        )
+        super().__init__('velocity_limiter', topics.POSITION_LIMITED, topics.ROBOT_COMMAND)
         params = ros_io.declare_options(self, VelocityParams)
         robot, names = declare_robot(self)
         limits = declare_limits(self, robot, names)

@@ -10,7 +10,13 @@ import pytest
 
 _HERE = Path(__file__).resolve().parent
 _SRC = _HERE.parents[1]
-for _path in (_HERE, _HERE.parent, _SRC / 'humanoid_description', _SRC / 'mocap_bridge'):
+for _path in (
+    _HERE,
+    _HERE.parent,
+    _SRC / 'humanoid_description',
+    _SRC / 'mocap_bridge',
+    _SRC / 'puppet_graph',
+):
     if str(_path) not in sys.path:
         sys.path.insert(0, str(_path))
 

@@ -1,1 +1,1 @@
-"""mocap_bridge: motion-capture files and bags in, ROS topics out, every trial to a bag."""
+"""mocap_bridge: motion-capture files and recorded bags in, the performer's JointState out."""

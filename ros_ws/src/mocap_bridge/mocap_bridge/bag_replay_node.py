@@ -4,7 +4,7 @@ Messages are re-published as recorded (CDR bytes, header stamps untouched) at th
 receive times, scaled by ``rate_scale``; the bag's trial events come along, so the graph
 downstream sees the same trials. Descriptions are published latched.
 
-The bag goes through the checked reader (:func:`mocap_bridge.bag.open_bag`) at start-up: a bag
+The bag goes through the checked reader (:func:`puppet_graph.bag.open_bag`) at start-up: a bag
 that does not check out (cut, unfinished, a file list that repeats or lacks a file, counts,
 times or types that disagree with ``metadata.yaml``, a message that does not deserialize) is
 refused with one line naming the bag, the file and the topic (exit code 2), unless
@@ -22,8 +22,10 @@ from dataclasses import dataclass
 from rclpy.duration import Duration
 from rclpy.node import Node
 
-from . import ros_io
-from .bag import open_bag
+from puppet_graph import ros_io
+from puppet_graph.bag import open_bag
+from puppet_graph.topics import GRAPH_TOPICS, HUMAN_JOINT_STATES, TRIAL_EVENTS, in_bag
+
 from .errors import MocapBridgeError
 
 
@@ -55,7 +57,7 @@ class BagReplayOptions:
     rate_scale: float = 1.0
     start_delay: float = 0.0
     wait_for_subscribers: int = 0
-    wait_topics: tuple[str, ...] = (ros_io.HUMAN_JOINT_STATES, ros_io.TRIAL_EVENTS)
+    wait_topics: tuple[str, ...] = (HUMAN_JOINT_STATES, TRIAL_EVENTS)
     wait_for_event_subscribers: int = -1
     wait_timeout: float = 10.0
     exit_when_done: bool = True
@@ -76,11 +78,11 @@ class BagReplayOptions:
             raise BagReplayOptionsError("parameter 'wait_for_subscribers' must be >= 0")
         if self.wait_for_event_subscribers < -1:
             raise BagReplayOptionsError("parameter 'wait_for_event_subscribers' must be >= -1")
-        unknown = [t for t in self.wait_topics if t not in ros_io.GRAPH_TOPICS]
+        unknown = [t for t in self.wait_topics if t not in GRAPH_TOPICS]
         if unknown:
             raise BagReplayOptionsError(
                 f"parameter 'wait_topics': {unknown} are not graph topics "
-                f'{list(ros_io.GRAPH_TOPICS)}'
+                f'{list(GRAPH_TOPICS)}'
             )
 
 
@@ -115,7 +117,7 @@ class BagReplayNode(Node):
                     message.topic,
                     ros_io.qos_for(message.topic),
                 )
-        self.events_topic = f'/{ros_io.TRIAL_EVENTS}'  # as the bag names it
+        self.events_topic = in_bag(TRIAL_EVENTS)  # as the bag names it
         self.sent = 0
         self.finished = False
         self._stop = threading.Event()
@@ -131,14 +133,14 @@ class BagReplayNode(Node):
         opts = self.options
         events = opts.wait_for_event_subscribers
         for topic in opts.wait_topics:
-            count = events if topic == ros_io.TRIAL_EVENTS and events >= 0 else None
+            count = events if topic == TRIAL_EVENTS and events >= 0 else None
             count = opts.wait_for_subscribers if count is None else count
             if not count:
                 continue
             publisher = self.publishers_by_topic.get(
                 self.resolve_topic_name(topic)
             ) or self.create_publisher(
-                ros_io.message_class(ros_io.GRAPH_TOPICS[topic]), topic, ros_io.qos_for(topic)
+                ros_io.message_class(GRAPH_TOPICS[topic]), topic, ros_io.qos_for(topic)
             )
             ros_io.wait_for_subscribers(self, [publisher], count, opts.wait_timeout, self._stop)
         if self._stop.wait(opts.start_delay):

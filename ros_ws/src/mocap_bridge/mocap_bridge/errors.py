@@ -1,7 +1,7 @@
 """Exceptions of the mocap_bridge package.
 
-Every error raised while reading a motion file or a bag names the file and the place in it
-(line, frame, marker or topic) and says what was expected, so a user can find the fault.
+Every error raised while reading a motion file names the file and the place in it (line, frame
+or marker) and says what was expected, so a user can find the fault.
 """
 
 from __future__ import annotations
@@ -29,31 +29,3 @@ class MocapParseError(MocapBridgeError):
 
 class MarkerGapError(MocapParseError):
     """A marker that a segment frame needs is missing for longer than can be filled."""
-
-
-class BagError(MocapBridgeError):
-    """A bag could not be written or read (names the bag path and topic)."""
-
-
-class BagCheckError(BagError):
-    """A bag does not agree with itself (counts, file list, times, types, contents).
-
-    The message is one line: the bag folder, then the first findings (each naming the file and
-    topic where it applies), and how many more there are.
-
-    Attributes:
-        bag: the bag folder.
-        findings: every finding, one located sentence each.
-    """
-
-    def __init__(self, bag: str | Path, findings: list[str] | tuple[str, ...]) -> None:
-        self.bag = str(bag)
-        self.findings = tuple(findings)
-        shown = '; '.join(self.findings[:2])
-        more = len(self.findings) - 2
-        tail = f' (+{more} more)' if more > 0 else ''
-        super().__init__(f'{self.bag}: {shown}{tail}')
-
-
-class BagWarning(UserWarning):
-    """A salvaged bag's findings (see :class:`BagCheckError`), with the messages kept."""

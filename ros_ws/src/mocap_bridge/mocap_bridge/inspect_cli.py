@@ -7,7 +7,7 @@ expected>`` on stderr and no traceback.
 For a bag (a rosbag2 folder, or its ``.mcap`` file): its files, topics with their types and
 message counts (read, and what ``metadata.yaml`` says), the recorded time range and whether it
 checks out, through the same checked reader as ``bag_replay`` and ``report``
-(:func:`mocap_bridge.bag.check_bag`). A bag that does not check out is still described, with
+(:func:`puppet_graph.bag.check_bag`). A bag that does not check out is still described, with
 every finding; then exit code 2 and the findings as one line on stderr.
 """
 
@@ -20,7 +20,9 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from .bag import CheckedBag, check_bag
+from puppet_graph.bag import CheckedBag, check_bag
+from puppet_graph.errors import GraphError
+
 from .errors import MocapBridgeError
 from .motion import Motion
 from .readers import read_motion
@@ -118,7 +120,7 @@ def _bag_text(checked: CheckedBag) -> str:
 def _inspect_bag(path: str, as_json: bool) -> int:
     try:
         checked = check_bag(path)
-    except MocapBridgeError as exc:
+    except GraphError as exc:
         print(f'inspect: {exc}', file=sys.stderr)
         return 2
     print(json.dumps(checked.as_dict(), indent=2) if as_json else _bag_text(checked))

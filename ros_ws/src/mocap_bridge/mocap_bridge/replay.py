@@ -26,7 +26,7 @@ class ReplayOptions:
     Attributes:
         file: the motion file (.bvh, .amc, .c3d); '' with ``serve``.
         serve: instead of ``file``, play each request that arrives on ``trial/requests``
-            (one iteration of a file, :class:`mocap_bridge.trial.TrialRequest`) and answer on
+            (one iteration of a file, :class:`puppet_graph.trial.TrialRequest`) and answer on
             ``trial/request_status``; run until stopped (an orchestrator keeps one replay for
             all its trials, so no new process has to be discovered per trial).
         asf: skeleton of an AMC file ('' = look it up by the file name).

@@ -2,7 +2,7 @@
 
 Publishes the performer's URDF once (transient local), then for each iteration a ``start``
 event, every frame at the file's rate (scaled by ``rate_scale``) stamped in trial time, and an
-``end`` event (:mod:`mocap_bridge.replay`, :mod:`mocap_bridge.trial`). Frames that hold NaN
+``end`` event (:mod:`mocap_bridge.replay`, :mod:`puppet_graph.trial`). Frames that hold NaN
 (a marker gap too long to fill) are not sent; they are counted and logged.
 
 With ``serve: true`` it plays requests instead (``trial/requests``: a file and an iteration
@@ -23,11 +23,13 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from . import ros_io
+from puppet_graph import ros_io, topics
+from puppet_graph.errors import GraphError
+from puppet_graph.trial import TrialEvent, TrialRequest, description_digest
+
 from .errors import MocapBridgeError
 from .readers import read_motion
 from .replay import ReplayOptions, frame_stamp_ns, send_offset_s
-from .trial import TrialEvent, TrialRequest, description_digest
 from .urdf import skeleton_to_urdf
 
 START_LEAD_S = 0.1
@@ -42,11 +44,11 @@ class ReplayNode(Node):
         ros_io.freeze_parameters(self)
         opts = self.options
         self.joint_pub = self.create_publisher(
-            JointState, ros_io.HUMAN_JOINT_STATES, ros_io.STREAM_QOS
+            JointState, topics.HUMAN_JOINT_STATES, ros_io.STREAM_QOS
         )
-        self.event_pub = self.create_publisher(String, ros_io.TRIAL_EVENTS, ros_io.EVENT_QOS)
+        self.event_pub = self.create_publisher(String, topics.TRIAL_EVENTS, ros_io.EVENT_QOS)
         self.description_pub = self.create_publisher(
-            String, ros_io.HUMAN_DESCRIPTION, ros_io.LATCHED_QOS
+            String, topics.HUMAN_DESCRIPTION, ros_io.LATCHED_QOS
         )
         self.sent = 0
         self.dropped = 0
@@ -57,12 +59,12 @@ class ReplayNode(Node):
         self.sender = ros_io.SourcePublisher(self, self._stop)
         if opts.serve:
             self.status_pub = self.create_publisher(
-                String, ros_io.TRIAL_REQUEST_STATUS, ros_io.EVENT_QOS
+                String, topics.TRIAL_REQUEST_STATUS, ros_io.EVENT_QOS
             )
             self.create_subscription(
-                String, ros_io.TRIAL_REQUESTS, self._request_received, ros_io.EVENT_QOS
+                String, topics.TRIAL_REQUESTS, self._request_received, ros_io.EVENT_QOS
             )
-            self.get_logger().info(f'serving {ros_io.TRIAL_REQUESTS}')
+            self.get_logger().info(f'serving {topics.TRIAL_REQUESTS}')
         else:
             self._load(opts.file, opts.asf, opts.trial)
         self._thread = threading.Thread(target=self._play, daemon=True)
@@ -92,8 +94,8 @@ class ReplayNode(Node):
     def _request_received(self, msg: String) -> None:
         try:
             self._requests.put(TrialRequest.from_json(msg.data))
-        except MocapBridgeError as exc:
-            self.get_logger().error(f'{ros_io.TRIAL_REQUESTS}: ignored: {exc}')
+        except GraphError as exc:
+            self.get_logger().error(f'{topics.TRIAL_REQUESTS}: ignored: {exc}')
 
     def _event(self, kind: str, iteration: int, stamp_ns: int, frames: int) -> None:
         event = TrialEvent(
@@ -145,7 +147,7 @@ class ReplayNode(Node):
             error = ''
             try:
                 self._load(request.file, request.asf, request.trial)
-            except (MocapBridgeError, OSError) as exc:
+            except (MocapBridgeError, GraphError, OSError) as exc:
                 error = str(exc)
                 self.get_logger().error(f'request for {request.file} failed: {error}')
             else:

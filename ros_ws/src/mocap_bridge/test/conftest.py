@@ -9,6 +9,8 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the package
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / 'puppet_graph'))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / 'puppet_graph' / 'test'))  # bags
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # test helpers
 
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from bag_damage import cut_bag, on_topic, rewrite_bag
 
-from mocap_bridge.graph import NodeProcess, child_env
+from puppet_graph.processes import NodeProcess, child_env
 
 ROOT = Path(__file__).resolve().parents[4]
 A = ROOT / 'bags' / 'reference' / 'HDM_bd_rotateArmsBothBackward1Reps_001_120_iter0'

@@ -15,12 +15,12 @@ import pytest
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
-from mocap_bridge.bag import read_bag
-from mocap_bridge.errors import BagCheckError, BagWarning
-from mocap_bridge.graph import NodeProcess, child_env, wait_until
 from mocap_bridge.readers import read_motion
-from mocap_bridge.trial import TrialEvent, description_digest
 from mocap_bridge.urdf import skeleton_to_urdf
+from puppet_graph.bag import read_bag
+from puppet_graph.errors import BagCheckError, BagWarning
+from puppet_graph.processes import NodeProcess, child_env, wait_until
+from puppet_graph.trial import TrialEvent, description_digest
 
 PROJECT_ROOT = Path(__file__).resolve().parents[4]
 DATA = PROJECT_ROOT / 'data' / 'mocap'
@@ -36,7 +36,7 @@ def start_graph(
 ) -> tuple[NodeProcess, NodeProcess]:
     env = child_env(domain, {'ROS_LOG_DIR': str(tmp_path / 'ros_log')})
     record = NodeProcess(
-        'mocap_bridge',
+        'puppet_graph',
         'record',
         log_dir=tmp_path / 'logs',
         env=env,
@@ -179,7 +179,7 @@ def test_bag_replay_reproduces_a_recorded_trial(tmp_path: Path, ros_domain: int)
     env = child_env(ros_domain, {'ROS_LOG_DIR': str(tmp_path / 'ros_log')})
     second = tmp_path / 'second'
     record = NodeProcess(
-        'mocap_bridge',
+        'puppet_graph',
         'record',
         log_dir=second / 'logs',
         env=env,

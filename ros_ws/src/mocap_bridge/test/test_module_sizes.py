@@ -16,7 +16,7 @@ SRC = Path(__file__).resolve().parents[2]
 MAX_LINES = 600
 #: Folders (relative to ``ros_ws/src``) whose ``.py`` modules, at any depth, are checked.
 CHECKED_FOLDERS = (
-    'mocap_bridge/mocap_bridge/bag',
+    'puppet_graph/puppet_graph/bag',
     'mocap_bridge/mocap_bridge/c3d',
     'tracking_learner/tracking_learner/report',
     'humanoid_description/humanoid_description',

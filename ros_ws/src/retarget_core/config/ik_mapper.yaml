@@ -8,7 +8,7 @@ ik_mapper:
     singular_threshold_deg: 10.0  # [deg] shoulder singular-region half width
     latency_budget_s: 0.75        # [s] the chain's lookahead budget, performer frame -> robot
                                   # command: ik_mapper, joint_limit_scaler and velocity_limiter
-                                  # share it (mocap_bridge/latency_budget.py). 0.75 = profile
+                                  # share it (puppet_graph/latency_budget.py). 0.75 = profile
                                   # fidelity, 0.15 = live (give all three the same value)
     lookahead_s: -1.0             # [s] -1 = this node's share of the budget; >= 0 overrides it
     kinematics_delay_s: 0.004     # [s] a frame that released the one due waits this long for

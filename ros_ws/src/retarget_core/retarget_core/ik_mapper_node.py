@@ -10,7 +10,7 @@ Frames that arrive before the performer's URDF — or while the node still holds
 performer's (a trial's start event names the one it needs by digest) — wait, up to
 ``hold_s``; older ones are dropped and counted. Frames with unknown, missing or duplicate
 joints, NaN, values beyond the sanity range (|value| <= ``ros_io.MAX_ABS_HUMAN_CHANNEL``,
-m or rad), or stale stamps are dropped and counted (:mod:`mocap_bridge.joint_stream`).
+m or rad), or stale stamps are dropped and counted (:mod:`puppet_graph.joint_stream`).
 """
 
 from __future__ import annotations
@@ -23,9 +23,9 @@ from typing import Any, ClassVar
 import numpy as np
 from std_msgs.msg import String
 
-from mocap_bridge import latency_budget, ros_io
-from mocap_bridge.joint_stream import Dropped, JointFrameChecker
-from mocap_bridge.trial import TrialEvent, description_digest
+from puppet_graph import latency_budget, ros_io, topics
+from puppet_graph.joint_stream import Dropped, JointFrameChecker
+from puppet_graph.trial import TrialEvent, description_digest
 
 from .config import SkeletonMap, choose_skeleton_map, load_skeleton_map
 from .errors import RetargetConfigError, RetargetError
@@ -56,7 +56,7 @@ class IkParams(latency_budget.BudgetedStage):
         singular_threshold_deg: a shoulder within this of its singularity gets the
             singular-region treatment [deg].
         latency_budget_s: the chain's lookahead budget [s] (performer frame → robot command,
-            :mod:`mocap_bridge.latency_budget`: 0.75 ``fidelity``, 0.15 ``live``); this stage
+            :mod:`puppet_graph.latency_budget`: 0.75 ``fidelity``, 0.15 ``live``); this stage
             takes its share by the module's rule.
         lookahead_s: -1 (the share), or this stage's own lookahead [s] = the latency it adds,
             at most :data:`MAX_LOOKAHEAD_S`.
@@ -138,7 +138,7 @@ class IkMapperNode(ros_io.StageNode):
     """Streams human joint states through the retargeter."""
 
     def __init__(self) -> None:
-        super().__init__('ik_mapper', ros_io.HUMAN_JOINT_STATES, 'retarget/joint_states')
+        super().__init__('ik_mapper', topics.HUMAN_JOINT_STATES, topics.RETARGETED)
         self.params = ros_io.declare_options(self, IkParams)
         ros_io.freeze_parameters(self)
         p = self.params
@@ -166,17 +166,17 @@ class IkMapperNode(ros_io.StageNode):
         self.kinematics_timer.cancel()
         self._set_rate(p.rate_hz)
         self.create_subscription(
-            String, ros_io.HUMAN_DESCRIPTION, self._description, ros_io.LATCHED_QOS
+            String, topics.HUMAN_DESCRIPTION, self._description, ros_io.LATCHED_QOS
         )
         if p.publish_robot_description:
             self.robot_description = self.create_publisher(
-                String, 'robot_description', ros_io.LATCHED_QOS
+                String, topics.ROBOT_DESCRIPTION, ros_io.LATCHED_QOS
             )
             self.robot_description.publish(String(data=self.robot.urdf_path.read_text()))
         self.get_logger().info(
             f'robot {self.robot.urdf_path.name}: {len(self.robot.robot_map.joints)} joints; '
             f'lookahead {p.lookahead_frames(p.rate_hz)} frames at {p.rate_hz:g} Hz '
-            f'(latency budget {p.latency_budget_s:g} s); waiting for {ros_io.HUMAN_DESCRIPTION}'
+            f'(latency budget {p.latency_budget_s:g} s); waiting for {topics.HUMAN_DESCRIPTION}'
         )
 
     # --- the performer --------------------------------------------------------------------
@@ -189,7 +189,7 @@ class IkMapperNode(ros_io.StageNode):
             smap = self.fixed_map or fitting_skeleton_map(list(human.segment_names))
             retargeter = Retargeter(self.robot, smap, human.body(), options=self.options)
         except RetargetError as exc:
-            self.drop('bad_description', f'{ros_io.HUMAN_DESCRIPTION}: {exc}')
+            self.drop('bad_description', f'{topics.HUMAN_DESCRIPTION}: {exc}')
             return
         self.catch_up()
         self.flush()

@@ -14,6 +14,7 @@ SRC = HERE.parents[1]
 sys.path.insert(0, str(HERE.parent))  # retarget_core
 sys.path.insert(0, str(SRC / 'humanoid_description'))
 sys.path.insert(0, str(SRC / 'mocap_bridge'))
+sys.path.insert(0, str(SRC / 'puppet_graph'))
 sys.path.insert(0, str(HERE))  # test helpers
 
 from humanoid_description.files import description_path  # noqa: E402

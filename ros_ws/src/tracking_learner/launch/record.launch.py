@@ -3,8 +3,8 @@
     ros2 launch tracking_learner record.launch.py [params_file:=FILE] [namespace:=NS] \\
         [output_dir:=DIR]
 
-One node, ``record`` of ``mocap_bridge``, with its parameter file (default: the installed
-``share/mocap_bridge/config/record.yaml``), optionally in a namespace.
+One node, ``record`` of ``puppet_graph``, with its parameter file (default: the installed
+``share/puppet_graph/config/record.yaml``), optionally in a namespace.
 The other arguments, if given, set the parameter of that name; empty, they leave the file's
 value.
 """

@@ -11,6 +11,7 @@ for _path in (
     SRC / 'retarget_core',
     SRC / 'limit_filters',
     SRC / 'mocap_bridge',
+    SRC / 'puppet_graph',
     SRC / 'humanoid_description',
     SRC / 'db_sim_robot',
     HERE.parent,  # tracking_learner, first

@@ -15,7 +15,7 @@ import pytest
 os.environ.setdefault('MUJOCO_GL', 'osmesa')
 os.environ.setdefault('PYOPENGL_PLATFORM', 'osmesa')
 
-from mocap_bridge.bag import BagWriter, read_bag  # noqa: E402
+from puppet_graph.bag import BagWriter, read_bag  # noqa: E402
 from tracking_learner import report  # noqa: E402
 from tracking_learner.report_cli import main  # noqa: E402
 

@@ -20,7 +20,7 @@ os.environ.setdefault('MUJOCO_GL', 'osmesa')
 os.environ.setdefault('PYOPENGL_PLATFORM', 'osmesa')
 
 ROOT = Path(__file__).resolve().parents[4]
-sys.path.insert(0, str(ROOT / 'ros_ws' / 'src' / 'mocap_bridge' / 'test'))  # bag_damage
+sys.path.insert(0, str(ROOT / 'ros_ws' / 'src' / 'puppet_graph' / 'test'))  # bag_damage
 
 from bag_damage import (  # noqa: E402
     copy_bag,
@@ -32,7 +32,7 @@ from bag_damage import (  # noqa: E402
     the_mcap,
 )
 
-from mocap_bridge.errors import BagError  # noqa: E402
+from puppet_graph.errors import BagError  # noqa: E402
 from tracking_learner import report  # noqa: E402
 from tracking_learner.report_cli import main  # noqa: E402
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from ament_index_python.packages import get_package_share_directory
 
-TRIAL_EVENTS = 'trial/events'
+from puppet_graph import topics
 
 
 @dataclass(frozen=True)
@@ -42,7 +42,7 @@ REPLAY = GraphNode(
     'mocap_bridge',
     'replay',
     'replay.yaml',
-    publishes=('human/joint_states', 'human/robot_description', TRIAL_EVENTS),
+    publishes=(topics.HUMAN_JOINT_STATES, topics.HUMAN_DESCRIPTION, topics.TRIAL_EVENTS),
     stage=False,
     events=False,
 )
@@ -50,24 +50,24 @@ BAG_REPLAY = GraphNode(
     'mocap_bridge',
     'bag_replay',
     'bag_replay.yaml',
-    publishes=('human/joint_states', 'human/robot_description', TRIAL_EVENTS),
+    publishes=(topics.HUMAN_JOINT_STATES, topics.HUMAN_DESCRIPTION, topics.TRIAL_EVENTS),
     stage=False,
     events=False,
 )
 RECORD = GraphNode(
-    'mocap_bridge',
+    'puppet_graph',
     'record',
     'record.yaml',
     subscribes=(
-        'human/joint_states',
-        'human/robot_description',
-        TRIAL_EVENTS,
-        'retarget/joint_states',
-        'limits/position/joint_states',
-        'limits/velocity/joint_states',
-        'db/joint_states',
-        'feedforward/effort',
-        'robot_description',
+        topics.HUMAN_JOINT_STATES,
+        topics.HUMAN_DESCRIPTION,
+        topics.TRIAL_EVENTS,
+        topics.RETARGETED,
+        topics.POSITION_LIMITED,
+        topics.ROBOT_COMMAND,
+        topics.ROBOT_STATE,
+        topics.FEEDFORWARD,
+        topics.ROBOT_DESCRIPTION,
     ),
     stage=False,
 )
@@ -75,36 +75,36 @@ IK_MAPPER = GraphNode(
     'retarget_core',
     'ik_mapper',
     'ik_mapper.yaml',
-    subscribes=('human/joint_states', 'human/robot_description', TRIAL_EVENTS),
-    publishes=('retarget/joint_states', 'robot_description'),
+    subscribes=(topics.HUMAN_JOINT_STATES, topics.HUMAN_DESCRIPTION, topics.TRIAL_EVENTS),
+    publishes=(topics.RETARGETED, topics.ROBOT_DESCRIPTION),
 )
 JOINT_LIMIT_SCALER = GraphNode(
     'limit_filters',
     'joint_limit_scaler',
     'joint_limit_scaler.yaml',
-    subscribes=('retarget/joint_states', TRIAL_EVENTS),
-    publishes=('limits/position/joint_states',),
+    subscribes=(topics.RETARGETED, topics.TRIAL_EVENTS),
+    publishes=(topics.POSITION_LIMITED,),
 )
 VELOCITY_LIMITER = GraphNode(
     'limit_filters',
     'velocity_limiter',
     'velocity_limiter.yaml',
-    subscribes=('limits/position/joint_states', TRIAL_EVENTS),
-    publishes=('limits/velocity/joint_states',),
+    subscribes=(topics.POSITION_LIMITED, topics.TRIAL_EVENTS),
+    publishes=(topics.ROBOT_COMMAND,),
 )
 DB_SIM = GraphNode(
     'db_sim_robot',
     'db_sim',
     'db_sim.yaml',
-    subscribes=('limits/velocity/joint_states', 'feedforward/effort', TRIAL_EVENTS),
-    publishes=('db/joint_states', 'robot_description'),
+    subscribes=(topics.ROBOT_COMMAND, topics.FEEDFORWARD, topics.TRIAL_EVENTS),
+    publishes=(topics.ROBOT_STATE, topics.ROBOT_DESCRIPTION),
 )
 LEARNER = GraphNode(
     'tracking_learner',
     'learner',
     'learner.yaml',
-    subscribes=('db/joint_states', 'limits/velocity/joint_states', TRIAL_EVENTS),
-    publishes=('feedforward/effort',),
+    subscribes=(topics.ROBOT_STATE, topics.ROBOT_COMMAND, topics.TRIAL_EVENTS),
+    publishes=(topics.FEEDFORWARD,),
     stage=False,
 )
 
@@ -115,7 +115,7 @@ NODES = (RECORD, IK_MAPPER, JOINT_LIMIT_SCALER, VELOCITY_LIMITER, DB_SIM, LEARNE
 def endpoints(nodes: tuple[GraphNode, ...] = NODES) -> dict[str, tuple[int, int]]:
     """topic → (publishers, subscribers) the nodes give the graph, latched topics excepted
     (their late joiners get the last message anyway)."""
-    latched = {'human/robot_description', 'robot_description'}
+    latched = topics.LATCHED_TOPICS
     out: dict[str, list[int]] = {}
     for node in nodes:
         for topic in node.publishes:

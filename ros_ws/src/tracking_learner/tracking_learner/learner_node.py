@@ -26,10 +26,10 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from humanoid_description.limits import load_limits
-from mocap_bridge import ros_io
-from mocap_bridge.errors import MocapBridgeError
-from mocap_bridge.joint_stream import Dropped, JointFrameChecker
-from mocap_bridge.trial import TrialEvent
+from puppet_graph import ros_io, topics
+from puppet_graph.errors import GraphError
+from puppet_graph.joint_stream import Dropped, JointFrameChecker
+from puppet_graph.trial import TrialEvent
 
 from .errors import LearningError
 from .learning import LearningOptions
@@ -90,12 +90,12 @@ class LearnerNode(rclpy.node.Node):
         self._last_frame = 0.0
         self.robot_checker = JointFrameChecker(names, allow_extra=True)
         self.command_checker = JointFrameChecker(names, allow_extra=True)
-        self.output = self.create_publisher(JointState, 'feedforward/effort', ros_io.STREAM_QOS)
-        self.create_subscription(JointState, 'db/joint_states', self._robot, ros_io.STREAM_QOS)
+        self.output = self.create_publisher(JointState, topics.FEEDFORWARD, ros_io.STREAM_QOS)
+        self.create_subscription(JointState, topics.ROBOT_STATE, self._robot, ros_io.STREAM_QOS)
         self.create_subscription(
-            JointState, 'limits/velocity/joint_states', self._command, ros_io.STREAM_QOS
+            JointState, topics.ROBOT_COMMAND, self._command, ros_io.STREAM_QOS
         )
-        self.create_subscription(String, ros_io.TRIAL_EVENTS, self._event, ros_io.EVENT_QOS)
+        self.create_subscription(String, topics.TRIAL_EVENTS, self._event, ros_io.EVENT_QOS)
         self.create_timer(0.1, self._check_idle)
         self.get_logger().info(f'{len(names)} joints, learning {options}')
 
@@ -105,7 +105,7 @@ class LearnerNode(rclpy.node.Node):
     def _event(self, msg: Any) -> None:
         try:
             event = TrialEvent.from_json(msg.data)
-        except MocapBridgeError as exc:
+        except GraphError as exc:
             self._drop('bad_trial_event', str(exc))
             return
         current = self.memory.current

@@ -5,7 +5,7 @@ writes ``DIR/report/``: ``index.html`` (the error matrix, its row counts, RMS pe
 and every figure), ``summary.json`` (the numbers) and the PNG figures (see
 :mod:`tracking_learner.report`). Prints where the report is.
 
-Every bag goes through the checked reader (:func:`mocap_bridge.bag.open_bag`): a bag that
+Every bag goes through the checked reader (:func:`puppet_graph.bag.open_bag`): a bag that
 does not check out (cut, unfinished, a file list that repeats or lacks a file, counts, times
 or types that disagree with its ``metadata.yaml``, a message that does not deserialize) is an
 error; ``--salvage`` reports it from its usable messages instead, with one warning line per
@@ -64,6 +64,7 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     from mocap_bridge.errors import MocapBridgeError
+    from puppet_graph.errors import GraphError
 
     args = _parser().parse_args(argv)
     try:
@@ -75,7 +76,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         report = make_report(
             args.dir, args.align, args.performer_regex, args.filmstrip_all, args.salvage
         )
-    except (ReportError, MocapBridgeError) as err:
+    except (ReportError, GraphError, MocapBridgeError) as err:
         print(f'report: {" ".join(str(err).split())}', file=sys.stderr)
         return 2
     except OSError as err:  # the report folder cannot be written

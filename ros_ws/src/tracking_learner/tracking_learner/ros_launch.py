@@ -24,8 +24,8 @@ from typing import Any
 
 import yaml
 
-from mocap_bridge import latency_budget
-from mocap_bridge.ros_io import MAX_LOOKAHEAD_S
+from puppet_graph import latency_budget, topics
+from puppet_graph.ros_io import MAX_LOOKAHEAD_S
 
 from . import graph_spec
 from .graph_spec import GraphNode
@@ -39,13 +39,13 @@ ROBOT_DRIVERS = ('sim', 'none')
 WAIT_TIMEOUT_S = 60.0
 
 #: The robot's state, published by the robot driver (``db_sim``, or the user's own).
-ROBOT_STATE = 'db/joint_states'
+ROBOT_STATE = topics.ROBOT_STATE
 
 #: Launch arguments that remap a graph topic, and the topic (their default: no remapping).
 TOPIC_ARGUMENTS: dict[str, str] = {
-    'human_joint_states': 'human/joint_states',
-    'human_robot_description': 'human/robot_description',
-    'robot_command': 'limits/velocity/joint_states',
+    'human_joint_states': topics.HUMAN_JOINT_STATES,
+    'human_robot_description': topics.HUMAN_DESCRIPTION,
+    'robot_command': topics.ROBOT_COMMAND,
     'robot_state': ROBOT_STATE,
 }
 
@@ -216,10 +216,10 @@ def source_overrides(source: GraphNode, graph: Sequence[GraphNode]) -> dict[str,
     source's own topics may be played into a running graph."""
     overrides: dict[str, Any] = {
         'wait_for_subscribers': min(
-            _subscribers(graph, 'human/joint_states'),
-            _subscribers(graph, 'human/robot_description'),
+            _subscribers(graph, topics.HUMAN_JOINT_STATES),
+            _subscribers(graph, topics.HUMAN_DESCRIPTION),
         ),
-        'wait_for_event_subscribers': _subscribers(graph, graph_spec.TRIAL_EVENTS),
+        'wait_for_event_subscribers': _subscribers(graph, topics.TRIAL_EVENTS),
         'wait_timeout': WAIT_TIMEOUT_S,
     }
     if source.executable == graph_spec.BAG_REPLAY.executable:

@@ -24,7 +24,7 @@ same trial and iteration, a ``DIR`` whose ``bags/`` or ``feedforward/`` hold an 
 files, or a graph of the project's nodes already running on the same ``ROS_DOMAIN_ID``: one
 line and exit code 2.
 
-The graph runs in a process group of its own (:class:`mocap_bridge.graph.ProcessGroup`,
+The graph runs in a process group of its own (:class:`puppet_graph.processes.ProcessGroup`,
 printed at the start and kept in ``run.json``): on every way out — an error, a timeout,
 SIGINT, SIGTERM — what the polite stop left of it is killed, so no process outlives the run.
 """
@@ -46,10 +46,12 @@ from typing import Any
 
 import numpy as np
 
-from mocap_bridge import latency_budget, ros_io
-from mocap_bridge.bag import bag_closed, open_bag
-from mocap_bridge.errors import BagError, MocapBridgeError
-from mocap_bridge.graph import (
+from mocap_bridge.errors import MocapBridgeError
+from mocap_bridge.readers import read_motion
+from puppet_graph import latency_budget, ros_io, topics
+from puppet_graph.bag import bag_closed, open_bag
+from puppet_graph.errors import BagError, GraphError
+from puppet_graph.processes import (
     NodeProcess,
     NodeProcessError,
     ProcessGroup,
@@ -58,9 +60,8 @@ from mocap_bridge.graph import (
     executable,
     running_executables,
 )
-from mocap_bridge.readers import read_motion
-from mocap_bridge.ros_io import MAX_LOOKAHEAD_S
-from mocap_bridge.trial import TrialEvent, TrialRequest
+from puppet_graph.ros_io import MAX_LOOKAHEAD_S
+from puppet_graph.trial import TrialEvent, TrialRequest
 
 from . import graph_spec
 from .assessment import rms_error
@@ -68,14 +69,7 @@ from .errors import LearningError
 from .ros_launch import graph_overrides
 
 #: Stages whose frames a trial's bag must hold in full (one per replayed frame).
-STAGE_TOPICS = (
-    '/human/joint_states',
-    '/retarget/joint_states',
-    '/limits/position/joint_states',
-    '/limits/velocity/joint_states',
-    '/db/joint_states',
-    '/feedforward/effort',
-)
+STAGE_TOPICS = tuple(topics.in_bag(t) for t in (*topics.STAGE_STREAMS, topics.FEEDFORWARD))
 
 
 def trial_files(patterns: Sequence[str]) -> list[Path]:
@@ -104,7 +98,7 @@ class RunOptions:
     rate_scale: float = 1.0
     timeout_s: float = 120.0
     #: the chain's lookahead budget [s] (``--profile`` / ``--latency-budget``), given to
-    #: every buffering stage (:mod:`mocap_bridge.latency_budget`)
+    #: every buffering stage (:mod:`puppet_graph.latency_budget`)
     latency_budget_s: float = latency_budget.PROFILES['fidelity']
 
 
@@ -145,8 +139,10 @@ def check_bag(bag: Path) -> tuple[int, float]:
         msgs = frames_of(bag, STAGE_TOPICS)
     except BagError as err:
         raise GraphFailed(str(err)) from None
-    stamps = {ros_io.stamp_ns(m.header.stamp) for m in msgs['/human/joint_states']}
-    frames = len(msgs['/human/joint_states'])
+    stamps = {
+        ros_io.stamp_ns(m.header.stamp) for m in msgs[topics.in_bag(topics.HUMAN_JOINT_STATES)]
+    }
+    frames = len(msgs[topics.in_bag(topics.HUMAN_JOINT_STATES)])
     if frames == 0:
         raise GraphFailed(f'{bag}: /human/joint_states holds no frame (expected the trial)')
     for topic in STAGE_TOPICS:
@@ -154,9 +150,13 @@ def check_bag(bag: Path) -> tuple[int, float]:
         if len(have & stamps) < frames:
             raise GraphFailed(f'{bag.name}: {topic} holds {len(have & stamps)} of {frames} frames')
     command = {
-        ros_io.stamp_ns(m.header.stamp): m.position for m in msgs['/limits/velocity/joint_states']
+        ros_io.stamp_ns(m.header.stamp): m.position
+        for m in msgs[topics.in_bag(topics.ROBOT_COMMAND)]
     }
-    robot = [(ros_io.stamp_ns(m.header.stamp), m.position) for m in msgs['/db/joint_states']]
+    robot = [
+        (ros_io.stamp_ns(m.header.stamp), m.position)
+        for m in msgs[topics.in_bag(topics.ROBOT_STATE)]
+    ]
     pairs = [(command[s], q) for s, q in robot if s in command]
     error = rms_error(np.array([c for c, _ in pairs]), np.array([q for _, q in pairs]))
     if not math.isfinite(error):
@@ -166,7 +166,7 @@ def check_bag(bag: Path) -> tuple[int, float]:
 
 #: The topics of a recorded trial bag that ``run_trials`` plays (``bag_replay``), and their types.
 PLAYED_TOPICS = {
-    f'/{topic}': ros_io.GRAPH_TOPICS[topic] for topic in graph_spec.BAG_REPLAY.publishes
+    f'/{topic}': topics.GRAPH_TOPICS[topic] for topic in graph_spec.BAG_REPLAY.publishes
 }
 
 
@@ -186,19 +186,19 @@ def check_input_bag(bag: Path) -> TrialEvent:
         got = checked.types.get(topic, expected)
         if got != expected:
             raise LearningError(f'{bag}: {topic}: expected {expected}, got {got}')
-    events = f'/{graph_spec.TRIAL_EVENTS}'
+    events = topics.in_bag(topics.TRIAL_EVENTS)
     start: TrialEvent | None = None
     for n, (message, msg) in enumerate(zip(checked.messages, checked.decoded, strict=True)):
         if message.topic == events and start is None:
             try:
                 event = TrialEvent.from_json(msg.data)
-            except MocapBridgeError as err:
+            except GraphError as err:
                 raise LearningError(f'{bag}: {events} message {n + 1}: {err}') from None
             start = event if event.kind == 'start' else None
     if start is None:
         raise LearningError(f'{bag}: no trial start event on {events}')
-    if not checked.counts.get(f'/{ros_io.HUMAN_JOINT_STATES}'):
-        raise LearningError(f'{bag}: /{ros_io.HUMAN_JOINT_STATES} holds no frame')
+    if not checked.counts.get(topics.in_bag(topics.HUMAN_JOINT_STATES)):
+        raise LearningError(f'{bag}: /{topics.HUMAN_JOINT_STATES} holds no frame')
     return start
 
 
@@ -209,11 +209,11 @@ def request_channel(node: Any, on_status: Callable[[TrialRequest], object]) -> A
 
     node.create_subscription(
         String,
-        ros_io.TRIAL_REQUEST_STATUS,
+        topics.TRIAL_REQUEST_STATUS,
         lambda msg: on_status(TrialRequest.from_json(msg.data)),
         ros_io.EVENT_QOS,
     )
-    return node.create_publisher(String, ros_io.TRIAL_REQUESTS, ros_io.EVENT_QOS)
+    return node.create_publisher(String, topics.TRIAL_REQUESTS, ros_io.EVENT_QOS)
 
 
 class Orchestrator:
@@ -283,8 +283,8 @@ class Orchestrator:
         self.requests = request_channel(self.probe, self._status.append)
         endpoints = graph_spec.endpoints()
         if any(node.name == 'replay' for node in self.nodes):
-            endpoints[ros_io.TRIAL_REQUESTS] = (1, 1)  # this node → replay
-            endpoints[ros_io.TRIAL_REQUEST_STATUS] = (1, 1)  # and back
+            endpoints[topics.TRIAL_REQUESTS] = (1, 1)  # this node → replay
+            endpoints[topics.TRIAL_REQUEST_STATUS] = (1, 1)  # and back
         try:
             # the probe sees every endpoint; the nodes' own writers and readers match each
             # other pairwise, a little later (a frame sent before that is lost to a volatile
@@ -299,7 +299,7 @@ class Orchestrator:
     def _source(self, bag: Path | None) -> NodeProcess:
         """The serving ``replay`` of motion files (``bag`` None), or ``bag_replay`` of a
         recorded trial bag's human topics (its own events included)."""
-        events = graph_spec.endpoints()[graph_spec.TRIAL_EVENTS][1]
+        events = graph_spec.endpoints()[topics.TRIAL_EVENTS][1]
         params: dict[str, object] = {
             'rate_scale': self.options.rate_scale,
             'wait_timeout': self.options.timeout_s,

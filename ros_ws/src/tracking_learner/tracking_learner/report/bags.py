@@ -14,22 +14,19 @@ from typing import Any
 
 import numpy as np
 
-from mocap_bridge.bag import open_bag
-from mocap_bridge.errors import BagError
+from puppet_graph import topics
+from puppet_graph.bag import open_bag
+from puppet_graph.errors import BagError
 
 from .common import FloatArray, IntArray, ReportError
 
 #: Topics every bag must hold (JointState), and what they are.
-HUMAN = '/human/joint_states'
-RETARGET = '/retarget/joint_states'
-LIMITED = '/limits/position/joint_states'
-COMMAND = '/limits/velocity/joint_states'
-EXECUTED = '/db/joint_states'
-FEEDFORWARD = '/feedforward/effort'
-REQUIRED_TOPICS = (HUMAN, RETARGET, LIMITED, COMMAND, EXECUTED)
-HUMAN_DESCRIPTION = '/human/robot_description'
-ROBOT_DESCRIPTION = '/robot_description'
-EVENTS = '/trial/events'
+REQUIRED_TOPICS = tuple(topics.in_bag(t) for t in topics.STAGE_STREAMS)
+HUMAN, RETARGET, LIMITED, COMMAND, EXECUTED = REQUIRED_TOPICS
+FEEDFORWARD = topics.in_bag(topics.FEEDFORWARD)
+HUMAN_DESCRIPTION = topics.in_bag(topics.HUMAN_DESCRIPTION)
+ROBOT_DESCRIPTION = topics.in_bag(topics.ROBOT_DESCRIPTION)
+EVENTS = topics.in_bag(topics.TRIAL_EVENTS)
 _JOINT_TOPICS = (*REQUIRED_TOPICS, FEEDFORWARD)
 _STRING_TOPICS = (HUMAN_DESCRIPTION, ROBOT_DESCRIPTION, EVENTS)
 
@@ -61,7 +58,7 @@ class TrialRun:
         human_description: the performer's URDF, or None.
         robot_description: the robot's URDF as recorded, or None.
         salvaged: the bag's findings when it was read with ``salvage`` although it does not
-            check out (:meth:`mocap_bridge.bag.CheckedBag.warning`); None for a sound bag.
+            check out (:meth:`puppet_graph.bag.CheckedBag.warning`); None for a sound bag.
     """
 
     bag: Path
@@ -169,7 +166,7 @@ def _table(
 
     Raises:
         ReportError: a frame without a joint, or without a value per joint.
-        mocap_bridge.errors.BagError: (``finite``) a NaN or infinite value: the message names
+        puppet_graph.errors.BagError: (``finite``) a NaN or infinite value: the message names
             ``where`` (bag and topic), the frame and the joint.
     """
     out = np.empty((len(stamps), len(names)), dtype=np.float64)
@@ -204,7 +201,7 @@ def _table(
 def read_trial(bag: str | os.PathLike[str], salvage: bool = False) -> TrialRun:
     """Read one bag: the stages' arrays matched by frame stamp, joints by name.
 
-    The bag goes through the checked reader (:func:`mocap_bridge.bag.open_bag`): one that does
+    The bag goes through the checked reader (:func:`puppet_graph.bag.open_bag`): one that does
     not check out (cut, unfinished, counts, files, times or types that disagree with its
     ``metadata.yaml``, a message that does not deserialize) is an error unless ``salvage``,
     which reads its usable messages and keeps the findings in ``TrialRun.salvaged``. The
@@ -218,7 +215,7 @@ def read_trial(bag: str | os.PathLike[str], salvage: bool = False) -> TrialRun:
     Raises:
         ReportError: a needed topic without messages, a frame without a needed joint or
             field, no frame that every stage holds (each names the bag and the topic).
-        mocap_bridge.errors.BagError: not a bag, a damaged one (without ``salvage``), or a
+        puppet_graph.errors.BagError: not a bag, a damaged one (without ``salvage``), or a
             non-finite value in a scored stage (naming the bag, topic, frame and joint).
     """
     path = Path(bag)

@@ -160,7 +160,7 @@ def make_report(
     Raises:
         ReportError: see :func:`load_run` and :func:`summarize`; a number of the summary
             that is not finite.
-        mocap_bridge.errors.BagError: a damaged bag (without ``salvage``), or a non-finite
+        puppet_graph.errors.BagError: a damaged bag (without ``salvage``), or a non-finite
             value in a scored stage.
     """
     start = time.perf_counter()
