@@ -81,8 +81,7 @@ class BagReplayOptions:
         unknown = [t for t in self.wait_topics if t not in GRAPH_TOPICS]
         if unknown:
             raise BagReplayOptionsError(
-                f"parameter 'wait_topics': {unknown} are not graph topics "
-                f'{list(GRAPH_TOPICS)}'
+                f"parameter 'wait_topics': {unknown} are not graph topics {list(GRAPH_TOPICS)}"
             )
 
 
