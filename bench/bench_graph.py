@@ -549,8 +549,8 @@ def lookaheads(rate: float, overrides: Mapping[str, Any] | None = None) -> dict[
     from limit_filters.joint_limit_scaler_node import ScalerParams
     from limit_filters.limits import lookahead_frames
     from limit_filters.velocity_limiter_node import VelocityParams
+    from puppet_bringup import graph_spec
     from retarget_core.ik_mapper_node import IkParams
-    from tracking_learner import graph_spec
 
     def configured(node: Any) -> dict[str, float]:
         text = yaml.safe_load(node.config().read_text())[node.executable]['ros__parameters']
@@ -652,8 +652,8 @@ def run_graph(
 ) -> tuple[Played, Played | None]:
     """The graph in live mode, each node with its parameter file (and ``budget_s`` as every
     buffering stage's ``latency_budget_s``); a trial at 120 Hz, one at 1 kHz."""
+    from puppet_bringup import graph_spec
     from puppet_graph import latency_budget
-    from tracking_learner import graph_spec
 
     specs = [
         graph_spec.IK_MAPPER,

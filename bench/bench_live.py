@@ -2,7 +2,7 @@
 
 Fidelity is the RMS over every frame and joint of (what the robot is commanded) − (the
 offline chain's ``q_velocity``: the whole trial retargeted, scaled and velocity-limited at
-once, :func:`tracking_learner.trial_pipeline.limited_trial`), over all HDM05 trials the project
+once, :func:`puppet_bringup.trial_pipeline.limited_trial`), over all HDM05 trials the project
 carries, both at the same stamp: a lag counts as error.
 
 * ``fidelity_vs_budget``: budget [ms] → RMS [rad] of the three streaming stages chained

@@ -21,9 +21,9 @@ def bench_robot(repeats: int = 5) -> dict[str, float]:
     import numpy as np
 
     from db_sim_robot.simulation import DBSimulation
+    from puppet_bringup.offline import execute, learn
+    from puppet_bringup.trial_pipeline import limited_trial
     from tracking_learner.learning_params import learning_options
-    from tracking_learner.offline import execute, learn
-    from tracking_learner.trial_pipeline import limited_trial
 
     amc = sorted((ROOT / 'data/mocap/hdm05/amc').rglob('*.amc'))
     trials = [limited_trial(path) for path in amc[::4]]

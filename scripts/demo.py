@@ -65,7 +65,7 @@ def _bounds(sets: list[str], out: Path) -> dict[str, dict[str, Any]]:
 
 
 def _run_profile(profile: str, out: Path, sets: list[str], args: argparse.Namespace) -> int:
-    from tracking_learner import report_cli, ros_orchestrator
+    from puppet_bringup import report_cli, ros_orchestrator
 
     for old in ('bags', 'feedforward', 'report'):  # this run's results only
         shutil.rmtree(out / old, ignore_errors=True)
@@ -105,7 +105,7 @@ def main() -> int:
     )
     parser.add_argument('--bench', type=Path, default=ROOT / 'bench' / 'results.json')
     args = parser.parse_args()
-    from tracking_learner.report import compare_runs, comparison_table, write_comparison
+    from puppet_bringup.report import compare_runs, comparison_table, write_comparison
 
     start = time.monotonic()
     out = args.out.resolve()
@@ -209,7 +209,7 @@ def main() -> int:
 
 def _missed_rows(bound: dict[str, Any]) -> str:
     """E.g. 'row mm/018 nearest mm/017': the rows whose diagonal is not the smallest."""
-    from tracking_learner.report import short_label
+    from puppet_bringup.report import short_label
 
     shorts = [short_label(a) for a in bound['labels']]
     missed = []

@@ -27,15 +27,15 @@ from typing import Any
 import numpy as np
 
 from limit_filters.limits import load_robot_limits
-from tracking_learner.assessment import best_feasible
-from tracking_learner.report import (
+from puppet_bringup.report import (
     Align,
     assessment_joints,
     error_matrix,
     performer_of,
     row_counts,
 )
-from tracking_learner.trial_pipeline import LimitedTrial, limited_trial
+from puppet_bringup.trial_pipeline import LimitedTrial, limited_trial
+from tracking_learner.assessment import best_feasible
 
 
 def trial_files(patterns: Sequence[str]) -> list[str]:

@@ -348,7 +348,7 @@ def test_retarget_map_and_out(
 def test_learn_refuses_an_output_that_is_a_file(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from tracking_learner.learn_cli import main
+    from puppet_bringup.learn_cli import main
 
     file = tmp_path / 'afile'
     file.write_text('')

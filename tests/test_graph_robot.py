@@ -21,9 +21,9 @@ from rosbags.typesys import Stores, get_typestore
 from humanoid_description.limits import load_limits
 from humanoid_description.robot_yaml import load_robot_config
 from mocap_bridge.readers import read_motion
+from puppet_bringup.ros_orchestrator import main as run_trials
 from puppet_graph.bag import read_bag
 from tracking_learner.assessment import rms_error
-from tracking_learner.ros_orchestrator import main as run_trials
 
 ROOT = Path(__file__).resolve().parents[1]
 TRIALS = ROOT / 'data/mocap/hdm05/amc/rotateArmsBothBackward1Reps'

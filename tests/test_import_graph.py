@@ -32,7 +32,7 @@ HEAVY = {
     'mujoco': {
         'humanoid_description/models.py',
         'db_sim_robot/simulation.py',
-        'tracking_learner/report/filmstrip.py',
+        'puppet_bringup/report/filmstrip.py',
     },
     'pinocchio': {
         'humanoid_description/models.py',
@@ -40,12 +40,12 @@ HEAVY = {
         'retarget_core/poses.py',
         'db_sim_robot/gains.py',
         'tracking_learner/robot_model.py',
-        'tracking_learner/report/filmstrip.py',
+        'puppet_bringup/report/filmstrip.py',
     },
     'matplotlib': {
-        'tracking_learner/report/figures.py',
-        'tracking_learner/report/compare.py',
-        'tracking_learner/report/filmstrip.py',
+        'puppet_bringup/report/figures.py',
+        'puppet_bringup/report/compare.py',
+        'puppet_bringup/report/filmstrip.py',
     },
 }
 
@@ -94,7 +94,8 @@ def test_heavy_libraries_only_where_the_architecture_allows() -> None:
     wrong = []
     for module, imported in module_imports().items():
         name = module.rsplit('/', 1)[-1]
-        if imported & set(ROS) and not (name.endswith('_node.py') or name.startswith('ros_')):
+        plumbing = name.endswith('_node.py') or name.startswith('ros_') or '/ros_io/' in module
+        if imported & set(ROS) and not plumbing:
             wrong.append(f'{module} imports {sorted(imported & set(ROS))}')
         for library, allowed in HEAVY.items():
             if library in imported and module not in allowed:

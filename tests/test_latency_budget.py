@@ -17,11 +17,12 @@ from limit_filters.errors import LimitFiltersError
 from limit_filters.joint_limit_scaler_node import ScalerParams
 from limit_filters.limits import lookahead_frames
 from limit_filters.velocity_limiter_node import VelocityParams
+from puppet_bringup import ros_orchestrator, run_plan
+from puppet_bringup.errors import BringupError
 from puppet_graph import latency_budget
 from puppet_graph.latency_budget import PROFILES, STAGES, split_budget
 from retarget_core.errors import RetargetConfigError
 from retarget_core.ik_mapper_node import IkParams
-from tracking_learner import ros_orchestrator
 
 ROOT = Path(__file__).resolve().parents[1]
 SHORT = ROOT / (
@@ -123,8 +124,8 @@ def test_bad_budget_parameters_are_refused(
         params(**given)
 
 
-def parsed(*args: str) -> ros_orchestrator.RunOptions:
-    return ros_orchestrator._options(ros_orchestrator._parser().parse_args(list(args)))
+def parsed(*args: str) -> run_plan.RunOptions:
+    return run_plan.run_options(run_plan.arguments_parser().parse_args(list(args)))
 
 
 def test_run_trials_profile_and_budget(tmp_path: Path) -> None:
@@ -146,7 +147,7 @@ def test_run_trials_profile_and_budget(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize('value', ['nan', '-1', '11'])
 def test_run_trials_refuses_a_bad_budget(tmp_path: Path, value: str) -> None:
-    with pytest.raises(ros_orchestrator.LearningError, match='--latency-budget: expected'):
+    with pytest.raises(BringupError, match='--latency-budget: expected'):
         parsed('--trials', str(SHORT), '--out', str(tmp_path), '--latency-budget', value)
 
 

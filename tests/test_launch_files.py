@@ -1,4 +1,4 @@
-"""The launch files (``tracking_learner/launch/*.launch.py``) start run_trials's graph.
+"""The launch files (``puppet_bringup/launch/*.launch.py``) start run_trials's graph.
 
 ``launch`` and ``launch_ros`` are not installed here, so every launch file's
 ``generate_launch_description()`` runs against stand-ins of ``launch``, ``launch.actions``,
@@ -30,12 +30,12 @@ import pytest
 import yaml
 from ament_index_python.packages import get_package_share_directory
 
+from puppet_bringup import graph_spec
 from puppet_graph.processes import NodeProcessError, executable
-from tracking_learner import graph_spec
 
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / 'ros_ws' / 'src'
-LAUNCH_SRC = SRC / 'tracking_learner' / 'launch'
+LAUNCH_SRC = SRC / 'puppet_bringup' / 'launch'
 GRAPH = {
     'record',
     'ik_mapper',
@@ -210,8 +210,8 @@ def _resolved(value: Any, context: Any) -> Any:
 
 
 def run_launch(file: str, /, *, ros_namespace: str | None = None, **given: str) -> Launched:
-    """Run an installed launch file as ``ros2 launch tracking_learner FILE name:=value…``."""
-    path = Path(get_package_share_directory('tracking_learner')) / 'launch' / file
+    """Run an installed launch file as ``ros2 launch puppet_bringup FILE name:=value…``."""
+    path = Path(get_package_share_directory('puppet_bringup')) / 'launch' / file
     spec = importlib.util.spec_from_file_location(f'launch_file_{file.split(".")[0]}', path)
     assert spec is not None and spec.loader is not None, path
     module = importlib.util.module_from_spec(spec)
@@ -404,7 +404,7 @@ def test_one_launch_file_per_stage_and_the_graph_all_installed() -> None:
     files = {p.name for p in LAUNCH_SRC.glob('*.launch.py')}
     assert files == {'puppet.launch.py', *STAGE_FILES}
     assert set(OPTIONS) == {n.executable for n in graph_nodes().values()}
-    installed = Path(get_package_share_directory('tracking_learner')) / 'launch'
+    installed = Path(get_package_share_directory('puppet_bringup')) / 'launch'
     for name in files:
         assert (installed / name).is_file(), f'{name} not installed (make setup)'
         assert (installed / name).read_bytes() == (LAUNCH_SRC / name).read_bytes(), name
@@ -575,8 +575,8 @@ def test_puppet_refuses_bad_arguments(given: dict[str, str]) -> None:
 @pytest.mark.usefixtures('launch_api')
 @pytest.mark.parametrize(('mode', 'profile'), [('lockstep', 'fidelity'), ('live', 'live')])
 def test_puppet_is_the_graph_run_trials_starts(tmp_path: Path, mode: str, profile: str) -> None:
+    from puppet_bringup.ros_orchestrator import Orchestrator, RunOptions
     from puppet_graph.latency_budget import PROFILES
-    from tracking_learner.ros_orchestrator import Orchestrator, RunOptions
 
     options = RunOptions((), 0, tmp_path, mode, latency_budget_s=PROFILES[profile])
     orchestrator = Orchestrator(options, {})

@@ -126,7 +126,7 @@ def run_live(
     default-QoS reader that is up before the graph (closed by the caller's
     ``reader.close()``)."""
     reader = DefaultQosReader(domain, ('human/joint_states', *COUNTED))
-    command = [str(executable('tracking_learner', 'run_trials')), '--mode', 'live']
+    command = [str(executable('puppet_bringup', 'run_trials')), '--mode', 'live']
     with cpu_hog():
         done = subprocess.run(
             [*command, '--profile', profile, '--trials', *trials]

@@ -183,7 +183,7 @@ def test_inspect_still_takes_good_numbers(capsys: pytest.CaptureFixture[str]) ->
 def test_report_refuses_a_performer_regex_without_group_1(
     regex: str, expected: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from tracking_learner import report, report_cli
+    from puppet_bringup import report, report_cli
 
     # checked before the run folder is read (this one does not exist)
     assert report_cli.main([str(tmp_path / 'run'), '--performer-regex', regex]) == 2

@@ -53,18 +53,18 @@ from db_sim_robot.simulation import DBSimulation
 from humanoid_description.files import description_path
 from humanoid_description.limits import LimitArrays, limit_arrays, load_limits
 from mocap_bridge.readers import read_motion
-from puppet_graph import ros_io, topics
-from puppet_graph.bag import bag_closed, read_bag
-from puppet_graph.processes import NodeProcess, child_env
-from puppet_graph.trial import TrialEvent, TrialRequest
-from tracking_learner import graph_spec
-from tracking_learner.ros_orchestrator import (
+from puppet_bringup import graph_spec
+from puppet_bringup.ros_orchestrator import (
     Orchestrator,
     RunOptions,
     check_bag,
     frames_of,
     request_channel,
 )
+from puppet_graph import ros_io, topics
+from puppet_graph.bag import bag_closed, read_bag
+from puppet_graph.processes import NodeProcess, child_env
+from puppet_graph.trial import TrialEvent, TrialRequest
 
 ROOT = Path(__file__).resolve().parents[1]
 AMC = ROOT / 'data/mocap/hdm05/amc/throwBasketball/HDM_tr_throwBasketball_012_120.amc'

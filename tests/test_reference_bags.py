@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tracking_learner.ros_orchestrator import STAGE_TOPICS, frames_of, main
+from puppet_bringup.ros_orchestrator import STAGE_TOPICS, frames_of, main
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / 'bags' / 'reference'

@@ -30,18 +30,18 @@ from typing import Any
 
 import pytest
 
-from puppet_graph.bag import BagWriter, read_bag
-from puppet_graph.processes import NodeProcess, child_env, executable, group_members
-from puppet_graph.recording import RecordOptions, TrialRecorder
-from puppet_graph.trial import TrialEvent
-from tracking_learner import graph_spec
-from tracking_learner.ros_orchestrator import (
+from puppet_bringup import graph_spec
+from puppet_bringup.ros_orchestrator import (
     GraphFailed,
     Orchestrator,
     RunOptions,
     check_bag,
     main,
 )
+from puppet_graph.bag import BagWriter, read_bag
+from puppet_graph.processes import NodeProcess, child_env, executable, group_members
+from puppet_graph.recording import RecordOptions, TrialRecorder
+from puppet_graph.trial import TrialEvent
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / 'bags/reference/HDM_bd_rotateArmsBothBackward1Reps_001_120_iter0'
@@ -287,7 +287,7 @@ def run_trials_process(domain: int, out: Path, *args: str) -> Iterator[tuple[Any
     """``run_trials --trials REFERENCE --out OUT ARGS`` as its own process; it and the
     process group of its graph. On the way out, whatever is left is killed (the assertions
     are the test's)."""
-    command = [str(executable('tracking_learner', 'run_trials')), '--trials', str(REFERENCE)]
+    command = [str(executable('puppet_bringup', 'run_trials')), '--trials', str(REFERENCE)]
     process = subprocess.Popen(
         [*command, '--out', str(out), *args],
         env=child_env(domain),

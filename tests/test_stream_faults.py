@@ -37,10 +37,10 @@ from std_msgs.msg import String
 from humanoid_description.limits import load_limits
 from mocap_bridge.readers import read_motion
 from mocap_bridge.urdf import skeleton_to_urdf
+from puppet_bringup import graph_spec
 from puppet_graph import ros_io, topics
 from puppet_graph.processes import NodeProcess, child_env
 from puppet_graph.trial import TrialEvent, description_digest
-from tracking_learner import graph_spec
 
 ROOT = Path(__file__).resolve().parents[1]
 AMC = ROOT / 'data/mocap/hdm05/amc/throwBasketball/HDM_tr_throwBasketball_012_120.amc'

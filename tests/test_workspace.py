@@ -23,6 +23,7 @@ PACKAGES = [
     'limit_filters',
     'db_sim_robot',
     'tracking_learner',
+    'puppet_bringup',
 ]
 
 #: Python module → the package.xml key that provides it.
@@ -70,7 +71,12 @@ def test_package_layout(package: str) -> None:
     assert manifest.findtext('export/build_type') == 'ament_python'
     assert (root / 'resource' / package).is_file()
     assert (root / package / '__init__.py').is_file()
-    assert (root / 'config').is_dir() and (root / 'test').is_dir()
+    assert (root / 'test').is_dir()
+    setup = (root / 'setup.py').read_text()
+    assert re.search(r"package_name = '(\w+)'", setup).group(1) == package
+    assert f"version='{manifest.findtext('version')}'" in setup
+    if (root / 'config').is_dir():  # parameter files are installed
+        assert "'/config'" in setup
     cfg = configparser.ConfigParser()
     cfg.read(root / 'setup.cfg')
     assert cfg['develop']['script_dir'] == f'$base/lib/{package}'

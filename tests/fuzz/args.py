@@ -23,12 +23,12 @@ C3D = ROOT / 'data/mocap/hdm05/c3d' / f'{TRIAL}.C3D'
 #: the DB's arm joints (the limit CLI's input names robot joints)
 ARM = ('L_SFE', 'L_SAA', 'L_HR', 'L_EB', 'R_SFE', 'R_SAA', 'R_HR', 'R_EB')
 TOOLS = {
-    'run_trials': 'tracking_learner',
-    'report': 'tracking_learner',
+    'run_trials': 'puppet_bringup',
+    'report': 'puppet_bringup',
     'inspect': 'mocap_bridge',
     'limit': 'limit_filters',
     'retarget': 'retarget_core',
-    'learn': 'tracking_learner',
+    'learn': 'puppet_bringup',
 }
 
 

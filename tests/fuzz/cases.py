@@ -100,14 +100,14 @@ def _bag_invocation(entry: str, mutation: bags.Mutation) -> Callable[[Path], Inv
             return Invocation(('mocap_bridge', 'inspect', str(bag)), where, timeout_s=20.0)
         if entry == 'report':
             run_dir = bag.parent.parent
-            return Invocation(('tracking_learner', 'report', str(run_dir)), where, 60.0)
+            return Invocation(('puppet_bringup', 'report', str(run_dir)), where, 60.0)
         if entry == 'bag_replay':
             ros = ('-p', f'bag:={bag}', '-p', 'rate_scale:=inf')
             return Invocation(('mocap_bridge', 'bag_replay', '--ros-args', *ros), where, 30.0)
         assert entry == 'run_trials', entry
         argv = ('--trials', str(bag), '--iterations', '0', '--timeout', '20')
         out = ('--out', str(tmp / 'out'))
-        return Invocation(('tracking_learner', 'run_trials', *argv, *out), where, 120.0)
+        return Invocation(('puppet_bringup', 'run_trials', *argv, *out), where, 120.0)
 
     return build
 

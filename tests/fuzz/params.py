@@ -31,7 +31,7 @@ from .outcome import ROOT, Invocation
 
 #: node -> package (the config file is ros_ws/src/<package>/config/<node>.yaml)
 NODES = {
-    'replay': 'puppet_graph',
+    'replay': 'mocap_bridge',
     'record': 'puppet_graph',
     'bag_replay': 'mocap_bridge',
     'ik_mapper': 'retarget_core',

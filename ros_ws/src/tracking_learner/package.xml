@@ -3,7 +3,7 @@
 <package format="3">
   <name>tracking_learner</name>
   <version>0.1.0</version>
-  <description>Feedforward torque learning across trials, trial orchestration and the paper's assessment.</description>
+  <description>Feedforward torque learning from one trial to the next (the learning rule, the learner node), and how well the robot followed (tracking error and lag).</description>
   <maintainer email="maintainers@puppeteer.invalid">Puppeteer maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -13,20 +13,10 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-pinocchio</exec_depend>
   <exec_depend>humanoid_description</exec_depend>
-  <exec_depend>db_sim_robot</exec_depend>
-  <exec_depend>limit_filters</exec_depend>
-  <exec_depend>mocap_bridge</exec_depend>
   <exec_depend>puppet_graph</exec_depend>
-  <exec_depend>retarget_core</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-mujoco-pip</exec_depend>
-  <exec_depend>python3-rosbags-pip</exec_depend>
-  <exec_depend>python3-opengl</exec_depend>
-  <exec_depend>launch</exec_depend>
-  <exec_depend>launch_ros</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -13,20 +13,16 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
-        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='Puppeteer maintainers',
     maintainer_email='maintainers@puppeteer.invalid',
-    description="Feedforward torque learning across trials, trial orchestration and the paper's assessment.",
+    description='Feedforward torque learning from one trial to the next, and how well the robot followed.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'learn = tracking_learner.learn_cli:main',
             'learner = tracking_learner.learner_node:main',
-            'run_trials = tracking_learner.ros_orchestrator:main',
-            'report = tracking_learner.report_cli:main',
         ]
     },
 )

@@ -1,6 +1,7 @@
 """Replay of a motion file at its real timing: options and schedule (no ROS here).
 
-Frame ``i`` of iteration ``k`` is stamped ``t0_k + i / rate_hz`` (trial time: the same
+Frame ``i`` of iteration ``k`` is stamped ``t0_k + i / rate_hz`` (trial time,
+:func:`puppet_graph.trial.frame_stamp_ns`: the same
 whatever the replay speed, so stamp-driven nodes downstream give the same result at any
 speed) and sent at wall time ``t0_k + (i / rate_hz) / rate_scale``. ``rate_scale = inf``
 sends as fast as the transport takes it. ``t0_k`` is the wall clock at the start, but never
@@ -100,11 +101,6 @@ class ReplayOptions:
                 f"parameter 'frame_id': expected a TF frame name (e.g. 'world'), "
                 f'got {self.frame_id!r}'
             )
-
-
-def frame_stamp_ns(t0_ns: int, index: int, rate_hz: float) -> int:
-    """Stamp of frame ``index`` of a trial that started at ``t0_ns`` [ns]."""
-    return t0_ns + round(index * 1e9 / rate_hz)
 
 
 def send_offset_s(index: int, rate_hz: float, rate_scale: float) -> float:

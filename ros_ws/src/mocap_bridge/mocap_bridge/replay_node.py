@@ -25,11 +25,11 @@ from std_msgs.msg import String
 
 from puppet_graph import ros_io, topics
 from puppet_graph.errors import GraphError
-from puppet_graph.trial import TrialEvent, TrialRequest, description_digest
+from puppet_graph.trial import TrialEvent, TrialRequest, description_digest, frame_stamp_ns
 
 from .errors import MocapBridgeError
 from .readers import read_motion
-from .replay import ReplayOptions, frame_stamp_ns, send_offset_s
+from .replay import ReplayOptions, send_offset_s
 from .urdf import skeleton_to_urdf
 
 START_LEAD_S = 0.1

@@ -7,7 +7,8 @@ import math
 import pytest
 
 from mocap_bridge.errors import MocapBridgeError
-from mocap_bridge.replay import ReplayOptions, frame_stamp_ns, send_offset_s
+from mocap_bridge.replay import ReplayOptions, send_offset_s
+from puppet_graph.trial import frame_stamp_ns
 
 
 @pytest.mark.parametrize(

@@ -149,3 +149,8 @@ def _json_object(text: str, what: str) -> dict[str, Any]:
 def description_digest(urdf: str) -> str:
     """A short digest (16 hex digits of SHA-256) naming a description text."""
     return hashlib.sha256(urdf.encode()).hexdigest()[:16]
+
+
+def frame_stamp_ns(t0_ns: int, index: int, rate_hz: float) -> int:
+    """Stamp of frame ``index`` of a trial that started at ``t0_ns`` [ns]."""
+    return t0_ns + round(index * 1e9 / rate_hz)

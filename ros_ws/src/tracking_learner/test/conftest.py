@@ -8,12 +8,8 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 SRC = HERE.parents[1]
 for _path in (
-    SRC / 'retarget_core',
-    SRC / 'limit_filters',
-    SRC / 'mocap_bridge',
     SRC / 'puppet_graph',
     SRC / 'humanoid_description',
-    SRC / 'db_sim_robot',
     HERE.parent,  # tracking_learner, first
 ):
     if str(_path) not in sys.path:

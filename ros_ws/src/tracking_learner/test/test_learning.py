@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mocap_bridge.replay import frame_stamp_ns
+from puppet_graph.trial import frame_stamp_ns
 from tracking_learner.assessment import lag_ms, rms_error
 from tracking_learner.errors import LearningError
 from tracking_learner.learning import LearningOptions, next_feedforward

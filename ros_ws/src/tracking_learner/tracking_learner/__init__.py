@@ -1,1 +1,2 @@
-"""tracking_learner: feedforward learning, trial orchestration, assessment (SPEC §2.4-5, §3)."""
+"""tracking_learner: feedforward learning from one trial to the next, and how well the robot
+followed (SPEC §2.4-5)."""

@@ -2,7 +2,7 @@
 now, by trial time, and the feedforward learned for each label's next iteration.
 
 Frame ``i`` of a trial is the one stamped exactly ``t0 + round(i · 1e9 / rate)`` (the
-replay's stamps, ``mocap_bridge.replay.frame_stamp_ns``, which every stage keeps); frames
+replay's stamps, ``puppet_graph.trial.frame_stamp_ns``, which every stage keeps); frames
 with other stamps — outside the trial, or a robot driver's own, like ``db_sim``'s hold
 frames stamped with its clock — are not used.
 """
@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from mocap_bridge.replay import frame_stamp_ns
+from puppet_graph.trial import frame_stamp_ns
 
 from .errors import LearningError
 from .learning import LearningOptions, next_feedforward

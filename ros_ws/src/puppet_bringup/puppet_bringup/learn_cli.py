@@ -1,0 +1,151 @@
+"""``learn FILE --iterations K --out DIR``: K simulated trials with learning, offline, no ROS.
+
+The trial is retargeted and limited as the graph does (``trial_pipeline``), then executed K
+times on the simulated DB in lockstep (``offline``), the feedforward learned in between
+(learning parameters from ``config/learner.yaml`` unless ``--params`` or ``--paper-rule``).
+Writes, per iteration ``k`` (0 = without feedforward), ``DIR/iteration_<k>.npz`` with
+``names``, ``t`` [s], ``q_ik`` (mapped, not limited), ``desired`` and ``desired_velocity``
+(the command), ``executed``, ``executed_velocity``, ``effort`` (applied torque) and
+``feedforward``; and ``DIR/summary.json`` with ``rms_rad`` and ``rms_rad_eight`` (one value per
+iteration: over all joints, over the eight assessment joints), ``lag_ms`` (per joint, per
+iteration, from cross-correlation), the options and the wall time.
+
+Errors are one line, ``<file>: <what>``, and exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from humanoid_description.errors import DescriptionError
+from humanoid_description.robot_yaml import load_robot_config
+from limit_filters.errors import LimitFiltersError
+from tracking_learner.assessment import lag_ms, rms_error
+from tracking_learner.errors import LearningError
+from tracking_learner.learning import LearningOptions
+from tracking_learner.learning_params import learning_options
+
+from .errors import BringupError
+from .offline import learn
+from .trial_pipeline import limited_trial
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog='learn', description='Simulated trials with feedforward learning (offline).'
+    )
+    parser.add_argument('file', type=Path, help='motion file (.amc, .bvh, .c3d)')
+    parser.add_argument('--asf', type=Path, default=None, help='ASF of an AMC file')
+    parser.add_argument('--iterations', type=int, default=3, help='trials to run (3)')
+    parser.add_argument('--out', type=Path, required=True, help='output directory')
+    rule = parser.add_mutually_exclusive_group()
+    rule.add_argument('--params', type=Path, default=None, help='learner parameter file')
+    rule.add_argument(
+        '--paper-rule', action='store_true', help="the paper's rule: next τ_ff = recorded τ"
+    )
+    return parser
+
+
+def _finite(values: np.ndarray) -> list[float | None]:
+    return [None if not math.isfinite(v) else round(float(v), 3) for v in values]
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    from mocap_bridge.errors import MocapBridgeError
+    from retarget_core.errors import RetargetError
+
+    args = _parser().parse_args(argv)
+    try:
+        if args.iterations < 1:
+            raise BringupError(f'--iterations: expected >= 1, got {args.iterations}')
+        options = LearningOptions() if args.paper_rule else learning_options(args.params)
+        start = time.perf_counter()
+        trial = limited_trial(args.file, args.asf)
+        _output_folder(args.out)  # before the trials run, not after
+        runs = learn(trial, args.iterations, options)
+        wall = time.perf_counter() - start
+        eight = [trial.names.index(j) for j in load_robot_config().assessment_joints]
+    except (
+        BringupError,
+        LearningError,
+        MocapBridgeError,
+        RetargetError,
+        DescriptionError,
+        LimitFiltersError,
+    ) as err:
+        print(f'learn: {err}', file=sys.stderr)
+        return 2
+    try:
+        _write(args, trial, runs, options, wall, eight)
+    except OSError as err:
+        print(f'learn: {args.out}: cannot write ({err.strerror or err})', file=sys.stderr)
+        return 2
+    rms = ', '.join(f'{v:.4f}' for v in (rms_error(trial.q_desired, r.position) for r in runs))
+    print(f'{args.file.name}: rms_rad per iteration [{rms}] -> {args.out}')
+    return 0
+
+
+def _output_folder(out: Path) -> None:
+    """Create the output folder ``out``.
+
+    Raises:
+        BringupError: ``--out <path>: <why>`` if it is a file or cannot be created.
+    """
+    if out.exists() and not out.is_dir():
+        raise BringupError(f'--out {out}: is a file; expected a folder')
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise BringupError(f'--out {out}: cannot create the folder ({err.strerror})') from None
+
+
+def _write(
+    args: argparse.Namespace,
+    trial: Any,
+    runs: Sequence[Any],
+    options: LearningOptions,
+    wall: float,
+    eight: list[int],
+) -> None:
+    """``iteration_<k>.npz`` per run and ``summary.json`` into ``args.out``."""
+    t = np.arange(len(trial.q_desired)) / trial.rate_hz
+    for k, run in enumerate(runs):
+        np.savez_compressed(
+            args.out / f'iteration_{k}.npz',
+            names=np.array(trial.names),
+            t=t,
+            q_ik=trial.q_ik,
+            desired=trial.q_desired,
+            desired_velocity=trial.qd_desired,
+            executed=run.position,
+            executed_velocity=run.velocity,
+            effort=run.effort,
+            feedforward=run.feedforward,
+        )
+    summary = {
+        'trial': args.file.stem,
+        'source': str(args.file),
+        'frames': len(t),
+        'rate_hz': trial.rate_hz,
+        'names': list(trial.names),
+        'assessment_joints': [trial.names[j] for j in eight],
+        'rms_rad': [rms_error(trial.q_desired, r.position) for r in runs],
+        'rms_rad_eight': [rms_error(trial.q_desired, r.position, eight) for r in runs],
+        'lag_ms': [_finite(lag_ms(trial.q_desired, r.position, trial.rate_hz)) for r in runs],
+        'options': options.__dict__,
+        'wall_s': round(wall, 3),
+    }
+    (args.out / 'summary.json').write_text(json.dumps(summary, indent=1) + '\n', encoding='utf-8')
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

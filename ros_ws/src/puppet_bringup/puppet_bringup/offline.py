@@ -1,0 +1,102 @@
+"""Learning over repeated trials, offline: the simulated DB runs a limited trial K times.
+
+Each iteration starts with the robot at rest at the trial's first desired pose and executes
+every frame in lockstep (:class:`db_sim_robot.driver.LockstepDriver`, the ``db_sim`` node's
+lockstep mode, with the same safety guard); the torque it applied becomes the next
+iteration's feedforward (:func:`tracking_learner.learning.next_feedforward`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from db_sim_robot.driver import LockstepDriver
+from db_sim_robot.safety import CommandGuard
+from db_sim_robot.simulation import DBSimulation
+from tracking_learner.learning import LearningOptions, next_feedforward
+from tracking_learner.robot_model import RobotDynamics
+
+from .trial_pipeline import LimitedTrial
+
+FloatArray = npt.NDArray[np.float64]
+
+#: A stamp gap longer than this is a silence (offline trials have none).
+STALE_TIMEOUT_S = 0.1
+
+
+@dataclass(frozen=True)
+class Iteration:
+    """One execution of a trial. Arrays are ``(N, J)`` in the trial's joint order.
+
+    Attributes:
+        feedforward: the feedforward torque it ran with [N·m].
+        position: executed joint angles [rad], at each frame's time.
+        velocity: executed joint velocities [rad/s].
+        effort: torque applied [N·m].
+    """
+
+    feedforward: FloatArray
+    position: FloatArray
+    velocity: FloatArray
+    effort: FloatArray
+
+
+def execute(sim: DBSimulation, trial: LimitedTrial, feedforward: FloatArray) -> Iteration:
+    """Run ``trial`` once on ``sim`` (reset to rest at the trial's first desired pose)."""
+    sim.reset(trial.q_desired[0])
+    period = 1.0 / trial.rate_hz
+    driver = LockstepDriver(sim, CommandGuard(sim.envelope, sim.q), period, STALE_TIMEOUT_S)
+    n = len(trial.q_desired)
+    out = np.empty((3, n, len(trial.names)))
+    for i in range(n):
+        state = driver.command(
+            round(i * 1e9 / trial.rate_hz), trial.q_desired[i], trial.qd_desired[i], feedforward[i]
+        )
+        out[:, i] = state.position, state.velocity, state.effort
+    return Iteration(feedforward, out[0], out[1], out[2])
+
+
+def learn(
+    trial: LimitedTrial,
+    iterations: int,
+    options: LearningOptions | None = None,
+    sim: DBSimulation | None = None,
+    dynamics: RobotDynamics | None = None,
+) -> list[Iteration]:
+    """Execute ``trial`` ``iterations`` times, learning the feedforward in between.
+
+    The first iteration runs without feedforward.
+    """
+    opts = options or LearningOptions()
+    if sim is None:
+        sim = DBSimulation(trial.names)
+    if dynamics is None and opts.uses_model:
+        dynamics = RobotDynamics(trial.names)
+    feedforward = np.zeros_like(trial.q_desired)
+    results: list[Iteration] = []
+    for k in range(iterations):
+        run = execute(sim, trial, feedforward)
+        results.append(run)
+        if k + 1 < iterations:
+            feedforward = learn_step(trial, run, opts, dynamics)
+    return results
+
+
+def learn_step(
+    trial: LimitedTrial,
+    run: Iteration,
+    options: LearningOptions,
+    dynamics: RobotDynamics | None,
+) -> FloatArray:
+    """The next feedforward after ``run`` of ``trial``."""
+    model: dict[str, FloatArray] = {}
+    if options.uses_model and dynamics is not None:
+        model = {
+            'error': trial.q_desired - run.position,
+            'mass': dynamics.mass(run.position),
+            'damping': dynamics.damping,
+        }
+    return next_feedforward(run.feedforward, run.effort, trial.rate_hz, options, **model)
