@@ -58,7 +58,6 @@ in live mode at its last setpoint (``driver.LiveDriver``).
 
 from __future__ import annotations
 
-import math
 import time
 from collections import deque
 from dataclasses import dataclass
@@ -72,6 +71,7 @@ from humanoid_description.files import description_path
 from humanoid_description.robot_yaml import load_robot_config
 from puppet_graph import ros_io, topics
 from puppet_graph.joint_stream import Dropped, JointFrameChecker
+from puppet_graph.param_spec import check_ranges, ranged
 from puppet_graph.trial import TrialEvent
 
 from .driver import LiveDriver, LockstepDriver
@@ -117,38 +117,23 @@ class DBSimParams:
     mode: str = 'lockstep'
     robot_description_file: str = ''
     robot_config_file: str = ''
-    rate_hz: float = 120.0
-    stale_timeout_s: float = 0.1
+    rate_hz: float = ranged(120.0, 0.0, MAX_RATE_HZ, low_open=True)
+    stale_timeout_s: float = ranged(0.1, 0.0, low_open=True)
     feedforward: str = 'optional'
-    feedforward_timeout_s: float = 1.0
+    feedforward_timeout_s: float = ranged(1.0, 0.0, low_open=True)
     initial_position: tuple[str, ...] = ()
-    hold_publish_hz: float = 50.0
-    live_tick_s: float = 0.005
-    approach_speed: float = 0.5
-    settle_s: float = 0.5
+    hold_publish_hz: float = ranged(50.0, 0.0)
+    live_tick_s: float = ranged(0.005, 0.0, low_open=True)
+    approach_speed: float = ranged(0.5, 0.0, 1.0)
+    settle_s: float = ranged(0.5, 0.0)
 
     def __post_init__(self) -> None:
-        if not 0.0 <= self.approach_speed <= 1.0:
-            raise SimulationError(f'approach_speed: expected 0 to 1, got {self.approach_speed}')
-        if not (self.settle_s >= 0 and math.isfinite(self.settle_s)):
-            raise SimulationError(f'settle_s: expected a finite number >= 0, got {self.settle_s}')
+        check_ranges(self, SimulationError)
         if self.mode not in MODES:
             raise SimulationError(f'mode: expected one of {MODES}, got {self.mode!r}')
         if self.feedforward not in FEEDFORWARD_MODES:
             raise SimulationError(
                 f'feedforward: expected one of {FEEDFORWARD_MODES}, got {self.feedforward!r}'
-            )
-        if not 0 < self.rate_hz <= MAX_RATE_HZ:  # NaN fails
-            raise SimulationError(
-                f'rate_hz: expected 0 < rate_hz <= {MAX_RATE_HZ:g} [Hz], got {self.rate_hz}'
-            )
-        for key in ('stale_timeout_s', 'feedforward_timeout_s', 'live_tick_s'):
-            value = getattr(self, key)
-            if not (value > 0 and math.isfinite(value)):
-                raise SimulationError(f'{key}: expected a finite number > 0, got {value}')
-        if not (self.hold_publish_hz >= 0 and math.isfinite(self.hold_publish_hz)):
-            raise SimulationError(
-                f'hold_publish_hz: expected a finite number >= 0, got {self.hold_publish_hz}'
             )
 
     def initial(self, names: tuple[str, ...]) -> np.ndarray:

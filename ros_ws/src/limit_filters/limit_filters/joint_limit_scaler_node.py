@@ -8,11 +8,11 @@ the robot description, tightened by ``joint_limits.*``.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import ClassVar
 
 from puppet_graph import latency_budget, ros_io, topics
+from puppet_graph.param_spec import check_ranges, ranged
 
 from .errors import LimitFiltersError
 from .filter_node import LimitFilterNode
@@ -35,8 +35,8 @@ class ScalerParams(latency_budget.BudgetedStage):
     """Parameters of the node beyond the limits (see :class:`ScalerOptions`).
 
     Attributes:
-        margin: expansion margin of an excursion on each side, fraction of its length, at
-            most :data:`MAX_MARGIN` (SPEC §2.2 uses 0.2).
+        margin: expansion margin of an excursion on each side [fraction of an excursion]
+            (of its length), at most :data:`MAX_MARGIN` (SPEC §2.2 uses 0.2).
         default_mode: ``local``, ``global``, ``clamp`` or ``coupled``.
         modes: per-joint modes, entries ``JOINT:mode``.
         coupled_groups: joints scaled together, entries ``A,B,C``.
@@ -55,15 +55,15 @@ class ScalerParams(latency_budget.BudgetedStage):
 
     STAGE: ClassVar[str] = 'joint_limit_scaler'
 
-    margin: float = 0.2
+    margin: float = ranged(0.2, 0.0, MAX_MARGIN, live=True)
     default_mode: str = 'local'
     modes: tuple[str, ...] = ()
     coupled_groups: tuple[str, ...] = ()
-    latency_budget_s: float = latency_budget.PROFILES['fidelity']
-    lookahead_s: float = latency_budget.SHARE
-    rate_hz: float = 120.0
-    recovery_s: float = 0.25
-    idle_timeout_s: float = 0.75
+    latency_budget_s: float = latency_budget.budget_field()
+    lookahead_s: float = latency_budget.lookahead_field()
+    rate_hz: float = ranged(120.0, 0.0, MAX_RATE_HZ, low_open=True)
+    recovery_s: float = ranged(0.25, 0.0, low_open=True)
+    idle_timeout_s: float = ranged(0.75, 0.0, low_open=True)
 
     def __post_init__(self) -> None:
         seen: set[str] = set()
@@ -74,17 +74,7 @@ class ScalerParams(latency_budget.BudgetedStage):
             if name in seen:
                 raise LimitFiltersError(f'modes: joint {name!r} is given twice')
             seen.add(name)
-        if not (self.idle_timeout_s > 0 and math.isfinite(self.idle_timeout_s)):
-            raise LimitFiltersError(
-                f'idle_timeout_s: expected a finite number > 0, got {self.idle_timeout_s}'
-            )
-        bounded = {  # name: (low, low excluded, sanity upper bound, unit)
-            'margin': (0.0, False, MAX_MARGIN, 'fraction of an excursion'),
-            'rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
-        }
-        bad = ros_io.out_of_bounds(self, bounded) or self.budget_problem()
-        if bad:
-            raise LimitFiltersError(bad)
+        check_ranges(self, LimitFiltersError)
         self.options(self.rate_hz)  # margin, default_mode, lookahead_s, rate_hz, recovery_s
 
     def options(self, rate_hz: float) -> ScalerOptions:
@@ -106,10 +96,12 @@ class JointLimitScalerNode(LimitFilterNode):
         robot, names = declare_robot(self)
         limits = declare_limits(self, robot, names)
         params.options(params.rate_hz).resolve(names)  # refuse unknown joints at start-up
-        ros_io.freeze_parameters(self)
+        self.params = params
+        # margin may change live: the filter made at the next trial's start takes it
+        ros_io.freeze_parameters(self, params, self._set_live)
         self.start_filter(
             limits,
-            lambda rate: StreamingJointLimitScaler(limits, params.options(rate)),
+            lambda rate: StreamingJointLimitScaler(limits, self.params.options(rate)),
             params.rate_hz,
             params.idle_timeout_s,
             with_velocity=False,
@@ -119,6 +111,9 @@ class JointLimitScalerNode(LimitFilterNode):
             f'lookahead {params.lookahead_at(params.rate_hz):g} s at {params.rate_hz:g} Hz '
             f'(latency budget {params.latency_budget_s:g} s)'
         )
+
+    def _set_live(self, params: ScalerParams) -> None:
+        self.params = params
 
 
 def main(args: list[str] | None = None) -> int:

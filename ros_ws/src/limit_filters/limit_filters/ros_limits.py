@@ -17,7 +17,8 @@ from rclpy.node import Node
 from humanoid_description.errors import DescriptionError
 from humanoid_description.limits import LimitArrays, limit_arrays
 from humanoid_description.urdf import JointLimits
-from puppet_graph import param_docs, ros_io
+from puppet_graph import param_spec, ros_io
+from puppet_graph.param_spec import Range
 
 from .errors import LimitFiltersError
 from .limits import RobotLimits, load_robot_limits
@@ -32,7 +33,7 @@ LIMIT_FIELDS = (
     'max_acceleration',
 )
 #: What each ``joint_limits.<joint>.<field>`` means: the description's own field text.
-LIMIT_DOCS = param_docs.field_docs(JointLimits)
+LIMIT_DOCS = param_spec.field_docs(JointLimits)
 TIGHTEN_ONLY = "May only tighten the robot description's limit."
 
 
@@ -70,9 +71,20 @@ def declare_limits(node: Node, robot: RobotLimits, names: list[str]) -> LimitArr
             'has_acceleration_limits': math.isfinite(amax),
             'max_acceleration': amax,
         }
+        tighter = {  # the ranges a value may only tighten within (checked below, in its words)
+            'min_position': Range(lo, hi, high_open=False),
+            'max_position': Range(lo, hi, high_open=False),
+            'max_velocity': Range(0.0, vmax, low_open=True, high_open=False),
+            'max_acceleration': Range(0.0, amax, low_open=True, high_open=False),
+        }
         values = {
             key: ros_io.declare_value(
-                node, f'joint_limits.{name}.{key}', default, f'{LIMIT_DOCS[key]} {TIGHTEN_ONLY}'
+                node,
+                f'joint_limits.{name}.{key}',
+                default,
+                f'{LIMIT_DOCS[key]} {TIGHTEN_ONLY}',
+                tighter.get(key),
+                enforce=False,
             )
             for key, default in defaults.items()
         }

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 from puppet_graph import latency_budget, ros_io, topics
+from puppet_graph.param_spec import check_ranges, ranged
 
 from .errors import LimitFiltersError
 from .filter_node import LimitFilterNode
@@ -58,14 +59,14 @@ class VelocityParams(latency_budget.BudgetedStage):
 
     STAGE: ClassVar[str] = 'velocity_limiter'
 
-    default_k_s: float = 0.0
+    default_k_s: float = ranged(0.0, 0.0, MAX_K_S, high_open=True)  # 0: the robot's proposal
     k_s: tuple[str, ...] = ()
-    k_s_rate_hz: float = 120.0
-    latency_budget_s: float = latency_budget.PROFILES['fidelity']
-    lookahead_s: float = latency_budget.SHARE
-    predict_s: float = 0.25
-    rate_hz: float = 120.0
-    idle_timeout_s: float = 1.0
+    k_s_rate_hz: float = ranged(120.0, 0.0, MAX_RATE_HZ, low_open=True)
+    latency_budget_s: float = latency_budget.budget_field()
+    lookahead_s: float = latency_budget.lookahead_field()
+    predict_s: float = ranged(0.25, 0.0, MAX_LOOKAHEAD_S)
+    rate_hz: float = ranged(120.0, 0.0, MAX_RATE_HZ, low_open=True)
+    idle_timeout_s: float = ranged(1.0, 0.0, low_open=True)
     continue_across_trials: bool = True
 
     def __post_init__(self) -> None:
@@ -81,24 +82,7 @@ class VelocityParams(latency_budget.BudgetedStage):
             if name in seen:
                 raise LimitFiltersError(f'k_s: joint {name!r} is given twice')
             seen.add(name)
-        k = self.default_k_s
-        if k != 0.0 and not 0.0 < k < MAX_K_S:  # NaN fails both
-            raise LimitFiltersError(
-                f"default_k_s: expected 0 (the robot's proposal) or 0 < k_s < {MAX_K_S:.4f} "
-                f'[1/frame²], got {k}'
-            )
-        if not (self.idle_timeout_s > 0 and math.isfinite(self.idle_timeout_s)):
-            raise LimitFiltersError(
-                f'idle_timeout_s: expected a finite number > 0, got {self.idle_timeout_s}'
-            )
-        bounded = {  # name: (low, low excluded, sanity upper bound, unit)
-            'rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
-            'k_s_rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
-            'predict_s': (0.0, False, MAX_LOOKAHEAD_S, 's'),
-        }
-        bad = ros_io.out_of_bounds(self, bounded) or self.budget_problem()
-        if bad:
-            raise LimitFiltersError(bad)
+        check_ranges(self, LimitFiltersError)
         VelocityOptions(  # their checks
             lookahead_s=self.lookahead_at(self.rate_hz),
             rate_hz=self.rate_hz,

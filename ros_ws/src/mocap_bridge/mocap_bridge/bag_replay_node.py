@@ -24,6 +24,7 @@ from rclpy.node import Node
 
 from puppet_graph import ros_io
 from puppet_graph.bag import open_bag
+from puppet_graph.param_spec import check_ranges, ranged
 from puppet_graph.topics import GRAPH_TOPICS, HUMAN_JOINT_STATES, TRIAL_EVENTS, in_bag
 
 from .errors import MocapBridgeError
@@ -54,30 +55,19 @@ class BagReplayOptions:
 
     bag: str = ''
     topics: tuple[str, ...] = ()
-    rate_scale: float = 1.0
-    start_delay: float = 0.0
-    wait_for_subscribers: int = 0
+    rate_scale: float = ranged(1.0, 0.0, math.inf, low_open=True, high_open=False)
+    start_delay: float = ranged(0.0, 0.0)
+    wait_for_subscribers: int = ranged(0, 0)
     wait_topics: tuple[str, ...] = (HUMAN_JOINT_STATES, TRIAL_EVENTS)
-    wait_for_event_subscribers: int = -1
-    wait_timeout: float = 10.0
+    wait_for_event_subscribers: int = ranged(-1, -1)
+    wait_timeout: float = ranged(10.0, 0.0)
     exit_when_done: bool = True
     salvage: bool = False
 
     def __post_init__(self) -> None:
         if not self.bag:
             raise BagReplayOptionsError("parameter 'bag' is required: the bag folder to play")
-        if not self.rate_scale > 0:
-            raise BagReplayOptionsError(
-                f"parameter 'rate_scale' must be > 0, got {self.rate_scale}"
-            )
-        for name in ('start_delay', 'wait_timeout'):
-            value = getattr(self, name)
-            if not (value >= 0 and math.isfinite(value)):
-                raise BagReplayOptionsError(f'parameter {name!r} must be finite and >= 0')
-        if self.wait_for_subscribers < 0:
-            raise BagReplayOptionsError("parameter 'wait_for_subscribers' must be >= 0")
-        if self.wait_for_event_subscribers < -1:
-            raise BagReplayOptionsError("parameter 'wait_for_event_subscribers' must be >= -1")
+        check_ranges(self, BagReplayOptionsError)
         unknown = [t for t in self.wait_topics if t not in GRAPH_TOPICS]
         if unknown:
             raise BagReplayOptionsError(

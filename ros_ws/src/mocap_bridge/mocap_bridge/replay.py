@@ -13,6 +13,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from puppet_graph.param_spec import check_ranges, ranged
+
 from .errors import MocapBridgeError
 
 
@@ -54,48 +56,25 @@ class ReplayOptions:
     file: str = ''
     serve: bool = False
     asf: str = ''
-    rate_scale: float = 1.0
-    iterations: int = 1
-    first_iteration: int = 0
+    rate_scale: float = ranged(1.0, 0.0, math.inf, low_open=True, high_open=False)
+    iterations: int = ranged(1, 1)
+    first_iteration: int = ranged(0, 0)
     loop: bool = False
-    start_delay: float = 0.0
-    iteration_pause: float = 0.5
+    start_delay: float = ranged(0.0, 0.0)
+    iteration_pause: float = ranged(0.5, 0.0)
     trial: str = ''
     frame_id: str = 'world'
-    wait_for_subscribers: int = 0
-    wait_for_event_subscribers: int = -1
-    wait_timeout: float = 10.0
+    wait_for_subscribers: int = ranged(0, 0)
+    wait_for_event_subscribers: int = ranged(-1, -1)
+    wait_timeout: float = ranged(10.0, 0.0)
     exit_when_done: bool = True
-    length_unit: float = 0.0
-    max_gap_s: float = 0.1
+    length_unit: float = ranged(0.0, 0.0)
+    max_gap_s: float = ranged(0.1, 0.0, math.inf, high_open=False)  # .inf = fill every gap
 
     def __post_init__(self) -> None:
         if not self.file and not self.serve:
             raise ReplayOptionsError("parameter 'file' is required: the motion file to replay")
-        if not self.rate_scale > 0:
-            raise ReplayOptionsError(
-                f"parameter 'rate_scale' must be > 0 (.inf = as fast as possible), "
-                f'got {self.rate_scale}'
-            )
-        if self.iterations < 1:
-            raise ReplayOptionsError(f"parameter 'iterations' must be >= 1, got {self.iterations}")
-        for name in ('start_delay', 'iteration_pause', 'wait_timeout', 'length_unit'):
-            value = getattr(self, name)
-            if not (value >= 0 and math.isfinite(value)):
-                raise ReplayOptionsError(
-                    f'parameter {name!r} must be finite and >= 0, got {value}'
-                )
-        for name, low in (
-            ('first_iteration', 0),
-            ('wait_for_subscribers', 0),
-            ('wait_for_event_subscribers', -1),
-        ):
-            if getattr(self, name) < low:
-                raise ReplayOptionsError(
-                    f'parameter {name!r} must be >= {low}, got {getattr(self, name)}'
-                )
-        if not self.max_gap_s >= 0:  # .inf = fill every gap
-            raise ReplayOptionsError(f"parameter 'max_gap_s' must be >= 0, got {self.max_gap_s}")
+        check_ranges(self, ReplayOptionsError)
         if not self.frame_id.strip():  # TF has no frame without a name
             raise ReplayOptionsError(
                 f"parameter 'frame_id': expected a TF frame name (e.g. 'world'), "

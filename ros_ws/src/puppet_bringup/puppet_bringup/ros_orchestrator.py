@@ -73,7 +73,7 @@ from .run_plan import (
 STAGE_TOPICS = tuple(topics.in_bag(t) for t in (*topics.STAGE_STREAMS, topics.FEEDFORWARD))
 
 
-class GraphFailed(Exception):
+class GraphFailed(BringupError):
     """A node died, exited badly or a stage lost frames (the message says which)."""
 
 

@@ -34,7 +34,9 @@ A stage's own ``lookahead_s`` (>= 0) overrides its share.
 from __future__ import annotations
 
 import math
-from typing import ClassVar
+from typing import Any, ClassVar
+
+from .param_spec import ranged
 
 #: The buffering stages, source to robot.
 STAGES = ('ik_mapper', 'joint_limit_scaler', 'velocity_limiter')
@@ -75,17 +77,18 @@ SHARE = -1.0
 MAX_S = 10.0
 
 
-def check_stage(budget_s: float, lookahead_s: float, max_s: float) -> str | None:
-    """What is wrong with a stage's ``latency_budget_s`` / ``lookahead_s`` (None: nothing):
-    the budget must be in ``[0, max_s]`` [s], the lookahead :data:`SHARE` or in ``[0, max_s]``."""
-    if not 0.0 <= budget_s <= max_s:  # NaN fails
-        return f'latency_budget_s: expected 0 <= latency_budget_s <= {max_s:g} [s], got {budget_s}'
-    if lookahead_s != SHARE and not 0.0 <= lookahead_s <= max_s:
-        return (
-            f"lookahead_s: {SHARE:g} takes this stage's share of latency_budget_s; otherwise "
-            f'expected 0 <= lookahead_s <= {max_s:g} [s], got {lookahead_s}'
-        )
-    return None
+def budget_field() -> Any:
+    """A stage parameter class's ``latency_budget_s`` field: the ``fidelity`` profile's budget
+    by default, in ``[0, MAX_S]`` [s]."""
+    return ranged(PROFILES['fidelity'], 0.0, MAX_S)
+
+
+def lookahead_field() -> Any:
+    """A stage parameter class's ``lookahead_s`` field: :data:`SHARE` (this stage's share of
+    ``latency_budget_s``) by default, else in ``[0, MAX_S]`` [s]."""
+    return ranged(
+        SHARE, 0.0, MAX_S, special=(SHARE, "takes this stage's share of latency_budget_s")
+    )
 
 
 def stage_lookahead_s(stage: str, budget_s: float, lookahead_s: float, rate_hz: float) -> float:
@@ -110,17 +113,14 @@ def profile_budget(profile: str) -> float:
 class BudgetedStage:
     """The budget parameters of a buffering stage's parameter dataclass (a mixin: no fields).
 
-    The dataclass declares ``latency_budget_s`` and ``lookahead_s`` and sets :attr:`STAGE`;
-    :meth:`budget_problem` is its validation, :meth:`lookahead_at` what the node runs.
+    The dataclass declares ``latency_budget_s`` (:func:`budget_field`) and ``lookahead_s``
+    (:func:`lookahead_field`), whose ranges its ``check_ranges`` checks, and sets
+    :attr:`STAGE`; :meth:`lookahead_at` is what the node runs.
     """
 
     STAGE: ClassVar[str]
     latency_budget_s: float
     lookahead_s: float
-
-    def budget_problem(self) -> str | None:
-        """What is wrong with the two parameters (:func:`check_stage`), or None."""
-        return check_stage(self.latency_budget_s, self.lookahead_s, MAX_S)
 
     def lookahead_at(self, rate_hz: float) -> float:
         """The lookahead [s] at ``rate_hz``: ``lookahead_s``, or this stage's budget share."""

@@ -32,7 +32,6 @@ bag that nobody would look for.
 from __future__ import annotations
 
 import logging
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -40,6 +39,7 @@ from pathlib import Path
 from typing import Any, Literal, Protocol
 
 from .errors import GraphError
+from .param_spec import check_ranges, ranged
 from .trial import TrialEvent
 
 
@@ -66,18 +66,15 @@ class RecordOptions:
 
     output_dir: str = 'bags'
     topics: tuple[str, ...] = ()
-    end_grace_s: float = 2.0
-    idle_timeout_s: float = 2.0
-    flush_period_s: float = 0.25
-    preroll_s: float = 1.0
+    end_grace_s: float = ranged(2.0, 0.0, low_open=True)
+    idle_timeout_s: float = ranged(2.0, 0.0, low_open=True)
+    flush_period_s: float = ranged(0.25, 0.0, low_open=True)
+    preroll_s: float = ranged(1.0, 0.0, low_open=True)
 
     def __post_init__(self) -> None:
         if not self.output_dir:
             raise RecordOptionsError("parameter 'output_dir' must not be empty")
-        for name in ('end_grace_s', 'idle_timeout_s', 'flush_period_s', 'preroll_s'):
-            value = getattr(self, name)
-            if not (value > 0 and math.isfinite(value)):
-                raise RecordOptionsError(f'parameter {name!r} must be finite and > 0, got {value}')
+        check_ranges(self, RecordOptionsError)
         for entry in self.topics:
             name, _, msgtype = entry.partition(':')
             if not name or (msgtype and msgtype.count('/') != 2):

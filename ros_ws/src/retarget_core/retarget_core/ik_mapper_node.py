@@ -25,6 +25,7 @@ from std_msgs.msg import String
 
 from puppet_graph import latency_budget, ros_io, topics
 from puppet_graph.joint_stream import Dropped, JointFrameChecker
+from puppet_graph.param_spec import check_ranges, ranged
 from puppet_graph.trial import TrialEvent, description_digest
 
 from .config import SkeletonMap, choose_skeleton_map, load_skeleton_map
@@ -78,35 +79,17 @@ class IkParams(latency_budget.BudgetedStage):
     robot_description_file: str = ''
     robot_map_file: str = ''
     skeleton_map_file: str = ''
-    singular_threshold_deg: float = 10.0
-    latency_budget_s: float = latency_budget.PROFILES['fidelity']
-    lookahead_s: float = latency_budget.SHARE
-    kinematics_delay_s: float = 0.004
-    rate_hz: float = 120.0
-    idle_timeout_s: float = 0.5
-    hold_s: float = 2.0
+    singular_threshold_deg: float = ranged(10.0, 0.0, 45.0, low_open=True, high_open=True)
+    latency_budget_s: float = latency_budget.budget_field()
+    lookahead_s: float = latency_budget.lookahead_field()
+    kinematics_delay_s: float = ranged(0.004, 0.0, MAX_KINEMATICS_DELAY_S)
+    rate_hz: float = ranged(120.0, 0.0, MAX_RATE_HZ, low_open=True)
+    idle_timeout_s: float = ranged(0.5, 0.0, low_open=True)
+    hold_s: float = ranged(2.0, 0.0)
     publish_robot_description: bool = True
 
     def __post_init__(self) -> None:
-        for name, (low, strict) in {'idle_timeout_s': (0.0, True), 'hold_s': (0.0, False)}.items():
-            value = getattr(self, name)
-            if not (math.isfinite(value) and (value > low if strict else value >= low)):
-                raise RetargetConfigError(
-                    f'{name}: expected a finite number {">" if strict else ">="} {low:g}, '
-                    f'got {value}'
-                )
-        bounded = {  # name: (low, low excluded, sanity upper bound, unit)
-            'kinematics_delay_s': (0.0, False, MAX_KINEMATICS_DELAY_S, 's'),
-            'rate_hz': (0.0, True, MAX_RATE_HZ, 'Hz'),
-        }
-        bad = ros_io.out_of_bounds(self, bounded) or self.budget_problem()
-        if bad:
-            raise RetargetConfigError(bad)
-        t = self.singular_threshold_deg
-        if not 0.0 < t < 45.0:
-            raise RetargetConfigError(
-                f'singular_threshold_deg: expected an angle in (0, 45) [deg], got {t}'
-            )
+        check_ranges(self, RetargetConfigError)
 
     def lookahead_frames(self, rate_hz: float) -> int:
         """The lookahead [frames] at ``rate_hz``: ``lookahead_s``, or this stage's budget

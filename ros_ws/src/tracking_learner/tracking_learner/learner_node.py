@@ -29,6 +29,7 @@ from humanoid_description.limits import load_limits
 from puppet_graph import ros_io, topics
 from puppet_graph.errors import GraphError
 from puppet_graph.joint_stream import Dropped, JointFrameChecker
+from puppet_graph.param_spec import check_ranges, option_field, ranged
 from puppet_graph.trial import TrialEvent
 
 from .errors import LearningError
@@ -50,20 +51,17 @@ class LearnerParams:
 
     DOCS_FROM: ClassVar[tuple[type, ...]] = (LearningOptions,)
 
-    gain: float = 1.0
-    lowpass_hz: float = 0.0
-    actuator_lag_s: float = 0.0
-    model_gain: float = 0.0
+    gain: float = option_field(LearningOptions, 'gain')
+    lowpass_hz: float = option_field(LearningOptions, 'lowpass_hz')
+    actuator_lag_s: float = option_field(LearningOptions, 'actuator_lag_s')
+    model_gain: float = option_field(LearningOptions, 'model_gain')
     robot_description_file: str = ''
     save_dir: str = ''
-    idle_timeout_s: float = 1.0
+    idle_timeout_s: float = ranged(1.0, 0.0, low_open=True)
 
     def __post_init__(self) -> None:
+        check_ranges(self, LearningError)
         self.options  # noqa: B018  (LearningOptions checks the first four)
-        if not (self.idle_timeout_s > 0 and math.isfinite(self.idle_timeout_s)):
-            raise LearningError(
-                f'idle_timeout_s: expected a finite number > 0, got {self.idle_timeout_s}'
-            )
 
     @property
     def options(self) -> LearningOptions:
@@ -74,7 +72,8 @@ class LearnerNode(rclpy.node.Node):
     def __init__(self) -> None:
         super().__init__('learner')
         p = ros_io.declare_options(self, LearnerParams)
-        ros_io.freeze_parameters(self)
+        # gain, lowpass_hz and actuator_lag_s may change live: the next learning uses them
+        ros_io.freeze_parameters(self, p, self._set_live)
         urdf = p.robot_description_file or None
         names = tuple(load_limits(urdf))
         options = p.options
@@ -98,6 +97,9 @@ class LearnerNode(rclpy.node.Node):
         self.create_subscription(String, topics.TRIAL_EVENTS, self._event, ros_io.EVENT_QOS)
         self.create_timer(0.1, self._check_idle)
         self.get_logger().info(f'{len(names)} joints, learning {options}')
+
+    def _set_live(self, params: LearnerParams) -> None:
+        self.memory.options = params.options
 
     def _drop(self, reason: str, detail: str) -> None:
         ros_io.count_drop(self, self.drops, reason, detail)

@@ -28,12 +28,13 @@ error near the servo's crossover, where feedback-error learning amplifies it); t
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 from scipy.signal import butter, sosfiltfilt
+
+from puppet_graph.param_spec import check_ranges, ranged
 
 from .errors import LearningError
 
@@ -51,26 +52,17 @@ class LearningOptions:
         model_gain: weight β of the model term (0 = none).
     """
 
-    gain: float = 1.0
-    lowpass_hz: float = 0.0
-    actuator_lag_s: float = 0.0
-    model_gain: float = 0.0
+    gain: float = ranged(1.0, 0.0, 2.0, low_open=True, high_open=True, live=True)
+    lowpass_hz: float = ranged(0.0, 0.0, live=True)
+    actuator_lag_s: float = ranged(0.0, 0.0, live=True)
+    model_gain: float = ranged(0.0, 0.0)  # not live: a model term needs the robot's dynamics
 
     @property
     def uses_model(self) -> bool:
         return self.model_gain != 0.0
 
     def __post_init__(self) -> None:
-        if not (0.0 < self.gain < 2.0):
-            raise LearningError(f'gain: expected 0 < gain < 2, got {self.gain}')
-        if not (self.lowpass_hz >= 0.0 and math.isfinite(self.lowpass_hz)):
-            raise LearningError(
-                f'lowpass_hz: expected a finite number >= 0, got {self.lowpass_hz}'
-            )
-        for key in ('actuator_lag_s', 'model_gain'):
-            value = getattr(self, key)
-            if not (value >= 0.0 and math.isfinite(value)):
-                raise LearningError(f'{key}: expected a finite number >= 0, got {value}')
+        check_ranges(self, LearningError)
 
 
 def _rate(x: FloatArray, rate_hz: float) -> FloatArray:

@@ -52,7 +52,7 @@ _PRIMITIVES = frozenset(
 )
 
 
-class _DefinitionNotFound(Exception):
+class _DefinitionNotFound(BagError):
     """No .msg file for a type name (internal; becomes a fallback or a BagError)."""
 
 

@@ -30,7 +30,6 @@ from .parameters import (
     declare_value,
     freeze_parameters,
     located,
-    out_of_bounds,
     parameter_sources,
     typed_value,
 )
@@ -80,7 +79,6 @@ __all__ = [
     'located',
     'message_class',
     'offered_qos',
-    'out_of_bounds',
     'out_of_range',
     'parameter_sources',
     'publish_or_count',

@@ -4,19 +4,26 @@ declaration with a ``ParameterDescriptor``, located errors, freezing after start
 from __future__ import annotations
 
 import array
+import dataclasses
 import math
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import fields
 from pathlib import Path
 from typing import Any, TypeVar
 
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    SetParametersResult,
+)
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from puppet_graph import latency_budget, param_docs
+from puppet_graph import latency_budget, param_spec
 from puppet_graph.errors import GraphError
+from puppet_graph.param_spec import Range
 
 T = TypeVar('T')
 
@@ -270,38 +277,68 @@ def typed_value(name: str, value: Any, default: Any) -> Any:
     return value
 
 
-def declare_value(node: Node, name: str, default: Any, description: str = '') -> Any:
+def declare_value(
+    node: Node,
+    name: str,
+    default: Any,
+    description: str = '',
+    bounds: Range | None = None,
+    live: bool = False,
+    enforce: bool = True,
+) -> Any:
     """Declare one parameter with its default and return the value given, of the default's
     type (:func:`typed_value`); an empty tuple default is a string list.
 
-    The parameter is read-only (the graph's nodes read their parameters at start-up) and its
-    descriptor carries ``description`` and its unit, so ``ros2 param describe`` shows both and
-    why it cannot be set, and rclpy refuses ``ros2 param set`` as a read-only parameter.
+    Its descriptor carries ``description``, its unit and its range (``bounds``: as text, and
+    as rclpy's closed range where both ends are finite), and says whether it may change while
+    the node runs: a parameter that is not ``live`` is read-only (read at start-up), and
+    ``ros2 param set`` is refused with the reason. ``enforce=False``: the caller refuses a
+    value outside ``bounds`` itself, in its own words.
 
     Raises:
-        ParameterError: a value of the wrong type (the message does not yet say where from:
-            :func:`located` does).
+        ParameterError: a value of the wrong type or outside ``bounds`` (the message does not
+            yet say where from: :func:`located` does).
     """
     override = getattr(node, '_parameter_overrides', {}).get(name)
     value = default if override is None else typed_value(name, override.value, default)
+    unit = param_spec.field_unit(description)
+    inside = bounds is None or value in bounds
+    if enforce and not inside:
+        raise ParameterError(bounds.refusal(name, value, unit))  # type: ignore[union-attr]
     if isinstance(default, tuple):
         initial: Any = list(value) if value else Parameter.Type.STRING_ARRAY
     else:
         initial = value
-    unit = param_docs.field_unit(description)
+    constraints = [f'unit: {unit}'] if unit else []
+    if bounds is not None:
+        special = f'{bounds.special[0]:g} ({bounds.special[1]}) or ' if bounds.special else ''
+        constraints.append(f'range: {special}{bounds.text(name)}')
+    constraints.append(LIVE if live else READ_AT_START)
     descriptor = ParameterDescriptor(
         name=name,
         description=description,
-        additional_constraints=(f'unit: {unit}; ' if unit else '') + READ_AT_START,
-        read_only=True,
+        additional_constraints='; '.join(constraints),
+        read_only=not live,
     )
+    low, high = bounds.envelope if bounds is not None else (math.nan, math.nan)
+    if inside and math.isfinite(low + high):
+        if isinstance(default, float):
+            descriptor.floating_point_range = [
+                FloatingPointRange(from_value=low, to_value=high, step=0.0)
+            ]
+        elif isinstance(default, int) and not isinstance(default, bool):
+            descriptor.integer_range = [
+                IntegerRange(from_value=int(low), to_value=int(high), step=1)
+            ]
     # the checked value, not rclpy's strict type match of the override (1 for 1.0)
     node.declare_parameter(name, initial, descriptor, ignore_override=override is not None)
     return value
 
 
-#: The constraint every node parameter states: why ``ros2 param set`` is refused.
+#: The constraint a parameter fixed at start-up states: why ``ros2 param set`` is refused.
 READ_AT_START = 'read at start-up only: restart the node with the new value'
+#: The constraint a live parameter states.
+LIVE = 'may be set while the node runs (ros2 param set)'
 
 
 def declare_options(node: Node, cls: type[T]) -> T:
@@ -321,10 +358,15 @@ def declare_options(node: Node, cls: type[T]) -> T:
     check_file_sections(node)  # another node's file: say so, not "parameter X is required"
     values: dict[str, Any] = {}
     try:
-        docs = param_docs.field_docs(cls)
+        docs = param_spec.field_docs(cls)
         for field in fields(cls):  # type: ignore[arg-type]
             values[field.name] = declare_value(
-                node, field.name, field.default, docs.get(field.name, '')
+                node,
+                field.name,
+                field.default,
+                docs.get(field.name, ''),
+                field.metadata.get(param_spec.RANGE),
+                bool(field.metadata.get(param_spec.LIVE)),
             )
         return cls(**values)
     except Exception as exc:  # a package's option error, or the type check above
@@ -335,24 +377,6 @@ def declare_options(node: Node, cls: type[T]) -> T:
 #: A lookahead [s] delays the robot by as much; no capture system streams faster [Hz].
 MAX_LOOKAHEAD_S = latency_budget.MAX_S
 MAX_RATE_HZ = 10_000.0
-
-
-def out_of_bounds(params: object, bounds: dict[str, tuple[float, bool, float, str]]) -> str | None:
-    """The first of ``params``' attributes outside its bounds, as ``'<name>: expected …, got
-    …'`` (both ends in one message, which never contradicts the value); None if all are in.
-
-    Args:
-        params: the parameter object.
-        bounds: attribute name → (low, low excluded, high (included), unit); NaN is outside.
-    """
-    for name, (low, strict, high, unit) in bounds.items():
-        value = getattr(params, name)
-        if not ((value > low if strict else value >= low) and value <= high):  # NaN fails
-            return (
-                f'{name}: expected {low:g} {"<" if strict else "<="} {name} <= {high:g} '
-                f'[{unit}], got {value}'
-            )
-    return None
 
 
 def check_file_sections(node: Node) -> None:
@@ -380,9 +404,16 @@ def check_file_sections(node: Node) -> None:
             )
 
 
-def freeze_parameters(node: Node) -> None:
-    """Refuse unknown parameters, and parameter changes at run time: the graph's nodes read
-    them at start-up only.
+def freeze_parameters(
+    node: Node, params: Any = None, apply: Callable[[Any], None] | None = None
+) -> None:
+    """Refuse unknown parameters, and changes at run time of a parameter that is read at
+    start-up; hand a valid change of a live one to ``apply``.
+
+    ``params`` is the node's parameter object (:func:`declare_options`); a change of its
+    ``live`` fields (:func:`puppet_graph.param_spec.live_fields`) is checked by its class, as
+    at start-up (range and every other rule), then ``apply(new params)`` takes it; a refused
+    change names the parameter and the reason.
 
     Call it after the node has declared all its parameters: a parameter file or command line
     that sets one the node does not have (a typo, a key of another node) is an error that
@@ -415,14 +446,34 @@ def freeze_parameters(node: Node) -> None:
         )
     check_file_sections(node)
 
-    def refuse(params: list[Parameter]) -> SetParametersResult:
-        return SetParametersResult(
-            successful=False,
-            reason=f'{node.get_name()}: parameters are read at start-up only '
-            f'({", ".join(p.name for p in params)})',
-        )
+    live = param_spec.live_fields(type(params)) if apply is not None else frozenset()
+    current = [params]
 
-    node.add_on_set_parameters_callback(refuse)
+    def on_set(changes: list[Parameter]) -> SetParametersResult:
+        fixed = [p.name for p in changes if p.name not in live]
+        if fixed:
+            return SetParametersResult(
+                successful=False, reason=f'{node.get_name()}: {", ".join(fixed)}: {READ_AT_START}'
+            )
+        try:
+            new = dataclasses.replace(
+                current[0],
+                **{
+                    p.name: typed_value(p.name, p.value, getattr(current[0], p.name))
+                    for p in changes
+                },
+            )
+        except Exception as exc:  # the class's own refusal: the range, or another rule
+            return SetParametersResult(successful=False, reason=f'{node.get_name()}: {exc}')
+        assert apply is not None
+        apply(new)
+        current[0] = new
+        node.get_logger().info(
+            'set ' + ', '.join(f'{p.name} = {getattr(new, p.name)}' for p in changes)
+        )
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(on_set)
 
 
 def check_command_line(argv: Sequence[str]) -> None:
