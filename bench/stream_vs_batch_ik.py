@@ -145,7 +145,11 @@ def main() -> None:
     if args.worker:
         print(json.dumps(measure()))
         return
-    sys.path[:0] = [str(SRC / 'retarget_core'), str(SRC / 'mocap_bridge')]
+    sys.path[:0] = [
+        str(SRC / 'retarget_core'),
+        str(SRC / 'mocap_bridge'),
+        str(SRC / 'puppet_graph'),
+    ]
     versions = {'new': measure()}
     if not args.no_old:
         versions = {'old': measure_old(args.old), **versions}

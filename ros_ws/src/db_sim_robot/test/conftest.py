@@ -9,6 +9,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / 'humanoid_description'))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / 'puppet_graph'))
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # the test helpers
 
 from db_sim_test_helpers import SOURCE_CONFIG, SOURCE_URDF  # noqa: E402

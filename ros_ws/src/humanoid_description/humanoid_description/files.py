@@ -4,22 +4,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ament_index_python.packages import get_package_share_directory
+from puppet_graph.files import package_file
 
 PACKAGE = 'humanoid_description'
 URDF_FILE = 'db.urdf'
 CONFIG_FILE = 'db_robot.yaml'
-_SOURCE_ROOT = Path(__file__).resolve().parents[1]
 
 
 def _package_file(folder: str, name: str) -> Path:
-    try:
-        share: Path | None = Path(get_package_share_directory(PACKAGE))
-    except (LookupError, OSError, ValueError):  # not installed / no AMENT_PREFIX_PATH
-        share = None
-    if share is not None and (share / folder / name).is_file():
-        return share / folder / name
-    return _SOURCE_ROOT / folder / name
+    return package_file(PACKAGE, Path(folder) / name)
 
 
 def description_path() -> Path:

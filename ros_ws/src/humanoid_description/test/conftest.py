@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / 'puppet_graph'))
 
 from humanoid_description.limits import load_limits  # noqa: E402
 from humanoid_description.robot_yaml import RobotConfig, load_robot_config  # noqa: E402

@@ -10,8 +10,8 @@ from typing import Any
 
 import pytest
 import yaml
+from ament_index_python import packages as ament_packages
 
-from humanoid_description import files
 from humanoid_description.errors import DescriptionError
 from humanoid_description.files import config_path, description_path
 from humanoid_description.limits import load_limits
@@ -232,7 +232,7 @@ def test_description_path_prefers_the_installed_share(
 ) -> None:
     (tmp_path / 'urdf').mkdir()
     (tmp_path / 'urdf' / 'db.urdf').write_text('<robot name="x"/>')
-    monkeypatch.setattr(files, 'get_package_share_directory', lambda _: str(tmp_path))
+    monkeypatch.setattr(ament_packages, 'get_package_share_directory', lambda _: str(tmp_path))
     assert description_path() == tmp_path / 'urdf' / 'db.urdf'
     assert config_path() == SOURCE_CONFIG  # not installed there: the source file
 
@@ -241,6 +241,6 @@ def test_description_path_falls_back_to_the_source_tree(monkeypatch: pytest.Monk
     def not_installed(package: str) -> str:
         raise LookupError(package)
 
-    monkeypatch.setattr(files, 'get_package_share_directory', not_installed)
+    monkeypatch.setattr(ament_packages, 'get_package_share_directory', not_installed)
     assert description_path() == SOURCE_URDF
     assert config_path() == SOURCE_CONFIG

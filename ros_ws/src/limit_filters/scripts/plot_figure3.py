@@ -24,6 +24,7 @@ for _path in (
     _PACKAGE,
     _PACKAGE.parent / 'humanoid_description',
     _PACKAGE.parent / 'mocap_bridge',
+    _PACKAGE.parent / 'puppet_graph',
     _PACKAGE.parent / 'retarget_core',
 ):
     if str(_path) not in sys.path:

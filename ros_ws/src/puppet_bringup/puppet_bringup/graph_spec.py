@@ -8,9 +8,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ament_index_python.packages import get_package_share_directory
-
 from puppet_graph import topics
+from puppet_graph.files import package_file
 
 
 @dataclass(frozen=True)
@@ -33,9 +32,8 @@ class GraphNode:
     events: bool = field(default=True)  # listens to trial events
 
     def config(self) -> Path:
-        """The installed parameter file."""
-        share = Path(get_package_share_directory(self.package))
-        return share / 'config' / self.params_file
+        """The parameter file: installed, else the source tree's."""
+        return package_file(self.package, Path('config') / self.params_file)
 
 
 REPLAY = GraphNode(

@@ -26,6 +26,7 @@ from typing import IO
 import yaml
 
 from .errors import GraphError
+from .files import package_file
 
 
 class NodeProcessError(GraphError):
@@ -66,13 +67,7 @@ def clean_shm() -> bool:
 def dds_profiles() -> Path:
     """The project's Fast DDS profiles (``config/fastdds_profiles.xml``: faster discovery
     announcements and heartbeats), installed or in the source tree."""
-    try:
-        from ament_index_python.packages import get_package_share_directory
-
-        path = Path(get_package_share_directory('puppet_graph')) / 'config'
-    except (LookupError, ValueError, ImportError):
-        path = Path(__file__).resolve().parents[1] / 'config'
-    return path / 'fastdds_profiles.xml'
+    return package_file('puppet_graph', 'config/fastdds_profiles.xml')
 
 
 def child_env(

@@ -24,6 +24,8 @@ from typing import Any
 
 import yaml
 
+from puppet_graph.files import package_file
+
 from .errors import RetargetConfigError
 
 PACKAGE = 'retarget_core'
@@ -46,15 +48,7 @@ def config_dir() -> Path:
     Returns:
         Path of the folder holding ``skeleton_maps/`` and ``robots/``.
     """
-    try:
-        from ament_index_python.packages import get_package_share_directory
-
-        share = Path(get_package_share_directory(PACKAGE)) / 'config'
-    except (ImportError, LookupError, OSError, ValueError):  # not installed
-        share = None
-    if share is not None and (share / 'skeleton_maps').is_dir():
-        return share
-    return _SOURCE_ROOT / 'config'
+    return package_file(PACKAGE, 'config/skeleton_maps').parent
 
 
 def skeleton_map_paths() -> list[Path]:

@@ -19,7 +19,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 
-from .config import _SOURCE_ROOT, ROOT_ROLE, _read_yaml, _Reader, robot_map_path
+from puppet_graph.files import package_file
+
+from .config import ROOT_ROLE, _read_yaml, _Reader, robot_map_path
 from .errors import RetargetConfigError
 
 
@@ -176,14 +178,7 @@ class RobotMap:
         text = self.urdf
         if text.startswith('package://'):
             pkg, _, rel = text[len('package://') :].partition('/')
-            candidates = []
-            try:
-                from ament_index_python.packages import get_package_share_directory
-
-                candidates.append(Path(get_package_share_directory(pkg)) / rel)
-            except (ImportError, LookupError, OSError, ValueError):
-                pass
-            candidates.append(_SOURCE_ROOT.parent / pkg / rel)
+            candidates = [package_file(pkg, rel)]
         else:
             path = Path(text)
             candidates = [path if path.is_absolute() else Path(self.source).parent / path]

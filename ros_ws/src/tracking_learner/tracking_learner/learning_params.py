@@ -9,7 +9,8 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from ament_index_python.packages import get_package_share_directory
+
+from puppet_graph.files import package_file
 
 from .errors import LearningError
 from .learning import LearningOptions
@@ -21,13 +22,7 @@ LEARNING_KEYS = ('gain', 'lowpass_hz', 'actuator_lag_s', 'model_gain')
 def config_file(name: str) -> Path:
     """A parameter file of this package: installed ``share/tracking_learner/config``, else
     the source tree's ``config``."""
-    try:
-        share = Path(get_package_share_directory(PACKAGE)) / 'config' / name
-        if share.is_file():
-            return share
-    except (LookupError, OSError, ValueError):
-        pass
-    return Path(__file__).resolve().parents[1] / 'config' / name
+    return package_file(PACKAGE, Path('config') / name)
 
 
 def learning_options(path: str | Path | None = None, node: str = 'learner') -> LearningOptions:
