@@ -15,7 +15,8 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-import yaml
+
+from puppet_graph.files import read_yaml
 
 from .errors import DescriptionError
 from .files import config_path, description_path
@@ -288,21 +289,7 @@ def _number(value: object, key: str) -> float:
 
 def _read_yaml(path: Path) -> Any:
     """The parsed YAML file, or :class:`DescriptionError` naming the file (and line)."""
-    try:
-        with path.open(encoding='utf-8') as stream:
-            return yaml.safe_load(stream)
-    except FileNotFoundError:
-        raise DescriptionError(f'{path}: no such file') from None
-    except UnicodeDecodeError:
-        raise DescriptionError(
-            f'{path}: not a text file (a YAML robot description expected)'
-        ) from None
-    except OSError as err:
-        raise DescriptionError(f'{path}: cannot read: {err.strerror}') from None
-    except yaml.YAMLError as err:
-        mark = getattr(err, 'problem_mark', None)
-        where = f':{mark.line + 1}' if mark is not None else ''
-        raise DescriptionError(f'{path}{where}: not valid YAML: {err}') from None
+    return read_yaml(path, DescriptionError, 'a YAML robot description')
 
 
 #: Keys of a joint's entry in the YAML's ``joint_limits`` (ros2_control's parameter names).

@@ -159,7 +159,7 @@ def test_params_with_a_wrong_type(
         ('other: {}\n', ['learner.ros__parameters']),
         ('learner:\n', ['learner.ros__parameters']),
         ('learner: 5\n', ['learner.ros__parameters']),
-        ('learner: [\n', ['not YAML']),
+        ('learner: [\n', ['not valid YAML']),
     ],
 )
 def test_bad_params_files(
@@ -186,4 +186,4 @@ def test_missing_params_file(
     code = main([str(trial_file), '--params', str(params), '--out', str(tmp_path / 'o')])
     assert code == 2
     line = one_line_error(capsys)
-    assert str(params) in line and 'cannot read' in line
+    assert str(params) in line and 'no such file' in line

@@ -22,9 +22,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-import yaml
-
-from puppet_graph.files import package_file
+from puppet_graph.files import package_file, read_yaml
 
 from .errors import RetargetConfigError
 
@@ -62,20 +60,7 @@ def robot_map_path(name: str = 'db') -> Path:
 
 
 def _read_yaml(path: Path) -> Any:
-    try:
-        with path.open(encoding='utf-8') as stream:
-            return yaml.safe_load(stream)
-    except FileNotFoundError:
-        raise RetargetConfigError(f'{path}: no such file') from None
-    except UnicodeDecodeError:
-        raise RetargetConfigError(f'{path}: not a text file (a YAML map expected)') from None
-    except OSError as err:
-        raise RetargetConfigError(f'{path}: cannot read it ({err.strerror or err})') from None
-    except yaml.YAMLError as err:  # one line: where, and what the parser found
-        mark = getattr(err, 'problem_mark', None)
-        where = f':{mark.line + 1}' if mark is not None else ''
-        problem = ' '.join(str(getattr(err, 'problem', None) or err).split())
-        raise RetargetConfigError(f'{path}{where}: not valid YAML ({problem})') from None
+    return read_yaml(path, RetargetConfigError, 'a YAML map')
 
 
 # --- small validators -----------------------------------------------------------------------

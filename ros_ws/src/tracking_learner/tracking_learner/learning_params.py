@@ -8,9 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import yaml
-
-from puppet_graph.files import package_file
+from puppet_graph.files import package_file, read_yaml
 
 from .errors import LearningError
 from .learning import LearningOptions
@@ -32,17 +30,7 @@ def learning_options(path: str | Path | None = None, node: str = 'learner') -> L
         LearningError: ``<file>: <key>: <what>`` for a missing file, key or a bad value.
     """
     file = Path(path) if path is not None else config_file('learner.yaml')
-    try:
-        document: Any = yaml.safe_load(file.read_text(encoding='utf-8'))
-    except OSError as err:
-        raise LearningError(f'{file}: cannot read it ({err.strerror})') from None
-    except UnicodeDecodeError:
-        raise LearningError(f'{file}: not a text file (UTF-8 expected)') from None
-    except yaml.YAMLError as err:  # one line: where, and what the parser found
-        mark = getattr(err, 'problem_mark', None)
-        where = f':{mark.line + 1}' if mark is not None else ''
-        problem = ' '.join(str(getattr(err, 'problem', None) or err).split())
-        raise LearningError(f'{file}{where}: not YAML ({problem})') from None
+    document: Any = read_yaml(file, LearningError, 'a YAML parameter file')
     section = document.get(node) if isinstance(document, dict) else None
     params = section.get('ros__parameters') if isinstance(section, dict) else None
     if not isinstance(params, dict):
