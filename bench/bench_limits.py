@@ -22,7 +22,7 @@ both offline stages, its 95th percentile, the fitted decay rates, and — labell
 ``..._human_angles_...`` — the headline deviation on the former stand-in input (HDM05 human
 Euler angles on the DB joints, ``limit_filters.sample_input``), for comparison.
 
-Run alone: ``python bench/bench_limits.py`` (prints the figures).
+Run alone (after ``source scripts/env.sh``): ``python bench/bench_limits.py`` (prints the figures).
 """
 
 from __future__ import annotations
@@ -35,37 +35,27 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-for _pkg in (
-    'limit_filters',
-    'humanoid_description',
-    'mocap_bridge',
-    'puppet_graph',
-    'retarget_core',
-):
-    _path = str(ROOT / 'ros_ws' / 'src' / _pkg)
-    if _path not in sys.path:
-        sys.path.insert(0, _path)
-
-from limit_filters.joint_limit_scaling import scale_trajectory  # noqa: E402
-from limit_filters.limits import (  # noqa: E402
+from limit_filters.joint_limit_scaling import scale_trajectory
+from limit_filters.limits import (
     LimitArrays,
     ScalerOptions,
     VelocityOptions,
     load_robot_limits,
     reorder,
 )
-from limit_filters.sample_input import (  # noqa: E402
+from limit_filters.sample_input import (
     ARM_JOINTS,
     hdm05_joint_trajectories,
     hdm05_trials,
 )
-from limit_filters.streaming import (  # noqa: E402
+from limit_filters.streaming import (
     StreamingJointLimitScaler,
     StreamingVelocityLimiter,
     run_stream,
 )
-from limit_filters.velocity_limiting import limit_trajectory_velocity  # noqa: E402
+from limit_filters.velocity_limiting import limit_trajectory_velocity
+
+ROOT = Path(__file__).resolve().parents[1]
 
 LOOKAHEADS = (0, 2, 5, 10, 20, 40, 80)
 RATE = 120.0

@@ -38,22 +38,12 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-for _pkg in (
-    'limit_filters',
-    'humanoid_description',
-    'mocap_bridge',
-    'puppet_graph',
-    'retarget_core',
-):
-    _path = str(ROOT / 'ros_ws' / 'src' / _pkg)
-    if _path not in sys.path:
-        sys.path.insert(0, _path)
+from humanoid_description.limits import LimitArrays
+from limit_filters import streaming
+from limit_filters.joint_limit_scaling import scale_trajectory
+from limit_filters.limits import ScalerOptions, load_robot_limits, reorder
 
-from humanoid_description.limits import LimitArrays  # noqa: E402
-from limit_filters import streaming  # noqa: E402
-from limit_filters.joint_limit_scaling import scale_trajectory  # noqa: E402
-from limit_filters.limits import ScalerOptions, load_robot_limits, reorder  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 #: Lookahead windows [s].
 WINDOWS_S = (0.0, 0.05, 0.1, 0.15, 0.25, 0.5, 1.0)
