@@ -17,11 +17,11 @@ disabled limit is ±inf, as in ros2_control.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Literal, cast, get_args
+from typing import Literal, TypeVar, cast, get_args
 
 import numpy as np
 import numpy.typing as npt
@@ -33,6 +33,8 @@ from humanoid_description.robot_yaml import MAX_VELOCITY_FILTER_K_S, load_robot_
 from puppet_graph.joint_stream import MAX_ABS_JOINT_ANGLE
 
 from .errors import LimitFiltersError
+
+T = TypeVar('T')
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -104,6 +106,21 @@ def _number(value: object, key: str, minimum: float, strict: bool) -> float:
     return float(cast(float, value))
 
 
+def _per_joint(
+    value: object, key: str, what: str, check: Callable[[object, str], T]
+) -> Mapping[str, T]:
+    """A read-only joint → value mapping, each value through ``check`` (its key
+    ``<key>.<joint>``)."""
+    if not isinstance(value, Mapping):
+        raise LimitFiltersError(f'{key}: expected a mapping joint → {what}, got {value!r}')
+    out: dict[str, T] = {}
+    for joint, item in value.items():
+        if not isinstance(joint, str):
+            raise LimitFiltersError(f'{key}: expected joint names as keys, got {joint!r}')
+        out[joint] = check(item, f'{key}.{joint}')
+    return MappingProxyType(out)
+
+
 def _mode(value: object, key: str) -> Mode:
     if value not in MODES:
         raise LimitFiltersError(f'{key}: expected one of {", ".join(MODES)}, got {value!r}')
@@ -148,14 +165,8 @@ class ScalerOptions:
     def __post_init__(self) -> None:
         object.__setattr__(self, 'margin', _number(self.margin, 'margin', 0.0, strict=False))
         _mode(self.default_mode, 'default_mode')
-        if not isinstance(self.modes, Mapping):
-            raise LimitFiltersError(f'modes: expected a mapping joint → mode, got {self.modes!r}')
-        modes = {}
-        for joint, mode in self.modes.items():
-            if not isinstance(joint, str):
-                raise LimitFiltersError(f'modes: expected joint names as keys, got {joint!r}')
-            modes[joint] = _mode(mode, f'modes.{joint}')
-        object.__setattr__(self, 'modes', MappingProxyType(modes))
+        modes = _per_joint(self.modes, 'modes', 'mode', _mode)
+        object.__setattr__(self, 'modes', modes)
         if isinstance(self.coupled_groups, str | bytes) or not isinstance(
             self.coupled_groups, Sequence
         ):
@@ -263,14 +274,7 @@ class VelocityOptions:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, 'default_k_s', _stiffness(self.default_k_s, 'default_k_s'))
-        if not isinstance(self.k_s, Mapping):
-            raise LimitFiltersError(f'k_s: expected a mapping joint → k_s, got {self.k_s!r}')
-        values = {}
-        for joint, value in self.k_s.items():
-            if not isinstance(joint, str):
-                raise LimitFiltersError(f'k_s: expected joint names as keys, got {joint!r}')
-            values[joint] = _stiffness(value, f'k_s.{joint}')
-        object.__setattr__(self, 'k_s', MappingProxyType(values))
+        object.__setattr__(self, 'k_s', _per_joint(self.k_s, 'k_s', 'k_s', _stiffness))
         object.__setattr__(
             self, 'lookahead_s', _number(self.lookahead_s, 'lookahead_s', 0.0, strict=False)
         )
