@@ -55,8 +55,6 @@ from limit_filters.streaming import (
 )
 from limit_filters.velocity_limiting import limit_trajectory_velocity
 
-ROOT = Path(__file__).resolve().parents[1]
-
 LOOKAHEADS = (0, 2, 5, 10, 20, 40, 80)
 RATE = 120.0
 PERIOD_NS = 8_333_333
