@@ -223,7 +223,7 @@ def source_overrides(source: GraphNode, graph: Sequence[GraphNode]) -> dict[str,
         'wait_timeout': WAIT_TIMEOUT_S,
     }
     if source.executable == graph_spec.BAG_REPLAY.executable:
-        overrides['topics'] = [f'/{topic}' for topic in source.publishes]
+        overrides['topics'] = [topics.in_bag(topic) for topic in source.publishes]
     return overrides
 
 

@@ -245,7 +245,7 @@ class Orchestrator:
         else:
             node = graph_spec.BAG_REPLAY
             params['bag'] = str(bag)
-            params['topics'] = [f'/{t}' for t in graph_spec.BAG_REPLAY.publishes]
+            params['topics'] = [topics.in_bag(t) for t in graph_spec.BAG_REPLAY.publishes]
         return NodeProcess(
             node.package,
             node.executable,

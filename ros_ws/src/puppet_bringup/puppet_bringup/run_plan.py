@@ -105,7 +105,7 @@ def plays_of(options: RunOptions) -> list[tuple[Path, str, int]]:
     out: list[tuple[Path, str, int]] = []
     for trial in options.trials:
         if trial.is_dir():
-            event = bag_trial(trial)
+            event = check_input_bag(trial)
             out.append((trial, event.trial, event.iteration))
         else:
             out.extend((trial, trial.stem, k) for k in range(options.iterations + 1))
@@ -118,15 +118,6 @@ def plays_of(options: RunOptions) -> list[tuple[Path, str, int]]:
             )
         seen[label, k] = trial
     return out
-
-
-def bag_trial(bag: Path) -> TrialEvent:
-    """The start event of a recorded trial bag.
-
-    Raises:
-        BringupError: the bag does not read, or holds no trial start event.
-    """
-    return check_input_bag(bag)
 
 
 class _Parser(argparse.ArgumentParser):

@@ -116,6 +116,11 @@ class Range:
         tail = f' [{unit}]' if unit else ''
         return f'{low}{name} {"<" if self.high_open else "<="} {self.high:g}{tail}'
 
+    def describe(self, name: str) -> str:
+        """The range as ``ros2 param describe`` shows it (the special value first, if any)."""
+        first = f'{self.special[0]:g} ({self.special[1]}) or ' if self.special else ''
+        return first + self.text(name)
+
     def refusal(self, name: str, value: object, unit: str = '') -> str:
         """``'<name>: expected <range>, got <value>'`` (the special value first, if any)."""
         first = f'{self.special[0]:g} {self.special[1]}; otherwise ' if self.special else ''
@@ -141,22 +146,11 @@ def ranged(
     return field(default=default, metadata={RANGE: bounds, LIVE: live})
 
 
-def live(default: Any) -> Any:
-    """A dataclass field without a range that may change while the node runs."""
-    return field(default=default, metadata={LIVE: True})
-
-
 def option_field(cls: Any, name: str) -> Any:
     """A field like ``cls``'s field ``name`` (default, range, live): for a node's parameters
     that wrap a core options class, so its range is stated once."""
     found = {f.name: f for f in fields(cls)}[name]
     return field(default=found.default, metadata=found.metadata)
-
-
-def field_range(cls: Any, name: str) -> Range | None:
-    """The :class:`Range` of field ``name`` of dataclass ``cls``, or None."""
-    found = {f.name: f for f in fields(cls)}.get(name)
-    return None if found is None else found.metadata.get(RANGE)
 
 
 def live_fields(cls: Any) -> frozenset[str]:
@@ -168,9 +162,9 @@ def check_ranges(obj: Any, error: Callable[[str], Exception]) -> None:
     """Raise ``error(message)`` for the first field of ``obj`` outside its :class:`Range`:
     ``'<name>: expected <range> [unit], got <value>'`` (the unit from the class's docstring).
     """
-    docs = field_docs(type(obj))
     for f in fields(obj):
         bounds = f.metadata.get(RANGE)
         value = getattr(obj, f.name)
-        if bounds is not None and value not in bounds:
-            raise error(bounds.refusal(f.name, value, field_unit(docs.get(f.name, ''))))
+        if bounds is not None and value not in bounds:  # the docstring is read only then
+            unit = field_unit(field_docs(type(obj)).get(f.name, ''))
+            raise error(bounds.refusal(f.name, value, unit))

@@ -17,7 +17,7 @@ from std_msgs.msg import String
 from . import ros_io, topics
 from .bag import BagWriter
 from .errors import GraphError
-from .recording import JOINT_STATE, RecordOptions, TrialRecorder
+from .recording import RecordOptions, TrialRecorder
 from .trial import TrialEvent, description_digest
 
 
@@ -99,7 +99,7 @@ class RecordNode(Node):
                 streams = frozenset(
                     self.resolve_topic_name(t)
                     for t, kind in self.wanted.items()
-                    if kind == JOINT_STATE and self.count_publishers(t) > 0
+                    if kind == topics.JOINT_STATE and self.count_publishers(t) > 0
                 )
                 self.recorder.on_event(event, topic, msgtype, data, now, streams)
                 return

@@ -40,6 +40,7 @@ from typing import Any, Literal, Protocol
 
 from .errors import GraphError
 from .param_spec import check_ranges, ranged
+from .topics import JOINT_STATE
 from .trial import TrialEvent
 
 
@@ -88,9 +89,6 @@ class Writer(Protocol):
     def write(self, topic: str, log_time_ns: int, cdr: bytes) -> None: ...
     def flush_if_due(self) -> bool: ...
     def close(self) -> None: ...
-
-
-JOINT_STATE = 'sensor_msgs/msg/JointState'
 
 
 def header_stamp_ns(cdr: bytes) -> int | None:

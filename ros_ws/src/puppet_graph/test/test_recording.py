@@ -7,7 +7,8 @@ from pathlib import Path
 import pytest
 
 from puppet_graph.errors import GraphError
-from puppet_graph.recording import JOINT_STATE, RecordOptions, TrialRecorder, header_stamp_ns
+from puppet_graph.recording import RecordOptions, TrialRecorder, header_stamp_ns
+from puppet_graph.topics import JOINT_STATE
 from puppet_graph.trial import TrialEvent, TrialEventError, TrialRequest
 
 

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from test_recording import frame_cdr, make_recorder
 
-from puppet_graph.recording import JOINT_STATE
+from puppet_graph.topics import JOINT_STATE
 from puppet_graph.trial import TrialEvent
 
 S = 1_000_000_000  # ns

@@ -27,6 +27,7 @@ import yaml
 from mcap.records import Channel, Message
 
 from puppet_graph.errors import BagCheckError, BagError
+from puppet_graph.topics import JOINT_STATE
 
 from .definitions import _typestore
 from .folder import _resolve_bag
@@ -217,9 +218,6 @@ def _offset_text(t: int, lo: int, hi: int) -> str:
     else:
         amount = f'{delta} ns'
     return f'{amount} {side}'
-
-
-_JOINT_STATE = 'sensor_msgs/msg/JointState'
 
 
 def _non_finite_joint(msg: Any) -> str | None:
@@ -444,7 +442,7 @@ def check_bag(
                 dropped += 1
                 continue
             problem = None
-            if msgtype == _JOINT_STATE:
+            if msgtype == JOINT_STATE:
                 problem = _non_finite_joint(value)
                 stamp = value.header.stamp
                 stamps.setdefault(topic, []).append(

@@ -311,8 +311,7 @@ def declare_value(
         initial = value
     constraints = [f'unit: {unit}'] if unit else []
     if bounds is not None:
-        special = f'{bounds.special[0]:g} ({bounds.special[1]}) or ' if bounds.special else ''
-        constraints.append(f'range: {special}{bounds.text(name)}')
+        constraints.append(f'range: {bounds.describe(name)}')
     constraints.append(LIVE if live else READ_AT_START)
     descriptor = ParameterDescriptor(
         name=name,
