@@ -1,4 +1,5 @@
-"""Pinocchio and MuJoCo from the one URDF: same kinematics, same limits; the servo holds."""
+"""Pinocchio and MuJoCo of each robot (from its one URDF, or the G1's URDF and its MJCF): same
+kinematics, same dynamics, same limits; the servo holds."""
 
 from __future__ import annotations
 
@@ -12,14 +13,15 @@ import pytest
 from db_sim_test_helpers import SOURCE_URDF
 
 from db_sim_robot import gains
-from humanoid_description.files import config_path, description_path
+from humanoid_description.files import config_path, description_path, robot_files, robot_names
+from humanoid_description.limits import load_limits
 from humanoid_description.models import (
     mujoco_joint_addresses,
     mujoco_model,
     pinocchio_joint_addresses,
     pinocchio_model,
 )
-from humanoid_description.robot_yaml import RobotConfig
+from humanoid_description.robot_yaml import RobotConfig, load_robot_config
 from humanoid_description.urdf import JointLimits, load_dynamics
 
 FK_CONFIGURATIONS = 200
@@ -29,28 +31,40 @@ FK_CONFIGURATIONS = 200
 SETTLED = 5e-4
 
 
+Robot = tuple[str, RobotConfig, dict[str, JointLimits]]
+
+
+@pytest.fixture(scope='module', params=robot_names())
+def robot(request: pytest.FixtureRequest) -> Robot:
+    """Each robot's URDF, YAML and limits."""
+    urdf, yaml_path = robot_files(request.param)
+    return str(urdf), load_robot_config(yaml_path, urdf), load_limits(urdf, config_path=yaml_path)
+
+
 @pytest.fixture(scope='module')
-def pin_model() -> pin.Model:
+def pin_model(robot: Robot) -> pin.Model:
+    return pinocchio_model(robot[0], robot[1])
+
+
+@pytest.fixture(scope='module')
+def mj_model(robot: Robot) -> mujoco.MjModel:
+    return mujoco_model(robot[0], robot[1])
+
+
+@pytest.fixture(scope='module')
+def db_pin_model() -> pin.Model:
     return pinocchio_model(SOURCE_URDF)
 
 
-@pytest.fixture(scope='module')
-def mj_model(config: RobotConfig) -> mujoco.MjModel:
-    return mujoco_model(SOURCE_URDF, config)
-
-
-def test_mujoco_model_carries_the_urdf(
-    mj_model: mujoco.MjModel,
-    config: RobotConfig,
-    limits: dict[str, JointLimits],
-) -> None:
+def test_mujoco_model_carries_the_urdf(mj_model: mujoco.MjModel, robot: Robot) -> None:
+    urdf, config, limits = robot
     names = list(limits)
     qpos, dof, actuator = mujoco_joint_addresses(mj_model, names)
-    assert mj_model.nq == mj_model.nv == mj_model.nu == mj_model.na == 20
+    assert mj_model.nq == mj_model.nv == mj_model.nu == mj_model.na == len(names)
     assert mj_model.opt.timestep == config.timestep
     assert mj_model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT
     np.testing.assert_allclose(mj_model.opt.gravity, [0, 0, -9.81])
-    dynamics = load_dynamics(SOURCE_URDF)
+    dynamics = load_dynamics(urdf)
     for i, name in enumerate(names):
         limit = limits[name]
         joint = mj_model.joint(name)
@@ -67,21 +81,24 @@ def test_mujoco_model_carries_the_urdf(
         assert mj_model.actuator_dyntype[act.id] == mujoco.mjtDyn.mjDYN_FILTEREXACT
         assert mj_model.actuator_dynprm[act.id, 0] == config.actuator_lag
         assert qpos[i] == mj_model.jnt_qposadr[joint.id]
+        assert mj_model.dof_armature[dof[i]] == config.armature.get(name, 0.0)
 
 
-def test_masses_agree(pin_model: pin.Model, mj_model: mujoco.MjModel) -> None:
-    for body in range(1, mj_model.nbody):  # MuJoCo fused the root link (pelvis) into the world
-        name = mj_model.body(body).name
-        joint = pin_model.frames[pin_model.getFrameId(name, pin.FrameType.BODY)].parentJoint
-        assert mj_model.body_mass[body] == pytest.approx(pin_model.inertias[joint].mass), name
-    assert mj_model.nbody - 1 == pin_model.njoints - 1 == 20
+def test_masses_agree(pin_model: pin.Model, mj_model: mujoco.MjModel, robot: Robot) -> None:
+    """The body each joint moves has the mass of Pinocchio's body of that joint."""
+    for name in robot[2]:
+        body = mj_model.jnt_bodyid[mj_model.joint(name).id]
+        mass = pin_model.inertias[pin_model.getJointId(name)].mass
+        assert mj_model.body_mass[body] == pytest.approx(mass), name
+    assert pin_model.njoints - 1 == len(robot[2])
 
 
 def test_forward_kinematics_agree(
-    pin_model: pin.Model, mj_model: mujoco.MjModel, limits: dict[str, JointLimits]
+    pin_model: pin.Model, mj_model: mujoco.MjModel, robot: Robot
 ) -> None:
     """Every MuJoCo body against the Pinocchio link frame of the same name, joints by name,
     on random configurations within the limits."""
+    limits = robot[2]
     names = list(limits)
     rng = np.random.default_rng(7)
     # joints in opposite orders in the two models prove the mapping is by name
@@ -117,11 +134,11 @@ def test_forward_kinematics_agree(
     assert pelvis.isIdentity()
 
 
-def test_dynamics_agree(
-    pin_model: pin.Model, mj_model: mujoco.MjModel, limits: dict[str, JointLimits]
-) -> None:
-    """Mass matrix and gravity torques from both models agree (the gains are designed with
-    Pinocchio, the simulation runs MuJoCo): same inertias from the same file."""
+def test_dynamics_agree(pin_model: pin.Model, mj_model: mujoco.MjModel, robot: Robot) -> None:
+    """Mass matrix (with the rotor inertias) and gravity torques from both models agree (the
+    gains are designed and the learner's model term computed with Pinocchio, the simulation
+    runs MuJoCo)."""
+    limits = robot[2]
     names = list(limits)
     mj_qpos, mj_dof, _ = mujoco_joint_addresses(mj_model, names)
     pin_q, pin_v = pinocchio_joint_addresses(pin_model, names)
@@ -147,9 +164,10 @@ def test_dynamics_agree(
         np.testing.assert_allclose(mj_data.qfrc_bias[mj_dof], gravity[pin_v], atol=1e-9)
 
 
-def test_zero_pose_is_free_of_self_collision(mj_model: mujoco.MjModel) -> None:
-    """The simulation ignores contacts, but the collision geometry (for RViz/planning tools)
-    must not already touch itself in the zero pose: every pair of bodies >= 5 mm apart."""
+def test_zero_pose_is_free_of_self_collision(config: RobotConfig) -> None:
+    """The simulation ignores contacts, but the DB's collision geometry (for RViz/planning
+    tools) must not already touch itself in the zero pose: every pair of bodies >= 5 mm apart."""
+    mj_model = mujoco_model(SOURCE_URDF, config)
     data = mujoco.MjData(mj_model)
     mujoco.mj_forward(mj_model, data)
     for g1 in range(mj_model.ngeom):
@@ -230,7 +248,9 @@ def gravity_and_friction_bound(
 
 
 @pytest.mark.parametrize('lag', [True, False], ids=['actuator-lag', 'ideal-actuator'])
-def test_servo_holds_the_zero_pose(lag: bool, pin_model: pin.Model, config: RobotConfig) -> None:
+def test_servo_holds_the_zero_pose(
+    lag: bool, db_pin_model: pin.Model, config: RobotConfig
+) -> None:
     """From 0.05 rad off on every joint, with gravity, the servo returns to zero and stays."""
     model = mujoco_model(
         SOURCE_URDF, config if lag else dataclasses.replace(config, actuator_lag=0.0)
@@ -240,13 +260,13 @@ def test_servo_holds_the_zero_pose(lag: bool, pin_model: pin.Model, config: Robo
     assert np.isfinite(trace).all()
     last = trace[-200:]
     assert np.ptp(last, axis=0).max() < SETTLED  # settled: no vibration
-    bound = gravity_and_friction_bound(pin_model, config, last[-1])
+    bound = gravity_and_friction_bound(db_pin_model, config, last[-1])
     assert (np.abs(last[-1]) <= 1.05 * bound + 1e-4).all(), np.abs(last[-1]) / bound
 
 
 @pytest.mark.parametrize('lag', [True, False], ids=['actuator-lag', 'ideal-actuator'])
 def test_servo_holds_a_pose_against_gravity(
-    lag: bool, pin_model: pin.Model, config: RobotConfig
+    lag: bool, db_pin_model: pin.Model, config: RobotConfig
 ) -> None:
     """Arms forward, elbows bent: the static error is the gravity torque over kp (the sag
     the feedforward learner removes): ≈ 0.12 rad at the elbows, 0.10 rad at SFE."""
@@ -257,7 +277,7 @@ def test_servo_holds_a_pose_against_gravity(
     trace = simulate(model, config, q_des, q_des, 2.0, through_actuators=lag)
     assert np.isfinite(trace).all()
     error = np.abs(q_des - trace[-1])
-    bound = gravity_and_friction_bound(pin_model, config, trace[-1])
+    bound = gravity_and_friction_bound(db_pin_model, config, trace[-1])
     assert np.ptp(trace[-200:], axis=0).max() < SETTLED
     assert (error <= 1.05 * bound + 1e-4).all(), error / bound
     names = list(config.joint_names)

@@ -15,7 +15,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .errors import DescriptionError
-from .files import CONFIG_FILE, _package_file
+from .files import config_path as default_config_path
 from .robot_yaml import _joint_limits_section, _read_yaml
 from .urdf import JointLimits, _urdf_limits
 
@@ -48,7 +48,7 @@ def load_limits(
         DescriptionError: Malformed URDF, YAML or limits (names the file, joint and key).
     """
     if config_path is None and urdf_path is None:
-        config_path = _package_file('config', CONFIG_FILE)
+        config_path = default_config_path()
     limits = _urdf_limits(urdf_path, names)
     if config_path is not None:
         yaml_path = Path(config_path)

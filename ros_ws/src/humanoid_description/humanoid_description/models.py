@@ -1,5 +1,7 @@
-"""The robot's Pinocchio and MuJoCo models, both from its one URDF (this module imports both
-libraries; the rest of the package imports neither)."""
+"""The robot's Pinocchio and MuJoCo models (this module imports both libraries; the rest of
+the package imports neither). Pinocchio reads the URDF; MuJoCo compiles the same URDF, or the
+robot's own MJCF where its YAML names one (``mujoco_model``: the G1's, from which its URDF is
+written), so that both are one rigid-body system."""
 
 from __future__ import annotations
 
@@ -12,7 +14,7 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from .errors import DescriptionError
-from .files import description_path
+from .files import PYTHON_SCHEME, description_path, python_package_file
 from .limits import load_limits
 from .robot_yaml import RobotConfig, load_robot_config
 from .urdf import load_dynamics
@@ -20,11 +22,15 @@ from .urdf import load_dynamics
 IntArray = npt.NDArray[np.int64]
 
 
-def pinocchio_model(urdf_path: str | Path | None = None) -> pin.Model:
+def pinocchio_model(
+    urdf_path: str | Path | None = None, config: RobotConfig | None = None
+) -> pin.Model:
     """The fixed-base Pinocchio model of the URDF (the root link is the universe).
 
     Args:
         urdf_path: The URDF (default :func:`description_path`).
+        config: Its robot YAML: the rotor inertias (``armature``) go into the model
+            (default: none).
 
     Returns:
         ``pinocchio.Model``; its frames carry the URDF link names.
@@ -36,21 +42,51 @@ def pinocchio_model(urdf_path: str | Path | None = None) -> pin.Model:
     if not path.is_file():
         raise DescriptionError(f'{path}: no such file')
     try:
-        return pin.buildModelFromUrdf(str(path))
+        model = pin.buildModelFromUrdf(str(path))
     except (RuntimeError, ValueError) as err:
         raise DescriptionError(f'{path}: Pinocchio cannot read it: {err}') from None
+    if config is not None and config.armature:
+        armature = np.array(model.armature, dtype=np.float64)
+        _, v_index = pinocchio_joint_addresses(model, list(config.armature))
+        armature[v_index] = list(config.armature.values())
+        model.armature = armature
+    return model
+
+
+def _mjcf_spec(uri: str, joints: Sequence[str]) -> mujoco.MjSpec:
+    """The robot's own MJCF, as the graph simulates it: its root fixed at the world origin (free
+    joints removed; the URDF's root is the world origin too), every joint but ``joints``
+    removed (those bodies rigid at the joint's zero: the G1's legs), and its own actuators,
+    sensors and keyframes removed (the caller adds torque actuators)."""
+    path = python_package_file(uri) if uri.startswith(PYTHON_SCHEME) else Path(uri)
+    try:
+        spec = mujoco.MjSpec.from_file(str(path))
+    except ValueError as err:
+        raise DescriptionError(f'{path}: MuJoCo cannot read it: {err}') from None
+    keep = set(joints)
+    for element in [*spec.actuators, *spec.sensors, *spec.keys]:
+        spec.delete(element)
+    for joint in list(spec.joints):
+        if joint.name not in keep:
+            spec.delete(joint)
+    for root in spec.worldbody.bodies:
+        root.pos, root.quat = [0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]
+    return spec
 
 
 def mujoco_model(
     urdf_path: str | Path | None = None, config: RobotConfig | None = None
 ) -> mujoco.MjModel:
-    """The MuJoCo model compiled from the same URDF, with one torque actuator per joint.
+    """The MuJoCo model of the URDF's robot, with one torque actuator per joint.
 
-    MuJoCo fuses the URDF root link into the world (the fixed pelvis). This adds, per actuated
+    MuJoCo compiles the URDF, or the MJCF ``config.mujoco_model`` names (:func:`_mjcf_spec`:
+    root fixed, joints not in the URDF removed, its actuators replaced). MuJoCo fuses the URDF
+    root link into the world (the fixed pelvis). This adds, per actuated
     joint and in URDF order, an actuator of the same name: ``ctrl`` is the commanded torque
     [N·m], clamped to ±effort limit (``ctrllimited``); the applied torque follows it through a
     first-order lag ``config.actuator_lag`` (MuJoCo ``filterexact`` dynamics, state ``act``)
-    and is clamped to ±effort (``forcelimited``). Joint ranges stay in radians (from the URDF)
+    and is clamped to ±effort (``forcelimited``); a joint's rotor inertia is ``config.armature``
+    (if listed). Joint ranges stay in radians (from the URDF)
     and act as hard stops (limit constraint time constant two physics steps);
     damping and Coulomb friction (``frictionloss``) are set from the URDF ``<dynamics>``. The
     time step is ``config.timestep``. Contacts are disabled (``mjDSBL_CONTACT``): the DB
@@ -73,10 +109,13 @@ def mujoco_model(
     limits = load_limits(path)
     dynamics = load_dynamics(path)
     config.check_joints(list(limits), source=str(path))
-    try:
-        spec = mujoco.MjSpec.from_file(str(path))
-    except ValueError as err:
-        raise DescriptionError(f'{path}: MuJoCo cannot read it: {err}') from None
+    if config.mujoco_model:
+        spec = _mjcf_spec(config.mujoco_model, list(limits))
+    else:
+        try:
+            spec = mujoco.MjSpec.from_file(str(path))
+        except ValueError as err:
+            raise DescriptionError(f'{path}: MuJoCo cannot read it: {err}') from None
     spec.option.timestep = config.timestep
     spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     for name, limit in limits.items():
@@ -87,6 +126,8 @@ def mujoco_model(
         damping.flat[0] = dynamics[name].damping
         joint.damping = damping if damping.size > 1 else float(damping.flat[0])
         joint.frictionloss = dynamics[name].friction
+        if name in config.armature:
+            joint.armature = config.armature[name]
         # the joint's limits are hard stops: the stiffest limit constraint the step resolves
         joint.solref_limit = [2.0 * config.timestep, 1.0]
         joint.solimp_limit = [0.99, 0.999, 0.001, 0.5, 2.0]

@@ -19,7 +19,7 @@ import numpy.typing as npt
 from puppet_graph.files import read_yaml
 
 from .errors import DescriptionError
-from .files import config_path, description_path
+from .files import PYTHON_SCHEME, config_path, description_path
 from .urdf import _urdf_limits
 
 FloatArray = npt.NDArray[np.float64]
@@ -112,6 +112,12 @@ class RobotConfig:
             keeps the filter's response in seconds the same at other rates).
         joint_limits: Joint name → (has_acceleration_limits, max_acceleration [rad/s²]):
             what the URDF cannot hold, in ros2_control's words (optional section).
+        armature: Joint name → rotor inertia reflected to the joint [kg·m²] (MJCF
+            ``armature``; a URDF has no field for it), added to the diagonal of the mass
+            matrix by both models (optional; 0 where absent).
+        mujoco_model: The MuJoCo model to simulate, when the robot ships one (MJCF): a path
+            (relative to the YAML) or ``python://<package>/<path>`` inside a pinned wheel;
+            '' = MuJoCo compiles the URDF (optional).
     """
 
     timestep: float
@@ -123,9 +129,18 @@ class RobotConfig:
     joint_groups: Mapping[str, tuple[str, ...]]
     velocity_filter_k_s: Mapping[str, float]
     joint_limits: Mapping[str, tuple[bool, float]] = dataclasses.field(default_factory=dict)
+    armature: Mapping[str, float] = dataclasses.field(default_factory=dict)
+    mujoco_model: str = ''
 
     def __post_init__(self) -> None:
-        names = ('gains', 'singularities', 'joint_groups', 'velocity_filter_k_s', 'joint_limits')
+        names = (
+            'gains',
+            'singularities',
+            'joint_groups',
+            'velocity_filter_k_s',
+            'joint_limits',
+            'armature',
+        )
         for name in names:
             object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
         object.__setattr__(self, 'assessment_joints', tuple(self.assessment_joints))
@@ -170,9 +185,12 @@ class RobotConfig:
                     f'expected < {MAX_VELOCITY_FILTER_K_S:.4f}'
                 )
 
-        for joint in self.joint_limits:
-            if joint not in self.gains:
-                raise DescriptionError(f'joint_limits.{joint}: unknown joint (not in gains)')
+        for section in ('joint_limits', 'armature'):
+            for joint in getattr(self, section):
+                if joint not in self.gains:
+                    raise DescriptionError(f'{section}.{joint}: unknown joint (not in gains)')
+        for joint, value in self.armature.items():
+            _require(value, f'armature.{joint}', minimum=0.0, strict=False)
 
     def max_acceleration(self, joint: str) -> float:
         """Acceleration limit [rad/s²] of ``joint`` (inf: none)."""
@@ -287,6 +305,12 @@ def _number(value: object, key: str) -> float:
     return float(value)
 
 
+def _text(value: object, key: str) -> str:
+    if not isinstance(value, str):
+        raise DescriptionError(f'{key}: expected a string, got {value!r}')
+    return value
+
+
 def _read_yaml(path: Path) -> Any:
     """The parsed YAML file, or :class:`DescriptionError` naming the file (and line)."""
     return read_yaml(path, DescriptionError, 'a YAML robot description')
@@ -340,7 +364,7 @@ def robot_config_from_dict(
             gains (names the key).
     """
     top = _mapping(data, 'the configuration')
-    _keys(top, '', _TOP_KEYS, ('joint_limits',))
+    _keys(top, '', _TOP_KEYS, ('joint_limits', 'armature', 'mujoco_model'))
     gains: dict[str, JointGains] = {}
     for joint, entry in _mapping(top['gains'], 'gains').items():
         fields = _mapping(entry, f'gains.{joint}')
@@ -391,13 +415,18 @@ def robot_config_from_dict(
         joint_groups=groups,
         velocity_filter_k_s=k_s,
         joint_limits=_joint_limits_section(top.get('joint_limits')),
+        armature={
+            joint: _number(value, f'armature.{joint}')
+            for joint, value in _mapping(top.get('armature', {}), 'armature').items()
+        },
+        mujoco_model=_text(top.get('mujoco_model', ''), 'mujoco_model'),
     )
 
 
 def load_robot_config(
     path: str | Path | None = None, urdf_path: str | Path | None = None
 ) -> RobotConfig:
-    """Read and validate ``db_robot.yaml`` against the URDF's actuated joints.
+    """Read and validate a robot YAML against its URDF's actuated joints.
 
     Args:
         path: The YAML (default :func:`config_path`).
@@ -419,4 +448,7 @@ def load_robot_config(
         config = robot_config_from_dict(data, joints, f'the URDF {urdf.name}')
     except DescriptionError as err:
         raise DescriptionError(f'{path}: {err}') from None
+    model = config.mujoco_model
+    if model and not model.startswith(PYTHON_SCHEME):  # a path is relative to the YAML
+        config = dataclasses.replace(config, mujoco_model=str((path.parent / model).resolve()))
     return config
