@@ -70,14 +70,17 @@ assessment_joints: [left_shoulder_pitch_joint, left_shoulder_roll_joint,
 # 3-DOF joints whose outer two axes align at singular angles of the middle joint [rad]. The
 # G1's shoulder pitch axis is tilted 0.279 rad about x (its joint frame's roll), so pitch and
 # yaw axes are not orthogonal and the shoulder is singular where roll turns the yaw axis onto
-# the pitch axis: roll = ±(pi/2 + 0.279) -/+ ... computed from the axes by
-# retarget_core.robot and checked against these values by test_mjcf_robots.py.
+# the pitch axis: at roll = 0.279 ± pi/2 on the left (106° and -74°), mirrored on the right;
+# retarget_core.robot finds these from the axes (test_g1_retarget.py checks them here).
 singularities:
-  shoulders:
+  left_shoulder:
     left: [left_shoulder_pitch_joint, left_shoulder_roll_joint, left_shoulder_yaw_joint]
+    singular_index: 1
+    singular_at: [1.8501, -1.2915]
+  right_shoulder:
     right: [right_shoulder_pitch_joint, right_shoulder_roll_joint, right_shoulder_yaw_joint]
     singular_index: 1
-    singular_at: [1.8500, -1.2916]
+    singular_at: [1.2915, -1.8501]
   waist:             # yaw (z) → roll (x) → pitch (y): at roll = ±90° (limits ±0.52 rad)
     center: [waist_yaw_joint, waist_roll_joint, waist_pitch_joint]
     singular_index: 1

@@ -150,7 +150,8 @@ class Calibration:
 
     Attributes:
         pelvis: ``(3, 3)`` A = Yᵀ · the human pelvis orientation in the reference pose.
-        segments: Role → ``(3, 3)`` B_r for each role a human segment drives.
+        segments: Role → ``(3, 3)`` B_r for each role a human segment drives (the skeleton
+            map's roles that the robot has).
         triangle: ``(3, 3)`` B of the torso triangle (drives ``skeleton_map.triangle.role``).
         robot_q: ``(nq,)`` the robot reference pose [rad].
         world: ``(3, 3)`` Y, the world placement of the reference pose (see the module).
@@ -184,13 +185,14 @@ def calibrate(
     key = f'{smap.source}: reference.robot'
     angles = robot.robot_map.reference_angles(smap.robot_reference, key)
     q_ref = robot.q_from_angles(angles)
-    roles = list(smap.links) + [smap.triangle.role]
-    for role in roles:
-        if role not in robot.robot_map.links:
-            raise RetargetConfigError(
-                f'{smap.source}: links.{role}: the robot {robot.robot_map.name} has no such role '
-                f'(roles: {", ".join(robot.robot_map.links)})'
-            )
+    # a role the robot does not have is not driven (the G1 has no neck: the human head is left)
+    links = {role: seg for role, seg in smap.links.items() if role in robot.robot_map.links}
+    roles = list(links) + [smap.triangle.role]
+    if smap.triangle.role not in robot.robot_map.links:
+        raise RetargetConfigError(
+            f'{smap.source}: triangle.role: the robot {robot.robot_map.name} has no role '
+            f'{smap.triangle.role!r} (roles: {", ".join(robot.robot_map.links)})'
+        )
     robot_rot, _ = robot.link_poses(q_ref, [ROOT_ROLE, *roles])
     ref = reference.select(smap.segments)
     if not (np.isfinite(ref.rotations).all() and np.isfinite(ref.positions).all()):
@@ -212,7 +214,7 @@ def calibrate(
         heading = float(np.arctan2(frame[1, 0], frame[0, 0]))
         world = Rotation.from_rotvec([0.0, 0.0, heading]).as_matrix()
     segments = {
-        role: human[segment].T @ world @ robot_rot[role][0] for role, segment in smap.links.items()
+        role: human[segment].T @ world @ robot_rot[role][0] for role, segment in links.items()
     }
     return Calibration(
         pelvis=world.T @ human[smap.pelvis],

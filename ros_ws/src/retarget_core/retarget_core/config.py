@@ -55,8 +55,16 @@ def skeleton_map_paths() -> list[Path]:
 
 
 def robot_map_path(name: str = 'db') -> Path:
-    """The shipped robot map ``config/robots/<name>.yaml``."""
-    return config_dir() / 'robots' / f'{name}.yaml'
+    """The shipped robot map ``config/robots/<name>.yaml`` of the robot named ``name``.
+
+    Raises:
+        RetargetConfigError: No map for that robot (the robots with one are listed).
+    """
+    path = config_dir() / 'robots' / f'{name}.yaml'
+    if not name or not path.is_file():
+        known = ', '.join(sorted(p.stem for p in (config_dir() / 'robots').glob('*.yaml')))
+        raise RetargetConfigError(f'robot {name!r}: no robot map (known: {known})')
+    return path
 
 
 def _read_yaml(path: Path) -> Any:

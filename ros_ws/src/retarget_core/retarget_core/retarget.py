@@ -199,8 +199,8 @@ class Retargeter:
         rows = {seg: k for k, seg in enumerate(self._rot_segments)}
         triangle_row = len(self._rot_segments)
         driver: dict[str, tuple[int, FloatArray]] = {ROOT_ROLE: (0, cal.pelvis.T)}
-        for role, seg in smap.links.items():
-            driver[role] = (rows[seg], cal.segments[role])
+        for role, b_role in cal.segments.items():
+            driver[role] = (rows[smap.links[role]], b_role)
         driver[smap.triangle.role] = (triangle_row, cal.triangle)
         hinge_children: dict[str, int] = {}
         bone_index = {r: k for k, r in enumerate(self._bone_roles)}
@@ -252,14 +252,14 @@ class Retargeter:
                 w['child'].append(c_row)
                 w['left'].append((hinge.zero_rotation @ grp.frame).T)
                 w['mid'].append(u_b.T)
-                w['right'].append(c_b @ grp.zero_rotation.T @ grp.frame)
+                w['right'].append(c_b @ grp.split_rotation.T @ grp.frame)
                 sing_w.append(flags)
             else:
                 a['index'].append(index)
                 a['parent'].append(p_row)
                 a['child'].append(c_row)
                 a['left'].append((p_b @ grp.frame).T)
-                a['right'].append(c_b @ grp.zero_rotation.T @ grp.frame)
+                a['right'].append(c_b @ grp.split_rotation.T @ grp.frame)
                 sing_a.append(flags)
         out_bones = []
         for i, arm in enumerate(self.arm_bones.values()):
@@ -538,7 +538,7 @@ class Retargeter:
                 dtheta = th[:, k] if is_hinge else t3[:, k]
                 bound = step_bounds(dtheta, opts.step_gain, opts.step_floor, opts.max_step)
                 phi, limited[:, index] = limit_steps(phi, bound)
-            q[:, grp.q_index] = phi * grp.signs
+            q[:, grp.q_index] = grp.to_q(phi)
         return q, limited
 
 

@@ -1,4 +1,5 @@
-"""``retarget FILE [--asf A] [--map MAP.yaml] [--robot-urdf U] [--robot-map R] --out OUT.npz``
+"""``retarget FILE [--asf A] [--map MAP.yaml] [--robot NAME | --robot-map R] [--robot-urdf U]
+--out OUT.npz``
 (also ``--threshold-deg`` and ``--track-window``).
 
 Reads a motion file (BVH, ASF/AMC, C3D), maps it onto the robot's joints (joint limits not
@@ -15,9 +16,10 @@ applied) and writes an ``.npz`` with:
   [rad], ``track_window`` [frames, −1: whole runs].
 
 Without ``--map`` the skeleton map is chosen from the file's format and segment names; the
-robot is the DB (``config/robots/db.yaml``) unless ``--robot-map``/``--robot-urdf`` say
-otherwise. Exit 0 on success; 2 with ``<file>:<where>: <what>`` on stderr, no traceback, on
-bad input (unreadable motion file, maps that do not fit, non-finite poses).
+robot is ``--robot`` (``db``, ``g1``: the shipped ``config/robots/<name>.yaml``), or the map
+``--robot-map`` names; ``--robot-urdf`` overrides the map's URDF. Exit 0 on success; 2 with
+``<file>:<where>: <what>`` on stderr, no traceback, on bad input (unreadable motion file, maps
+that do not fit, non-finite poses).
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import choose_skeleton_map, load_skeleton_map
+from .config import choose_skeleton_map, load_skeleton_map, robot_map_path
 from .errors import RetargetError, RetargetInputError
 from .options import RetargetOptions
 from .retarget import retarget_motion
@@ -45,7 +47,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument('file', type=Path, help='motion file: .bvh, .amc or .c3d')
     p.add_argument('--asf', type=Path, help='ASF skeleton of an AMC file (default: by name)')
     p.add_argument('--map', type=Path, help='skeleton map YAML (default: chosen by format)')
-    p.add_argument('--robot-map', type=Path, help='robot map YAML (default: robots/db.yaml)')
+    p.add_argument('--robot', default='db', help='robot by name (default %(default)s)')
+    p.add_argument('--robot-map', type=Path, help='robot map YAML (default: the --robot one)')
     p.add_argument('--robot-urdf', type=Path, help="robot URDF (default: the robot map's)")
     p.add_argument(
         '--threshold-deg',
@@ -101,7 +104,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             if args.map is not None
             else choose_skeleton_map(motion.format, motion.skeleton.names)
         )
-        robot = RobotKinematics(load_robot_map(args.robot_map), args.robot_urdf)
+        map_path = args.robot_map if args.robot_map is not None else robot_map_path(args.robot)
+        robot = RobotKinematics(load_robot_map(map_path), args.robot_urdf)
         result = retarget_motion(motion, smap, robot, options)
     except MocapBridgeError as err:
         print(err, file=sys.stderr)

@@ -13,10 +13,22 @@ When the three axes are mutually orthogonal (the DB's are), the proper rotation
 
     ``Kᵀ · R_parent→child · M0ᵀ · K = Rx(φ1) · Ry(φ2) · Rz(φ3)``,  ``φ = (q1, q2, s·q3)``,
 
-so scipy's ``Rotation.as_euler('XYZ')`` splits any group (:mod:`retarget_core.euler`). Groups
-with non-orthogonal axes are refused. Construction checks the formula against Pinocchio's own
-forward kinematics on random configurations (1e-9), and that the joints form a serial chain
-from the parent link to the child link.
+so scipy's ``Rotation.as_euler('XYZ')`` splits any group (:mod:`retarget_core.euler`).
+
+Where only the middle axis is perpendicular to the outer two (the G1's shoulder: its pitch axis
+is tilted 0.279 rad, so ``a1·a3 = sin 0.279``), ``a3 = R(a2, −δ)·ã3`` with ``ã3 ⟂ a1, a2``
+(the unit ``a1 × a2`` on ``a3``'s side) and δ the angle from ``a3`` to ``ã3`` about ``a2``;
+then ``R(a3, q3) = R(a2, −δ) R(ã3, q3) R(a2, δ)`` and
+
+    ``R_parent→child = R(a1, q1) · R(a2, q2 − δ) · R(ã3, q3) · M0'``,  ``M0' = R(a2, δ) · M0``,
+
+the orthogonal case with ``φ = (q1, q2 − δ, s·q3)`` (:meth:`GroupKinematics.to_q`). The split
+is singular where ``φ2 = ±π/2``, i.e. at ``q2 = δ ± π/2``: found from the axes here, never
+assumed (the DB: ±90°; the G1's left shoulder: roll 106° and −74°). A group whose middle axis
+is not perpendicular to both others cannot reach every rotation and is refused. Construction
+checks the formula against Pinocchio's own forward kinematics and the split against the
+formula on random configurations (1e-9), and that the joints form a serial chain from the
+parent link to the child link.
 """
 
 from __future__ import annotations
@@ -51,12 +63,17 @@ class GroupKinematics:
         axes: ``(k, 3)`` unit joint axes in the parent link frame at q = 0.
         zero_rotation: ``(3, 3)`` M0, parent link → child link rotation at q = 0.
         frame: ``(3, 3)`` K (3-DOF groups; identity for hinges).
-        signs: ``(k,)`` φ = signs · q: ``(1, 1, s)`` for a 3-DOF group, ``(1,)`` for a hinge.
+        signs: ``(k,)`` φ = signs · (q − offset): ``(1, 1, s)`` for a 3-DOF group, ``(1,)``
+            for a hinge.
         mid: ``(k,)`` middle of each joint's range, in φ coordinates [rad].
         half: ``(k,)`` half of each joint's range [rad] (π without limits).
-        singular_at: Middle-angle values φ2 [rad] treated as singular (from the robot map).
+        singular_at: Middle-angle values φ2 [rad] at which the split is singular (±π/2 for a
+            3-DOF group; none for a hinge).
         bone: Hinges only: ``(3,)`` unit direction of the child link's bone in the *parent*
             link frame at q = 0 (``M0 ·`` the bone in the child frame); zeros otherwise.
+        offset: ``(k,)`` q − signs·φ [rad]: ``(0, δ, 0)`` for a 3-DOF group, 0 for a hinge.
+        split_rotation: ``(3, 3)`` M0' = R(a2, δ) · M0, what the split removes on the right
+            (M0 where δ = 0 and for hinges).
     """
 
     spec: JointGroup
@@ -69,6 +86,18 @@ class GroupKinematics:
     half: FloatArray
     singular_at: tuple[float, ...]
     bone: FloatArray
+    offset: FloatArray
+    split_rotation: FloatArray
+
+    def to_q(self, phi: FloatArray) -> FloatArray:
+        """Joint angles ``(..., k)`` [rad] of split angles φ: ``signs · φ + offset``."""
+        out: FloatArray = phi * self.signs
+        return out + self.offset if self.offset.any() else out
+
+    def to_phi(self, q: FloatArray) -> FloatArray:
+        """Split angles φ ``(..., k)`` of joint angles q [rad] (the inverse of :meth:`to_q`)."""
+        out: FloatArray = (q - self.offset) * self.signs
+        return out
 
     def relative_rotation(self, q: FloatArray) -> FloatArray:
         """Parent→child link rotation ``(N, 3, 3)`` for the group's joint angles ``(N, k)``."""
@@ -261,22 +290,47 @@ class RobotKinematics:
             tip = self._hinge_tip(spec, where)
             bone = m0 @ self.bone(spec.child, tip)
             return GroupKinematics(
-                spec, qi, axes_arr, m0, np.eye(3), np.ones(1), mid_q, half, (), bone
-            )
+                spec, qi, axes_arr, m0, np.eye(3), np.ones(1), mid_q, half, (), bone,
+                np.zeros(1), m0,
+            )  # fmt: skip
+        a1, a2, a3 = axes_arr
         gram = axes_arr @ axes_arr.T
-        if np.abs(gram - np.eye(3)).max() > 1e-9:
+        if abs(gram[0, 1]) > 1e-9 or abs(gram[1, 2]) > 1e-9:
             raise RetargetConfigError(
-                f'{key}: the joint axes are not mutually orthogonal at the zero pose '
-                f'(cosines {np.round(gram[np.triu_indices(3, 1)], 6).tolist()}); only such '
-                '3-DOF groups can be split by an Euler sequence'
+                f'{key}: the middle joint axis is not perpendicular to the outer two at the '
+                f'zero pose (cosines {np.round(gram[np.triu_indices(3, 1)], 6).tolist()}); '
+                'only then does the group reach every rotation'
             )
-        s3 = float(np.sign(np.linalg.det(axes_arr.T)))
-        frame = np.column_stack([axes_arr[0], axes_arr[1], s3 * axes_arr[2]])
+        if abs(gram[0, 2]) <= 1e-9:  # mutually orthogonal: the plain Euler split
+            a3_split, delta, split = a3, 0.0, m0
+        else:
+            a3_split = np.cross(a1, a2)
+            a3_split *= np.sign(a3_split @ a3) / np.linalg.norm(a3_split)
+            delta = math.atan2(float(np.cross(a3, a3_split) @ a2), float(a3 @ a3_split))
+            split = Rotation.from_rotvec(delta * a2).as_matrix() @ m0
+        s3 = float(np.sign(np.linalg.det(np.column_stack([a1, a2, a3_split]))))
+        frame = np.column_stack([a1, a2, s3 * a3_split])
         signs = np.array([1.0, 1.0, s3])
-        singular = spec.singular_at if spec.singular_joint is not None else ()
+        offset = np.array([0.0, delta, 0.0])
+        self._check_singular_map(spec, key, delta)
         return GroupKinematics(
-            spec, qi, axes_arr, m0, frame, signs, signs * mid_q, half, singular, np.zeros(3)
-        )
+            spec, qi, axes_arr, m0, frame, signs, signs * (mid_q - offset), half,
+            (math.pi / 2, -math.pi / 2), np.zeros(3), offset, split,
+        )  # fmt: skip
+
+    @staticmethod
+    def _check_singular_map(spec: JointGroup, key: str, delta: float) -> None:
+        """The robot map's singular angles, where it gives them, are the axes' ``δ ± π/2``."""
+        if spec.singular_joint is None:
+            return
+        found = [math.remainder(delta + side * math.pi / 2, 2 * math.pi) for side in (1, -1)]
+        for value in spec.singular_at:
+            if min(abs(math.remainder(value - f, 2 * math.pi)) for f in found) > 1e-6:
+                raise RetargetConfigError(
+                    f'{key}.singular_at_deg: {math.degrees(value):g}: the axes make the group '
+                    f'singular at {spec.singular_joint} = '
+                    f'{", ".join(f"{math.degrees(f):.4g}" for f in found)} deg'
+                )
 
     def _hinge_tip(self, spec: JointGroup, where: str) -> str:
         for roles in self.robot_map.arms.values():
@@ -301,4 +355,14 @@ class RobotKinematics:
                 raise RetargetConfigError(
                     f'{where}: groups.{g.spec.name}: R(a1,q1)R(a2,q2)R(a3,q3)M0 differs from '
                     f'the forward kinematics by {err:.2g}'
+                )
+            if g.spec.is_hinge:
+                continue
+            split = g.frame.T @ ours @ g.split_rotation.T @ g.frame
+            euler = Rotation.from_euler('XYZ', g.to_phi(qs[:, g.q_index])).as_matrix()
+            err = float(np.abs(split - euler).max())
+            if err > 1e-9:
+                raise RetargetConfigError(
+                    f'{where}: groups.{g.spec.name}: the Euler split differs from the '
+                    f'forward kinematics by {err:.2g}'
                 )

@@ -34,9 +34,10 @@ class JointGroup:
         joints: Joint names in chain order from the parent role's link to the child's (3 or 1).
         parent: Role of the link before the first joint.
         child: Role of the link after the last joint.
-        singular_joint: 3-DOF only: the middle joint, where the outer axes align.
+        singular_joint: 3-DOF only, optional: the middle joint, where the outer axes align.
         singular_at: Angles [rad] of ``singular_joint`` at which the group is singular
-            (each ±π/2 mod 2π: where the orthogonal-axes Euler split loses a DOF).
+            (optional: :class:`retarget_core.robot.RobotKinematics` finds them from the axes
+            and refuses a map whose values differ).
     """
 
     name: str
@@ -121,13 +122,6 @@ class RobotMap:
                 )
             if not group.singular_at:
                 raise r.fail(f'{key}.singular_at_deg', 'expected at least one angle')
-            for value in group.singular_at:
-                if abs(math.cos(value)) > 1e-9:
-                    raise r.fail(
-                        f'{key}.singular_at_deg',
-                        f'{math.degrees(value):g}: a 3-DOF group with orthogonal axes is '
-                        'singular only at ±90°',
-                    )
         for joint in self.hold:
             if joint in seen_joints:
                 raise r.fail(f'hold.{joint}', f'the joint is driven by {seen_joints[joint]}')

@@ -407,7 +407,7 @@ class StreamingRetargeter:
                     float(b0[state.k]),
                     (bool(quiet[state.k]), bool(runs[state.k])),
                 )
-            q[state.grp.q_index] = phi * state.grp.signs
+            q[state.grp.q_index] = state.grp.to_q(phi)
         self.limited_frames += int(limited.any())
         frame = RetargetFrame(buf.base, buf.tags[0], q, singular, buf.bones[0], limited)
         row = buf.rows(0, 1)

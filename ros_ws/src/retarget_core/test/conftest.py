@@ -31,6 +31,13 @@ SKELETON_MAPS = HERE.parent / 'config' / 'skeleton_maps'
 REPORT: list[str] = []
 
 
+@pytest.fixture(scope='session', params=['db', 'g1'])
+def each_robot(request: pytest.FixtureRequest) -> RobotKinematics:
+    """Each shipped robot: its robot map on humanoid_description's URDF (source tree)."""
+    path = HERE.parent / 'config' / 'robots' / f'{request.param}.yaml'
+    return RobotKinematics(load_robot_map(path), description_path(request.param))
+
+
 @pytest.fixture(scope='session')
 def robot() -> RobotKinematics:
     """The DB: the shipped robot map on humanoid_description's URDF (source tree)."""

@@ -139,7 +139,6 @@ def test_yaml_syntax_error_gives_the_line(tmp_path: Path) -> None:
         ('links.pelvis', DELETE, 'r.yaml: links.pelvis: missing'),
         ('groups.neck.joints', ['B_HN', 'B_HT'], 'groups.neck.joints: expected 1 or 3 names'),
         ('groups.neck.singular_joint', 'B_HN', 'singular_joint: expected the middle joint B_HT'),
-        ('groups.neck.singular_at_deg', [80], 'groups.neck.singular_at_deg: 80: a 3-DOF group'),
         ('groups.neck.child', 'tail', "groups.neck.child: role 'tail' is not in links"),
         ('groups.neck.parent', 'head', "groups.neck.parent: role 'head' is not the child"),
         ('groups.left_elbow.singular_joint', 'L_EB', 'groups.left_elbow: a hinge has no'),
