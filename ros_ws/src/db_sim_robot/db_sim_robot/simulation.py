@@ -25,7 +25,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from humanoid_description.limits import limit_arrays, load_limits
+from humanoid_description.limits import limit_arrays, load_limits, with_joint_limits
 from humanoid_description.models import mujoco_joint_addresses, mujoco_model
 from humanoid_description.robot_yaml import RobotConfig, load_robot_config
 
@@ -56,7 +56,7 @@ class DBSimulation:
         self.model = mujoco_model(urdf_path, config)
         self.data = mujoco.MjData(self.model)
         self._gravity_data = mujoco.MjData(self.model)
-        limits = load_limits(urdf_path)
+        limits = with_joint_limits(load_limits(urdf_path), config.joint_limits)
         self.names = tuple(names) if names is not None else tuple(limits)
         #: the limits every desired state is clipped into
         self.envelope = limit_arrays(limits, self.names)

@@ -53,15 +53,31 @@ def load_limits(
     if config_path is not None:
         yaml_path = Path(config_path)
         extra = _joint_limits_section(_read_yaml(yaml_path).get('joint_limits', {}), yaml_path)
-        for joint, (has, value) in extra.items():
-            if joint in limits:
-                try:
-                    limits[joint] = replace(
-                        limits[joint], has_acceleration_limits=has, max_acceleration=value
-                    )
-                except DescriptionError as err:
-                    raise DescriptionError(f'{yaml_path}: joint_limits.{joint}: {err}') from None
+        limits = with_joint_limits(limits, extra, str(yaml_path))
     return limits
+
+
+def with_joint_limits(
+    limits: Mapping[str, JointLimits],
+    joint_limits: Mapping[str, tuple[bool, float]],
+    source: str = 'the robot YAML',
+) -> dict[str, JointLimits]:
+    """``limits`` with a robot YAML's ``joint_limits`` (``RobotConfig.joint_limits``: joint →
+    (has_acceleration_limits, max_acceleration)) applied, as ros2_control merges them.
+
+    Raises:
+        DescriptionError: ``<source>: joint_limits.<joint>: <what>``.
+    """
+    out = dict(limits)
+    for joint, (has, value) in joint_limits.items():
+        if joint in out:
+            try:
+                out[joint] = replace(
+                    out[joint], has_acceleration_limits=has, max_acceleration=value
+                )
+            except DescriptionError as err:
+                raise DescriptionError(f'{source}: joint_limits.{joint}: {err}') from None
+    return out
 
 
 def _frozen(values: Sequence[float] | FloatArray, size: int, key: str) -> FloatArray:

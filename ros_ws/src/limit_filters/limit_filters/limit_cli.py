@@ -23,6 +23,7 @@ import numpy as np
 import numpy.typing as npt
 
 from humanoid_description.errors import DescriptionError
+from humanoid_description.files import robot_files
 
 from .errors import LimitFiltersError
 from .joint_limit_scaling import scale_trajectory
@@ -74,8 +75,9 @@ def _parser() -> argparse.ArgumentParser:
         'seconds at any frame rate]',
     )
     parser.add_argument('--rate', type=float, default=None, help='frame rate [Hz] (from t)')
-    parser.add_argument('--robot-urdf', type=Path, default=None, help='URDF (default: DB)')
-    parser.add_argument('--robot-config', type=Path, default=None, help='robot YAML (DB)')
+    parser.add_argument('--robot', default='db', help='robot by name (default %(default)s)')
+    parser.add_argument('--robot-urdf', type=Path, default=None, help="URDF (the --robot's)")
+    parser.add_argument('--robot-config', type=Path, default=None, help="YAML (the --robot's)")
     return parser
 
 
@@ -205,7 +207,11 @@ def run(args: argparse.Namespace) -> str:
     path: Path = args.input
     names, t, q = read_trial(path)
     rate = frame_rate(path, t, args.rate)
-    robot = load_robot_limits(args.robot_urdf, args.robot_config)
+    try:
+        urdf_file, config_file = robot_files(args.robot)
+    except DescriptionError as err:
+        raise LimitFiltersError(f'--robot: {err}') from None
+    robot = load_robot_limits(args.robot_urdf or urdf_file, args.robot_config or config_file)
     try:
         limits = robot.limits.select(names)
     except (LimitFiltersError, DescriptionError) as err:

@@ -1,4 +1,5 @@
-"""``learn FILE --iterations K --out DIR``: K simulated trials with learning, offline, no ROS.
+"""``learn FILE [--robot NAME] --iterations K --out DIR``: K simulated trials with learning,
+offline, no ROS (``--robot``: ``db``, the default, or ``g1``).
 
 The trial is retargeted and limited as the graph does (``trial_pipeline``), then executed K
 times on the simulated DB in lockstep (``offline``), the feedforward learned in between
@@ -27,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from humanoid_description.errors import DescriptionError
+from humanoid_description.files import robot_files
 from humanoid_description.robot_yaml import load_robot_config
 from limit_filters.errors import LimitFiltersError
 from tracking_learner.assessment import lag_ms, rms_error
@@ -45,6 +47,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument('file', type=Path, help='motion file (.amc, .bvh, .c3d)')
     parser.add_argument('--asf', type=Path, default=None, help='ASF of an AMC file')
+    parser.add_argument('--robot', default='db', help='robot by name (default %(default)s)')
     parser.add_argument('--iterations', type=int, default=3, help='trials to run (3)')
     parser.add_argument('--out', type=Path, required=True, help='output directory')
     rule = parser.add_mutually_exclusive_group()
@@ -69,11 +72,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise BringupError(f'--iterations: expected >= 1, got {args.iterations}')
         options = LearningOptions() if args.paper_rule else learning_options(args.params)
         start = time.perf_counter()
-        trial = limited_trial(args.file, args.asf)
+        trial = limited_trial(args.file, args.asf, args.robot)
         _output_folder(args.out)  # before the trials run, not after
         runs = learn(trial, args.iterations, options)
         wall = time.perf_counter() - start
-        eight = [trial.names.index(j) for j in load_robot_config().assessment_joints]
+        urdf, config = robot_files(args.robot)
+        eight = [trial.names.index(j) for j in load_robot_config(config, urdf).assessment_joints]
     except (
         BringupError,
         LearningError,

@@ -16,6 +16,8 @@ import numpy.typing as npt
 from db_sim_robot.driver import LockstepDriver
 from db_sim_robot.safety import CommandGuard
 from db_sim_robot.simulation import DBSimulation
+from humanoid_description.files import robot_files
+from humanoid_description.robot_yaml import load_robot_config
 from tracking_learner.learning import LearningOptions, next_feedforward
 from tracking_learner.robot_model import RobotDynamics
 
@@ -71,10 +73,12 @@ def learn(
     The first iteration runs without feedforward.
     """
     opts = options or LearningOptions()
+    urdf, config_file = robot_files(trial.robot)
+    config = load_robot_config(config_file, urdf)
     if sim is None:
-        sim = DBSimulation(trial.names)
+        sim = DBSimulation(trial.names, urdf, config)
     if dynamics is None and opts.uses_model:
-        dynamics = RobotDynamics(trial.names)
+        dynamics = RobotDynamics(trial.names, urdf, config)
     feedforward = np.zeros_like(trial.q_desired)
     results: list[Iteration] = []
     for k in range(iterations):

@@ -13,11 +13,15 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
+from humanoid_description.files import DEFAULT_ROBOT, robot_files
 from limit_filters.joint_limit_scaling import scale_trajectory
 from limit_filters.limits import VelocityOptions, load_robot_limits
 from limit_filters.velocity_limiting import frame_velocity, limit_trajectory_velocity
 from mocap_bridge.readers import read_motion
+from retarget_core.config import robot_map_path
 from retarget_core.retarget import retarget_motion
+from retarget_core.robot import RobotKinematics
+from retarget_core.robot_map import load_robot_map
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -34,6 +38,7 @@ class LimitedTrial:
         q_position: ``(N, J)`` after joint-angle scaling [rad].
         q_desired: ``(N, J)`` after velocity limiting: what the robot is commanded [rad].
         qd_desired: ``(N, J)`` its velocity [rad/s].
+        robot: the robot's name (``humanoid_description.files.robot_files``).
     """
 
     source: Path
@@ -43,13 +48,19 @@ class LimitedTrial:
     q_position: FloatArray
     q_desired: FloatArray
     qd_desired: FloatArray
+    robot: str = DEFAULT_ROBOT
 
 
-def limited_trial(path: str | Path, asf: str | Path | None = None) -> LimitedTrial:
-    """Read, retarget and limit a motion file with the shipped defaults of every stage."""
+def limited_trial(
+    path: str | Path, asf: str | Path | None = None, robot_name: str = DEFAULT_ROBOT
+) -> LimitedTrial:
+    """Read, retarget and limit a motion file for the robot named ``robot_name``, with the
+    shipped defaults of every stage."""
     motion = read_motion(Path(path), asf=Path(asf) if asf else None)
-    result = retarget_motion(motion)
-    robot = load_robot_limits()
+    urdf, config = robot_files(robot_name)
+    kinematics = RobotKinematics(load_robot_map(robot_map_path(robot_name)), urdf)
+    result = retarget_motion(motion, robot=kinematics)
+    robot = load_robot_limits(urdf, config)
     limits = robot.limits.select(result.names)
     q_position, _ = scale_trajectory(result.q, limits)
     options = VelocityOptions(k_s=dict(robot.k_s), rate_hz=motion.rate_hz)
@@ -62,4 +73,5 @@ def limited_trial(path: str | Path, asf: str | Path | None = None) -> LimitedTri
         q_position=q_position,
         q_desired=q_desired,
         qd_desired=frame_velocity(q_desired, motion.rate_hz),
+        robot=robot_name,
     )

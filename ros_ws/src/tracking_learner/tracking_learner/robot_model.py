@@ -14,6 +14,7 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from humanoid_description.models import pinocchio_joint_addresses, pinocchio_model
+from humanoid_description.robot_yaml import RobotConfig
 from humanoid_description.urdf import load_dynamics
 
 FloatArray = npt.NDArray[np.float64]
@@ -22,12 +23,18 @@ FloatArray = npt.NDArray[np.float64]
 class RobotDynamics:
     """Mass matrices and damping of the joints ``names`` of a fixed-base robot.
 
-    Joints of the URDF not in ``names`` stay at 0.
+    Joints of the URDF not in ``names`` stay at 0; the robot YAML ``config``'s rotor inertias
+    are in the mass matrix (the G1's; the DB lists none).
     """
 
-    def __init__(self, names: Sequence[str], urdf_path: str | Path | None = None) -> None:
+    def __init__(
+        self,
+        names: Sequence[str],
+        urdf_path: str | Path | None = None,
+        config: RobotConfig | None = None,
+    ) -> None:
         self.names = tuple(names)
-        self.model = pinocchio_model(urdf_path)
+        self.model = pinocchio_model(urdf_path, config)
         self.data = self.model.createData()
         self._q_idx, self._v_idx = pinocchio_joint_addresses(self.model, self.names)
         dynamics = load_dynamics(urdf_path)
