@@ -38,6 +38,7 @@ import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from humanoid_description.errors import DescriptionError
 from humanoid_description.files import python_package_file
 from puppet_graph.files import read_yaml
 
@@ -68,7 +69,7 @@ def _origin(pos: np.ndarray, quat: np.ndarray) -> str:
 
 def make_urdf(robot: str) -> str:
     recipe_path = HERE / 'urdf' / f'{robot}.recipe.yaml'
-    recipe = read_yaml(recipe_path, SystemExit)
+    recipe = read_yaml(recipe_path, DescriptionError)
     mjcf = python_package_file(recipe['mjcf'])
     spec = mujoco.MjSpec.from_file(str(mjcf))
     model = spec.compile()
