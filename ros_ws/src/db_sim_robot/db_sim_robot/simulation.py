@@ -25,6 +25,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from humanoid_description.files import description_path
 from humanoid_description.limits import limit_arrays, load_limits, with_joint_limits
 from humanoid_description.models import mujoco_joint_addresses, mujoco_model
 from humanoid_description.robot_yaml import RobotConfig, load_robot_config
@@ -41,7 +42,8 @@ class DBSimulation:
     Args:
         names: The joints, in the order of every vector of this object.
         urdf_path: The robot URDF (default: the DB's).
-        config: Gains, actuator lag and time step (default: the robot YAML).
+        config: Gains, actuator lag, time step and acceleration limits (default: the robot
+            YAML).
     """
 
     def __init__(
@@ -56,7 +58,9 @@ class DBSimulation:
         self.model = mujoco_model(urdf_path, config)
         self.data = mujoco.MjData(self.model)
         self._gravity_data = mujoco.MjData(self.model)
-        limits = with_joint_limits(load_limits(urdf_path), config.joint_limits)
+        # the URDF's limits with the config's acceleration limits (the config is the one source)
+        urdf = urdf_path if urdf_path is not None else description_path()
+        limits = with_joint_limits(load_limits(urdf), config.joint_limits)
         self.names = tuple(names) if names is not None else tuple(limits)
         #: the limits every desired state is clipped into
         self.envelope = limit_arrays(limits, self.names)

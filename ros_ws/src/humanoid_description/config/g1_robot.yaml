@@ -71,7 +71,7 @@ assessment_joints: [left_shoulder_pitch_joint, left_shoulder_roll_joint,
 # G1's shoulder pitch axis is tilted 0.279 rad about x (its joint frame's roll), so pitch and
 # yaw axes are not orthogonal and the shoulder is singular where roll turns the yaw axis onto
 # the pitch axis: at roll = 0.279 ± pi/2 on the left (106° and -74°), mirrored on the right;
-# retarget_core.robot finds these from the axes (test_g1_retarget.py checks them here).
+# retarget_core.robot finds these from the axes (retarget_core's test_robot_axes.py checks them here).
 singularities:
   left_shoulder:
     left: [left_shoulder_pitch_joint, left_shoulder_roll_joint, left_shoulder_yaw_joint]

@@ -18,10 +18,17 @@ import pytest
 
 from humanoid_description.files import python_package_file, robot_files, robot_names
 from humanoid_description.limits import load_limits
-from humanoid_description.robot_yaml import load_robot_config
+from humanoid_description.robot_yaml import RobotConfig, load_robot_config
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
-MJCF_ROBOTS = [r for r in robot_names() if load_robot_config(*robot_files(r)[::-1]).mujoco_model]
+
+
+def _config(robot: str) -> RobotConfig:
+    urdf, yaml_path = robot_files(robot)
+    return load_robot_config(yaml_path, urdf)
+
+
+MJCF_ROBOTS = [robot for robot in robot_names() if _config(robot).mujoco_model]
 
 
 def _script():
@@ -47,8 +54,8 @@ def test_the_committed_urdf_is_what_its_recipe_writes(robot: str) -> None:
 
 @pytest.mark.parametrize('robot', MJCF_ROBOTS)
 def test_the_yaml_armature_is_the_mjcf_armature(robot: str) -> None:
-    urdf, yaml_path = robot_files(robot)
-    config = load_robot_config(yaml_path, urdf)
+    urdf = robot_files(robot)[0]
+    config = _config(robot)
     source = mujoco.MjSpec.from_file(str(python_package_file(config.mujoco_model))).compile()
     for name, value in config.armature.items():
         dof = source.jnt_dofadr[source.joint(name).id]

@@ -73,12 +73,13 @@ def learn(
     The first iteration runs without feedforward.
     """
     opts = options or LearningOptions()
-    urdf, config_file = robot_files(trial.robot)
-    config = load_robot_config(config_file, urdf)
-    if sim is None:
-        sim = DBSimulation(trial.names, urdf, config)
-    if dynamics is None and opts.uses_model:
-        dynamics = RobotDynamics(trial.names, urdf, config)
+    if sim is None or (dynamics is None and opts.uses_model):
+        urdf, config_file = robot_files(trial.robot)
+        config = load_robot_config(config_file, urdf)
+        if sim is None:
+            sim = DBSimulation(trial.names, urdf, config)
+        if dynamics is None and opts.uses_model:
+            dynamics = RobotDynamics(trial.names, urdf, config)
     feedforward = np.zeros_like(trial.q_desired)
     results: list[Iteration] = []
     for k in range(iterations):

@@ -33,6 +33,7 @@ parent link to the child link.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -92,7 +93,12 @@ class GroupKinematics:
     def to_q(self, phi: FloatArray) -> FloatArray:
         """Joint angles ``(..., k)`` [rad] of split angles φ: ``signs · φ + offset``."""
         out: FloatArray = phi * self.signs
-        return out + self.offset if self.offset.any() else out
+        return out + self.offset if self._offset else out
+
+    @functools.cached_property
+    def _offset(self) -> bool:
+        """Whether :attr:`offset` is not zero (the DB's groups: no addition, bit for bit)."""
+        return bool(self.offset.any())
 
     def to_phi(self, q: FloatArray) -> FloatArray:
         """Split angles φ ``(..., k)`` of joint angles q [rad] (the inverse of :meth:`to_q`)."""
