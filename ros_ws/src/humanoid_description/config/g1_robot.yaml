@@ -38,29 +38,33 @@ armature:
 # PD servo per joint (SPEC §2.4): tau = kp (q_des - q) + kv (qd_des - qd) + tau_ff. Designed
 # as the DB's (db_sim_robot.gains: one joint linearised, the others locked; I = M_ii with
 # armature, k_g = dg_i/dq_i, the 5 ms lag): kp = I w², kv = 1.5 I w (two significant
-# digits), the largest w <= 80 rad/s with every pole's damping ratio >= 0.6 at the typical
+# digits), the largest w <= 30 rad/s with every pole's damping ratio >= 0.6 at the typical
 # pose (shoulder pitch -0.5, roll ±0.35, elbows 1.0 rad, all else 0) and >= 0.3 at 300 random
-# poses within the limits. Shoulder pitch is the soft one: with the arm raised sideways it
-# only turns the arm about its own axis (I 0.012 against 0.20 at the typical pose).
-# Columns: I at the typical pose (range over the random poses) | w [rad/s].
+# poses within the limits. The cap: the short lag would allow w ≈ 62 rad/s, but a servo that
+# stiff follows the 120 Hz command's frame steps and its error is left above the learner's
+# 9 Hz low-pass (measured on HDM_bd_throwBasketball_001, learner.yaml: rms after two
+# iterations 0.57 of the first trial's at w ≈ 62, 0.17 at half of it). Shoulder pitch is the
+# soft one: with the arm raised sideways it only turns the arm about its own axis (I 0.012
+# against 0.20 at the typical pose), so damping caps it lower.
+# Columns: I at the typical pose (range over the random poses) | w [rad/s] | worst damping.
 gains:
-  waist_yaw_joint:            {kp: 1700.0, kv: 43.0}  # I 0.48 (0.12-1.10)   | 60
-  waist_roll_joint:           {kp: 3200.0, kv: 78.0}  # I 0.84 (0.56-1.88)   | 62
-  waist_pitch_joint:          {kp: 2800.0, kv: 68.0}  # I 0.73 (0.58-1.78)   | 62.5
-  left_shoulder_pitch_joint:  {kp: 80.0, kv: 6.0}     # I 0.20 (0.012-0.21)  | 20
-  left_shoulder_roll_joint:   {kp: 640.0, kv: 16.0}   # I 0.17 (0.052-0.19)  | 61
-  left_shoulder_yaw_joint:    {kp: 87.0, kv: 2.1}     # I 0.023 (0.011-0.050) | 62
-  left_elbow_joint:           {kp: 170.0, kv: 4.2}    # I 0.045 (0.028-0.044) | 62.5
-  left_wrist_roll_joint:      {kp: 40.0, kv: 0.97}    # I 0.010 (0.010-0.015) | 62.5
-  left_wrist_pitch_joint:     {kp: 57.0, kv: 1.4}     # I 0.015 (0.011-0.015) | 62
-  left_wrist_yaw_joint:       {kp: 45.0, kv: 1.1}     # I 0.012               | 61.5
-  right_shoulder_pitch_joint: {kp: 80.0, kv: 6.0}     # mirror of the left arm
-  right_shoulder_roll_joint:  {kp: 640.0, kv: 16.0}
-  right_shoulder_yaw_joint:   {kp: 87.0, kv: 2.1}
-  right_elbow_joint:          {kp: 170.0, kv: 4.2}
-  right_wrist_roll_joint:     {kp: 40.0, kv: 0.97}
-  right_wrist_pitch_joint:    {kp: 57.0, kv: 1.4}
-  right_wrist_yaw_joint:      {kp: 45.0, kv: 1.1}
+  waist_yaw_joint:            {kp: 430.0, kv: 22.0}  # I 0.48 (0.12-1.10)   | 30 | 0.47
+  waist_roll_joint:           {kp: 750.0, kv: 38.0}  # I 0.84 (0.56-1.88)   | 30 | 0.49
+  waist_pitch_joint:          {kp: 660.0, kv: 33.0}  # I 0.73 (0.58-1.78)   | 30 | 0.46
+  left_shoulder_pitch_joint:  {kp: 80.0, kv: 6.0}    # I 0.20 (0.012-0.21)  | 20 | 0.30
+  left_shoulder_roll_joint:   {kp: 160.0, kv: 7.8}   # I 0.17 (0.052-0.19)  | 30 | 0.55
+  left_shoulder_yaw_joint:    {kp: 20.0, kv: 1.0}    # I 0.023 (0.011-0.050) | 30 | 0.45
+  left_elbow_joint:           {kp: 40.0, kv: 2.0}    # I 0.045 (0.028-0.044) | 30 | 0.75
+  left_wrist_roll_joint:      {kp: 9.3, kv: 0.47}    # I 0.010 (0.010-0.015) | 30 | 0.60
+  left_wrist_pitch_joint:     {kp: 13.0, kv: 0.67}   # I 0.015 (0.011-0.015) | 30 | 0.76
+  left_wrist_yaw_joint:       {kp: 11.0, kv: 0.53}   # I 0.012               | 30 | 0.73
+  right_shoulder_pitch_joint: {kp: 80.0, kv: 6.0}    # mirror of the left arm
+  right_shoulder_roll_joint:  {kp: 160.0, kv: 7.8}
+  right_shoulder_yaw_joint:   {kp: 20.0, kv: 1.0}
+  right_elbow_joint:          {kp: 40.0, kv: 2.0}
+  right_wrist_roll_joint:     {kp: 9.3, kv: 0.47}
+  right_wrist_pitch_joint:    {kp: 13.0, kv: 0.67}
+  right_wrist_yaw_joint:      {kp: 11.0, kv: 0.53}
 
 # The joints SPEC §2.5's error matrix sums over: the arms' shoulders and elbows, as the DB's.
 assessment_joints: [left_shoulder_pitch_joint, left_shoulder_roll_joint,

@@ -3,7 +3,8 @@ offline, no ROS (``--robot``: ``db``, the default, or ``g1``).
 
 The trial is retargeted and limited as the graph does (``trial_pipeline``), then executed K
 times on the simulated DB in lockstep (``offline``), the feedforward learned in between
-(learning parameters from ``config/learner.yaml`` unless ``--params`` or ``--paper-rule``).
+(learning parameters from ``config/learner.yaml`` with the robot's own actuator lag, its
+YAML's ``actuator_lag``, unless ``--params`` or ``--paper-rule``).
 Writes, per iteration ``k`` (0 = without feedforward), ``DIR/iteration_<k>.npz`` with
 ``names``, ``t`` [s], ``q_ik`` (mapped, not limited), ``desired`` and ``desired_velocity``
 (the command), ``executed``, ``executed_velocity``, ``effort`` (applied torque) and
@@ -37,7 +38,7 @@ from tracking_learner.learning import LearningOptions
 from tracking_learner.learning_params import learning_options
 
 from .errors import BringupError
-from .offline import learn
+from .offline import learn, shipped_options
 from .trial_pipeline import limited_trial
 
 
@@ -70,14 +71,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.iterations < 1:
             raise BringupError(f'--iterations: expected >= 1, got {args.iterations}')
-        options = LearningOptions() if args.paper_rule else learning_options(args.params)
+        urdf, config_file = robot_files(args.robot)
+        robot = load_robot_config(config_file, urdf)
+        if args.paper_rule:
+            options = LearningOptions()
+        elif args.params is not None:
+            options = learning_options(args.params)
+        else:
+            options = shipped_options(args.robot)
         start = time.perf_counter()
         trial = limited_trial(args.file, args.asf, args.robot)
         _output_folder(args.out)  # before the trials run, not after
         runs = learn(trial, args.iterations, options)
         wall = time.perf_counter() - start
-        urdf, config = robot_files(args.robot)
-        eight = [trial.names.index(j) for j in load_robot_config(config, urdf).assessment_joints]
+        eight = [trial.names.index(j) for j in robot.assessment_joints]
     except (
         BringupError,
         LearningError,

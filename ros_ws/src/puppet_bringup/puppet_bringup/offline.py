@@ -8,6 +8,7 @@ iteration's feedforward (:func:`tracking_learner.learning.next_feedforward`).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,6 +20,7 @@ from db_sim_robot.simulation import DBSimulation
 from humanoid_description.files import robot_files
 from humanoid_description.robot_yaml import load_robot_config
 from tracking_learner.learning import LearningOptions, next_feedforward
+from tracking_learner.learning_params import learning_options
 from tracking_learner.robot_model import RobotDynamics
 
 from .trial_pipeline import LimitedTrial
@@ -59,6 +61,15 @@ def execute(sim: DBSimulation, trial: LimitedTrial, feedforward: FloatArray) -> 
         )
         out[:, i] = state.position, state.velocity, state.effort
     return Iteration(feedforward, out[0], out[1], out[2])
+
+
+def shipped_options(robot: str) -> LearningOptions:
+    """The shipped learning rule (``config/learner.yaml``) on the robot named ``robot``: with
+    the robot's own actuator lag, its YAML's ``actuator_lag`` (the DB's is the file's 0.02 s;
+    the G1's 0.005 s — inverting the DB's lag on the G1 left rms[2]/rms[0] at 0.57)."""
+    urdf, config_file = robot_files(robot)
+    lag = load_robot_config(config_file, urdf).actuator_lag
+    return dataclasses.replace(learning_options(None), actuator_lag_s=lag)
 
 
 def learn(

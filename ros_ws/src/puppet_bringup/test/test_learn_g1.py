@@ -2,9 +2,12 @@
 retargeted with the G1's map, limited within the G1's limits, executed on MuJoCo of the G1's
 own MJCF (PD + feedforward) and learned over, by the same code as the DB's.
 
-Measured on the four demo sets' first takes (rms over the 17 joints, learner.yaml's rule with
-its 20 ms lag): rms[2] / rms[0] 0.55-0.59 — learning helps but plateaus at ~0.01 rad, short of
-the DB's ≤ 1/3 bar (the G1's learning parameters are not tuned yet: see issue 16's note).
+Measured with ``learn --robot g1 --iterations 3`` on the 40 HDM05 takes (rms over the 17
+joints; the shipped rule with the G1's 5 ms lag, ``offline.shipped_options``): rms[0]
+0.024-0.074 rad, rms[2] / rms[0] 0.17-0.62 (median 0.24), at most 1/3 on 37 of the 40. The
+three above it are rotateArmsBothBackward takes (dg_010 0.36, tr_014 0.49, tr_015 0.62) whose
+shoulder pitch is at its 25 N·m torque limit on 6-10 % of the frames: what the motor cannot
+give, no feedforward learns.
 """
 
 from __future__ import annotations
@@ -15,10 +18,9 @@ import numpy as np
 
 from humanoid_description.files import robot_files
 from humanoid_description.limits import limit_arrays, load_limits
-from puppet_bringup.offline import learn
+from puppet_bringup.offline import learn, shipped_options
 from puppet_bringup.trial_pipeline import limited_trial
 from tracking_learner.assessment import rms_error
-from tracking_learner.learning_params import learning_options
 
 ROOT = Path(__file__).resolve().parents[4]
 TAKE = ROOT / 'data/mocap/hdm05/amc/throwBasketball/HDM_bd_throwBasketball_001_120.amc'
@@ -36,6 +38,6 @@ def test_a_real_take_runs_and_learns_on_the_g1() -> None:
     assert (np.abs(step) <= limits.max_velocity * (1 + 1e-9)).all()
     accel = np.diff(step, axis=0) * trial.rate_hz
     assert (np.abs(accel) <= limits.acceleration * (1 + 1e-6)).all()
-    runs = learn(trial, 3, learning_options(None))  # the shipped learner.yaml
+    runs = learn(trial, 3, shipped_options('g1'))
     rms = [rms_error(trial.q_desired, run.position) for run in runs]
-    assert rms[2] < 0.7 * rms[0] and rms[1] < rms[0], rms
+    assert rms[2] <= rms[0] / 3 and rms[1] < rms[0], rms  # measured: 0.0318, 0.0101, 0.0076
