@@ -26,21 +26,12 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
+from humanoid_description.robot_yaml import RobotConfig
+
 from .errors import SimulationError
 
 FloatArray = npt.NDArray[np.float64]
 ComplexArray = npt.NDArray[np.complex128]
-
-#: The pose the gains are designed at [deg]: both arms a little forward and out, elbows bent,
-#: trunk and head upright (every other joint 0).
-TYPICAL_POSE_DEG: Mapping[str, float] = {
-    'L_SFE': 30.0,
-    'L_SAA': 20.0,
-    'L_EB': 60.0,
-    'R_SFE': 30.0,
-    'R_SAA': 20.0,
-    'R_EB': 60.0,
-}
 
 
 def servo_poles(
@@ -122,6 +113,13 @@ def joint_configuration(model: pin.Model, angles: Mapping[str, float]) -> FloatA
             raise SimulationError(f'no joint {name!r} in the model')
         q[model.joints[model.getJointId(name)].idx_q] = value
     return q
+
+
+def design_configuration(model: pin.Model, config: RobotConfig) -> FloatArray:
+    """The configuration the gains are designed at: the robot YAML's ``design_pose_deg``."""
+    return joint_configuration(
+        model, {name: math.radians(deg) for name, deg in config.design_pose_deg.items()}
+    )
 
 
 def effective_inertia(model: pin.Model, q: FloatArray) -> dict[str, float]:

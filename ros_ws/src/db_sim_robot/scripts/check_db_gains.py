@@ -2,7 +2,7 @@
 """Design and check the DB servo gains against the URDF's inertias and the actuator lag.
 
 For every joint: the effective inertia I = M_ii and the gravity stiffness k_g = ∂g_i/∂q_i at
-the typical pose (``gains.TYPICAL_POSE_DEG``) and their range over random configurations
+the design pose (the robot YAML's ``design_pose_deg``) and their range over random configurations
 within the limits; the URDF damping; the YAML's lag. ``--design`` searches the stiffest
 (kp, kv) whose closed loop (``gains.servo_poles``) has every pole's damping ratio >= 0.6 at the
 typical pose and >= 0.3 at every sampled configuration; without it the script checks the
@@ -86,16 +86,15 @@ def main() -> None:
     model = pinocchio_model(urdf)
     dynamics = load_dynamics(urdf)
     lag = config.actuator_lag
-    typical = gains.joint_configuration(
-        model, {name: math.radians(v) for name, v in gains.TYPICAL_POSE_DEG.items()}
-    )
+    typical = gains.design_configuration(model, config)
     inertia = gains.effective_inertia(model, typical)
     stiffness = gains.gravity_stiffness(model, typical)
     samples = pose_samples(model, np.random.default_rng(0))
     sampled = [
         (gains.effective_inertia(model, q), gains.gravity_stiffness(model, q)) for q in samples
     ]
-    print(f'lag T = {lag} s, timestep {config.timestep} s; typical pose {gains.TYPICAL_POSE_DEG}')
+    pose = dict(config.design_pose_deg)
+    print(f'lag T = {lag} s, timestep {config.timestep} s; design pose {pose}')
     print(
         'I = M_ii [kg m^2] at the typical pose (range over random poses), k_g = dg_i/dq_i '
         '[N m/rad], d = URDF damping [N m s/rad]; wn0, z0: lag-free I s^2 + (kv+d) s + kp+k_g; '

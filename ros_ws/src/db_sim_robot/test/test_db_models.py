@@ -12,7 +12,6 @@ import pinocchio as pin
 import pytest
 from db_sim_test_helpers import SOURCE_URDF
 
-from db_sim_robot import gains
 from humanoid_description.files import config_path, description_path, robot_files, robot_names
 from humanoid_description.limits import load_limits
 from humanoid_description.models import (
@@ -227,7 +226,7 @@ def simulate(
 def typical_pose(config: RobotConfig) -> np.ndarray:
     names = list(config.joint_names)
     q = np.zeros(len(names))
-    for name, degrees in gains.TYPICAL_POSE_DEG.items():
+    for name, degrees in config.design_pose_deg.items():
         q[names.index(name)] = math.radians(degrees)
     return q
 

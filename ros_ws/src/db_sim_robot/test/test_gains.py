@@ -49,9 +49,7 @@ def test_yaml_gains_are_well_damped_at_every_pose(model: pin.Model, config: Robo
     ζ >= 0.28 at 200 random poses within the limits (the design rule: 0.6 and 0.3 before
     the gains were rounded); the loops close at 15-40 rad/s (wrists up to ~100 rad/s)."""
     dynamics = load_dynamics(SOURCE_URDF)
-    typical = gains.joint_configuration(
-        model, {n: math.radians(v) for n, v in gains.TYPICAL_POSE_DEG.items()}
-    )
+    typical = gains.design_configuration(model, config)
     rng = np.random.default_rng(11)
     poses = [typical] + [
         rng.uniform(model.lowerPositionLimit, model.upperPositionLimit) for _ in range(200)
@@ -79,9 +77,7 @@ def test_stiffness_is_what_the_lag_allows(model: pin.Model, config: RobotConfig)
     damped: the YAML gains sit near the stiffest well-damped ones, not far below. (SFE is
     softer than its typical pose allows: its worst case is the gimbal-lock pose.)"""
     dynamics = load_dynamics(SOURCE_URDF)
-    typical = gains.joint_configuration(
-        model, {n: math.radians(v) for n, v in gains.TYPICAL_POSE_DEG.items()}
-    )
+    typical = gains.design_configuration(model, config)
     inertia = gains.effective_inertia(model, typical)
     k_g = gains.gravity_stiffness(model, typical)
     for name in ('B_TR', 'B_TFE', 'L_SAA', 'L_HR', 'L_EB', 'B_HN', 'L_WFE'):

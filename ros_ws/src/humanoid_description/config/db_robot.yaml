@@ -7,6 +7,10 @@ actuator_lag: 0.02   # [s] first-order lag of every actuator's torque (hydraulic
                      #     column), T du/dt = tau - u; MuJoCo actuator dynamics "filterexact"
 pelvis_height: 1.0   # [m] pelvis origin above the floor (the URDF root is the world origin)
 
+# The pose the gains below are designed at [deg] (db_sim_robot.gains; every other joint 0):
+# both arms a little forward and out, elbows bent, trunk and head upright.
+design_pose_deg: {L_SFE: 30.0, L_SAA: 20.0, L_EB: 60.0, R_SFE: 30.0, R_SAA: 20.0, R_EB: 60.0}
+
 # PD servo per joint (SPEC §2.4): tau = kp (q_des - q) + kv (qd_des - qd) + tau_ff,
 # kp [N·m/rad], kv [N·m·s/rad].
 # Designed and checked by scripts/check_db_gains.py (run it to reprint this table) on one
@@ -48,6 +52,12 @@ gains:
 
 # The joints SPEC §2.5's error matrix sums over.
 assessment_joints: [L_SFE, L_SAA, L_HR, L_EB, R_SFE, R_SAA, R_HR, R_EB]
+
+# The joints the report plots: stages (IK, scaled, limited: the paper's Figure 3), tracking
+# (desired vs executed: its Figure 4).
+report_joints:
+  stages: [L_SFE, L_SAA, L_EB, R_SFE]
+  tracking: [L_SFE, L_SAA, L_EB]
 
 # 3-DOF joints whose outer two axes align when the joint at `singular_index` (0, 1 or 2 in
 # the chain) is at one of the `singular_at` angles [rad] (SPEC §2.1); only the sum or the

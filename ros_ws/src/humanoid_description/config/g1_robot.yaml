@@ -35,18 +35,24 @@ armature:
   right_wrist_pitch_joint: 0.01
   right_wrist_yaw_joint: 0.01
 
+# The pose the gains below are designed at [deg] (every other joint 0): upper arms a little
+# forward and out, elbows bent (elbow 0 is the forearm forward, 90 the straight arm).
+design_pose_deg: {left_shoulder_pitch_joint: -28.6479, right_shoulder_pitch_joint: -28.6479,
+  left_shoulder_roll_joint: 20.0535, right_shoulder_roll_joint: -20.0535,
+  left_elbow_joint: 57.2958, right_elbow_joint: 57.2958}
+
 # PD servo per joint (SPEC §2.4): tau = kp (q_des - q) + kv (qd_des - qd) + tau_ff. Designed
 # as the DB's (db_sim_robot.gains: one joint linearised, the others locked; I = M_ii with
 # armature, k_g = dg_i/dq_i, the 5 ms lag): kp = I w², kv = 1.5 I w (two significant
-# digits), the largest w <= 30 rad/s with every pole's damping ratio >= 0.6 at the typical
-# pose (shoulder pitch -0.5, roll ±0.35, elbows 1.0 rad, all else 0) and >= 0.3 at 300 random
-# poses within the limits. The cap: the short lag would allow w ≈ 62 rad/s, but a servo that
+# digits), the largest w <= 30 rad/s with every pole's damping ratio >= 0.6 at the design
+# pose above (shoulder pitch -0.5, roll ±0.35, elbows 1.0 rad) and >= 0.3 at 300 random poses
+# within the limits. The cap: the short lag would allow w ≈ 62 rad/s, but a servo that
 # stiff follows the 120 Hz command's frame steps and its error is left above the learner's
 # 9 Hz low-pass (measured on HDM_bd_throwBasketball_001, learner.yaml: rms after two
 # iterations 0.57 of the first trial's at w ≈ 62, 0.17 at half of it). Shoulder pitch is the
 # soft one: with the arm raised sideways it only turns the arm about its own axis (I 0.012
-# against 0.20 at the typical pose), so damping caps it lower.
-# Columns: I at the typical pose (range over the random poses) | w [rad/s] | worst damping.
+# against 0.20 at the design pose), so damping caps it lower.
+# Columns: I at the design pose (range over the random poses) | w [rad/s] | worst damping.
 gains:
   waist_yaw_joint:            {kp: 430.0, kv: 22.0}  # I 0.48 (0.12-1.10)   | 30 | 0.47
   waist_roll_joint:           {kp: 750.0, kv: 38.0}  # I 0.84 (0.56-1.88)   | 30 | 0.49

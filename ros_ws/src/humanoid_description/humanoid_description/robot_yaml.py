@@ -27,6 +27,9 @@ FloatArray = npt.NDArray[np.float64]
 #: Chain keys of a singular joint set in the YAML.
 CHAIN_SIDES = ('left', 'right', 'center')
 
+#: The report's figures a robot YAML may choose joints for (``report_joints``).
+REPORT_FIGURES = ('stages', 'tracking')
+
 #: The SPEC §2.3 filter (error e, rate ė per frame) is stable only for k_s < (2√2 − 2)².
 MAX_VELOCITY_FILTER_K_S = (2.0 * math.sqrt(2.0) - 2.0) ** 2
 
@@ -118,6 +121,11 @@ class RobotConfig:
         mujoco_model: The MuJoCo model to simulate, when the robot ships one (MJCF): a path
             (relative to the YAML) or ``python://<package>/<path>`` inside a pinned wheel;
             '' = MuJoCo compiles the URDF (optional).
+        design_pose_deg: Joint → angle [deg] of the pose the servo gains are designed at
+            (``db_sim_robot.gains``; unlisted joints 0; optional).
+        report_joints: Figure → the joints the report plots: ``stages`` (IK, scaled, limited:
+            the paper's Figure 3) and ``tracking`` (desired vs executed: Figure 4); optional,
+            default the first four and three assessment joints.
     """
 
     timestep: float
@@ -131,6 +139,8 @@ class RobotConfig:
     joint_limits: Mapping[str, tuple[bool, float]] = dataclasses.field(default_factory=dict)
     armature: Mapping[str, float] = dataclasses.field(default_factory=dict)
     mujoco_model: str = ''
+    design_pose_deg: Mapping[str, float] = dataclasses.field(default_factory=dict)
+    report_joints: Mapping[str, tuple[str, ...]] = dataclasses.field(default_factory=dict)
 
     def __post_init__(self) -> None:
         names = (
@@ -140,6 +150,8 @@ class RobotConfig:
             'velocity_filter_k_s',
             'joint_limits',
             'armature',
+            'design_pose_deg',
+            'report_joints',
         )
         for name in names:
             object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
@@ -185,12 +197,24 @@ class RobotConfig:
                     f'expected < {MAX_VELOCITY_FILTER_K_S:.4f}'
                 )
 
-        for section in ('joint_limits', 'armature'):
+        for figure, joints in self.report_joints.items():
+            if figure not in REPORT_FIGURES:
+                expected = ', '.join(REPORT_FIGURES)
+                raise DescriptionError(
+                    f'report_joints.{figure}: unknown figure (expected {expected})'
+                )
+            self._check_known(f'report_joints.{figure}', joints)
+        for section in ('joint_limits', 'armature', 'design_pose_deg'):
             for joint in getattr(self, section):
                 if joint not in self.gains:
                     raise DescriptionError(f'{section}.{joint}: unknown joint (not in gains)')
         for joint, value in self.armature.items():
             _require(value, f'armature.{joint}', minimum=0.0, strict=False)
+
+    def figure_joints(self, figure: str) -> tuple[str, ...]:
+        """The joints the report's ``figure`` (``stages`` or ``tracking``) plots."""
+        default = self.assessment_joints[: 4 if figure == 'stages' else 3]
+        return tuple(self.report_joints.get(figure, default))
 
     def max_acceleration(self, joint: str) -> float:
         """Acceleration limit [rad/s²] of ``joint`` (inf: none)."""
@@ -364,7 +388,12 @@ def robot_config_from_dict(
             gains (names the key).
     """
     top = _mapping(data, 'the configuration')
-    _keys(top, '', _TOP_KEYS, ('joint_limits', 'armature', 'mujoco_model'))
+    _keys(
+        top,
+        '',
+        _TOP_KEYS,
+        ('joint_limits', 'armature', 'mujoco_model', 'design_pose_deg', 'report_joints'),
+    )
     gains: dict[str, JointGains] = {}
     for joint, entry in _mapping(top['gains'], 'gains').items():
         fields = _mapping(entry, f'gains.{joint}')
@@ -420,6 +449,14 @@ def robot_config_from_dict(
             for joint, value in _mapping(top.get('armature', {}), 'armature').items()
         },
         mujoco_model=_text(top.get('mujoco_model', ''), 'mujoco_model'),
+        design_pose_deg={
+            joint: _number(value, f'design_pose_deg.{joint}')
+            for joint, value in _mapping(top.get('design_pose_deg', {}), 'design_pose_deg').items()
+        },
+        report_joints={
+            figure: _names(joints, f'report_joints.{figure}')
+            for figure, joints in _mapping(top.get('report_joints', {}), 'report_joints').items()
+        },
     )
 
 

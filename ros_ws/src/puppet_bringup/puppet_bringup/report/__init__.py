@@ -108,8 +108,6 @@ if TYPE_CHECKING:
     from .compare import motion_block as motion_block
     from .compare import plot_fidelity_vs_budget as plot_fidelity_vs_budget
     from .compare import write_comparison as write_comparison
-    from .figures import FIGURE3_JOINTS as FIGURE3_JOINTS
-    from .figures import TRACKING_JOINTS as TRACKING_JOINTS
     from .figures import _limits as _limits
     from .figures import _safe_name as _safe_name
     from .figures import _save as _save
@@ -134,8 +132,6 @@ if TYPE_CHECKING:
 
 #: Name -> submodule, for the names imported on first use (their modules load matplotlib).
 _LAZY = {
-    'FIGURE3_JOINTS': 'figures',
-    'TRACKING_JOINTS': 'figures',
     '_save': 'figures',
     '_safe_name': 'figures',
     'plot_error_matrix': 'figures',

@@ -21,9 +21,6 @@ from .bags import TrialRun
 from .common import _offscreen_gl
 from .metrics import counts_sentence
 
-#: Joints of Figure 3 and of the tracking figure (those the robot has are drawn).
-FIGURE3_JOINTS = ('L_SFE', 'L_SAA', 'L_EB', 'R_SFE')
-TRACKING_JOINTS = ('L_SFE', 'L_SAA', 'L_EB')
 #: Filmstrip: one picture every this many seconds; robot picture size [px].
 
 
@@ -87,8 +84,9 @@ def _limits() -> dict[str, tuple[float, float]]:
     }
 
 
-def plot_stages(trial: TrialRun, path: Path, joints: Sequence[str] = FIGURE3_JOINTS) -> Path:
-    """Per joint: IK output, after angle scaling, after velocity scaling, limits (Figure 3)."""
+def plot_stages(trial: TrialRun, path: Path, joints: Sequence[str]) -> Path:
+    """Per joint: IK output, after angle scaling, after velocity scaling, limits (Figure 3);
+    of ``joints`` (the robot YAML's ``report_joints``), those the trial has."""
     names = [j for j in joints if j in trial.joints]
     limits = _limits()
     t = trial.t
@@ -113,10 +111,9 @@ def plot_stages(trial: TrialRun, path: Path, joints: Sequence[str] = FIGURE3_JOI
     return _save(fig, path)
 
 
-def plot_tracking(
-    iterations: Sequence[TrialRun], path: Path, joints: Sequence[str] = TRACKING_JOINTS
-) -> Path:
-    """Desired vs executed in the first and the last iteration (Figure 4)."""
+def plot_tracking(iterations: Sequence[TrialRun], path: Path, joints: Sequence[str]) -> Path:
+    """Desired vs executed in the first and the last iteration (Figure 4), of ``joints`` (the
+    robot YAML's ``report_joints``) those the trials have."""
     shown = [iterations[0]] if len(iterations) == 1 else [iterations[0], iterations[-1]]
     names = [j for j in joints if j in shown[0].joints]
     fig = Figure(figsize=(5.0 * len(shown) + 0.5, 2.2 * len(names) + 0.8))

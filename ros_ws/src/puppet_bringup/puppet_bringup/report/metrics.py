@@ -246,6 +246,14 @@ def assessment_joints() -> tuple[str, ...]:
     return tuple(load_robot_config().assessment_joints)
 
 
+def figure_joints(figure: str) -> tuple[str, ...]:
+    """The joints the report's ``figure`` (``stages``, ``tracking``) plots, from the robot
+    configuration."""
+    from humanoid_description.robot_yaml import load_robot_config
+
+    return load_robot_config().figure_joints(figure)
+
+
 def _finite(values: npt.ArrayLike, digits: int = 3) -> list[float | None]:
     return [
         None if not math.isfinite(float(v)) else round(float(v), digits)

@@ -21,7 +21,7 @@ from .common import ALIGNS, DEFAULT_PERFORMER_REGEX, Align, ReportError
 from .compare import matrix_table
 from .figures import _safe_name, plot_error_matrix, plot_rms, plot_stages, plot_tracking
 from .filmstrip import plot_filmstrip
-from .metrics import check_performer_regex, counts_sentence, summarize
+from .metrics import check_performer_regex, counts_sentence, figure_joints, summarize
 
 
 # --- the page ---------------------------------------------------------------------------------
@@ -176,10 +176,15 @@ def make_report(
     figures = [
         plot_error_matrix(summary, out / 'error_matrix.png'),
         plot_rms(summary, out / 'rms_per_iteration.png'),
-        plot_stages(run.trials[first][0], out / f'figure3_{_safe_name(first)}.png'),
+        plot_stages(
+            run.trials[first][0], out / f'figure3_{_safe_name(first)}.png', figure_joints('stages')
+        ),
     ]
+    tracking = figure_joints('tracking')
     for label, iterations in run.trials.items():
-        figures.append(plot_tracking(iterations, out / f'tracking_{_safe_name(label)}.png'))
+        figures.append(
+            plot_tracking(iterations, out / f'tracking_{_safe_name(label)}.png', tracking)
+        )
     for label in run.labels if filmstrip_all else [first]:
         figures.append(plot_filmstrip(run.last(label), out / f'filmstrip_{_safe_name(label)}.png'))
     for stale in out.glob('*.png'):  # figures of an earlier report (other trials or options)
