@@ -3,8 +3,9 @@
 db_sim:
   ros__parameters:
     mode: lockstep               # lockstep: physics per command frame by stamp; live: own clock
-    robot_description_file: ''   # '' = the DB's URDF
-    robot_config_file: ''        # '' = humanoid_description/config/db_robot.yaml (gains, lag, step)
+    robot: db                    # the robot by name (db, g1); the *_file entries override its files
+    robot_description_file: ''   # '' = the robot's URDF
+    robot_config_file: ''        # '' = humanoid_description/config/<robot>_robot.yaml (gains, lag, step)
     rate_hz: 120.0               # [Hz] nominal command rate (a stream's first frame)
     stale_timeout_s: 0.1         # [s] without a command for this long the robot holds
     feedforward: optional        # off | optional | wait (lockstep: wait for each frame's)

@@ -67,7 +67,7 @@ import numpy as np
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from humanoid_description.files import description_path
+from humanoid_description.files import DEFAULT_ROBOT, robot_files
 from humanoid_description.robot_yaml import load_robot_config
 from puppet_graph import ros_io, topics
 from puppet_graph.joint_stream import Dropped, JointFrameChecker
@@ -98,8 +98,10 @@ class DBSimParams:
 
     Attributes:
         mode: ``lockstep`` (physics per command frame, by stamps) or ``live`` (own clock).
-        robot_description_file: the robot's URDF ('' = the DB's).
-        robot_config_file: gains, lag, time step ('' = the DB's ``db_robot.yaml``).
+        robot: the robot by name (``db``, ``g1``: humanoid_description's files); the two
+            ``*_file`` parameters below override them.
+        robot_description_file: the robot's URDF ('' = the robot's).
+        robot_config_file: gains, lag, time step ('' = the robot's ``<robot>_robot.yaml``).
         rate_hz: nominal command rate [Hz]: lockstep gives a stream's first frame 1/rate; at
             most :data:`MAX_RATE_HZ`.
         stale_timeout_s: without a command for this long the robot holds [s].
@@ -115,6 +117,7 @@ class DBSimParams:
     """
 
     mode: str = 'lockstep'
+    robot: str = DEFAULT_ROBOT
     robot_description_file: str = ''
     robot_config_file: str = ''
     rate_hz: float = ranged(120.0, 0.0, MAX_RATE_HZ, low_open=True)
@@ -171,8 +174,9 @@ class DBSimNode(ros_io.StageNode):
         p = ros_io.declare_options(self, DBSimParams)
         ros_io.freeze_parameters(self)
         self.params = p
-        urdf = p.robot_description_file or None
-        config = load_robot_config(p.robot_config_file or None, urdf)
+        urdf_file, config_file = robot_files(p.robot)
+        urdf = p.robot_description_file or str(urdf_file)
+        config = load_robot_config(p.robot_config_file or config_file, urdf)
         self.sim = DBSimulation(urdf_path=urdf, config=config)
         names = self.sim.names
         self.names = names
@@ -212,8 +216,7 @@ class DBSimNode(ros_io.StageNode):
         self.description = self.create_publisher(
             String, topics.ROBOT_DESCRIPTION, ros_io.LATCHED_QOS
         )
-        path = p.robot_description_file or str(description_path())
-        with open(path, encoding='utf-8') as handle:
+        with open(urdf, encoding='utf-8') as handle:
             self.description.publish(String(data=handle.read()))
         self.get_logger().info(
             f'{p.mode} mode, {len(names)} joints, physics {1 / self.sim.dt:g} Hz, '

@@ -19,7 +19,7 @@ import numpy.typing as npt
 from puppet_graph.files import read_yaml
 
 from .errors import DescriptionError
-from .files import PYTHON_SCHEME, config_path, description_path
+from .files import PYTHON_SCHEME, config_path, description_path, robot_files
 from .urdf import _urdf_limits
 
 FloatArray = npt.NDArray[np.float64]
@@ -489,3 +489,14 @@ def load_robot_config(
     if model and not model.startswith(PYTHON_SCHEME):  # a path is relative to the YAML
         config = dataclasses.replace(config, mujoco_model=str((path.parent / model).resolve()))
     return config
+
+
+def robot_config(robot: str) -> RobotConfig:
+    """The robot YAML of the robot named ``robot``, validated against its URDF
+    (:func:`humanoid_description.files.robot_files`).
+
+    Raises:
+        DescriptionError: No such robot, or as :func:`load_robot_config`.
+    """
+    urdf, path = robot_files(robot)
+    return load_robot_config(path, urdf)

@@ -18,17 +18,12 @@ import pytest
 
 from humanoid_description.files import python_package_file, robot_files, robot_names
 from humanoid_description.limits import load_limits
-from humanoid_description.robot_yaml import RobotConfig, load_robot_config
+from humanoid_description.robot_yaml import robot_config
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 
 
-def _config(robot: str) -> RobotConfig:
-    urdf, yaml_path = robot_files(robot)
-    return load_robot_config(yaml_path, urdf)
-
-
-MJCF_ROBOTS = [robot for robot in robot_names() if _config(robot).mujoco_model]
+MJCF_ROBOTS = [robot for robot in robot_names() if robot_config(robot).mujoco_model]
 
 
 def _script():
@@ -55,7 +50,7 @@ def test_the_committed_urdf_is_what_its_recipe_writes(robot: str) -> None:
 @pytest.mark.parametrize('robot', MJCF_ROBOTS)
 def test_the_yaml_armature_is_the_mjcf_armature(robot: str) -> None:
     urdf = robot_files(robot)[0]
-    config = _config(robot)
+    config = robot_config(robot)
     source = mujoco.MjSpec.from_file(str(python_package_file(config.mujoco_model))).compile()
     for name, value in config.armature.items():
         dof = source.jnt_dofadr[source.joint(name).id]

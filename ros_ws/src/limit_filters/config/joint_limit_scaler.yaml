@@ -2,8 +2,9 @@
 # retarget/joint_states -> limits/position/joint_states (SPEC §2.2)
 joint_limit_scaler:
   ros__parameters:
-    robot_description_file: ''   # '' = the DB's URDF (humanoid_description/urdf/db.urdf)
-    robot_config_file: ''        # '' = humanoid_description/config/db_robot.yaml
+    robot: db                    # the robot by name (db, g1); the *_file entries override its files
+    robot_description_file: ''   # '' = the robot's URDF (humanoid_description/urdf/<robot>.urdf)
+    robot_config_file: ''        # '' = humanoid_description/config/<robot>_robot.yaml
     joints: []                   # [] = every joint of the description
     margin: 0.2                  # expansion of each excursion, fraction of its length
     default_mode: local          # local | global | clamp | coupled

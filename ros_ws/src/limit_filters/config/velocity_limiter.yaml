@@ -2,8 +2,9 @@
 # limits/position/joint_states -> limits/velocity/joint_states (SPEC §2.3)
 velocity_limiter:
   ros__parameters:
-    robot_description_file: ''   # '' = the DB's URDF
-    robot_config_file: ''        # '' = humanoid_description/config/db_robot.yaml (its k_s proposal)
+    robot: db                    # the robot by name (db, g1); the *_file entries override its files
+    robot_description_file: ''   # '' = the robot's URDF
+    robot_config_file: ''        # '' = humanoid_description/config/<robot>_robot.yaml (its k_s proposal)
     joints: []                   # [] = every joint of the description
     default_k_s: 0.0             # [1/frame^2] 0 = the robot YAML's k_s per joint group
     k_s: []                      # per joint, e.g. ['L_SFE:0.3']

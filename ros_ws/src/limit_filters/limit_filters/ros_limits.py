@@ -15,6 +15,7 @@ import math
 from rclpy.node import Node
 
 from humanoid_description.errors import DescriptionError
+from humanoid_description.files import DEFAULT_ROBOT, robot_files
 from humanoid_description.limits import LimitArrays, limit_arrays
 from humanoid_description.urdf import JointLimits
 from puppet_graph import param_spec, ros_io
@@ -38,14 +39,25 @@ TIGHTEN_ONLY = "May only tighten the robot description's limit."
 
 
 def declare_robot(node: Node) -> tuple[RobotLimits, list[str]]:
-    """Declare ``robot_description_file``, ``robot_config_file`` and ``joints``; load the robot."""
+    """Declare ``robot``, ``robot_description_file``, ``robot_config_file`` and ``joints``;
+    load the robot."""
+    name = ros_io.declare_value(
+        node, 'robot', DEFAULT_ROBOT, "the robot by name (db, g1: humanoid_description's files)"
+    )
     urdf = ros_io.declare_value(
-        node, 'robot_description_file', '', "the robot's URDF ('' = the DB's)"
+        node, 'robot_description_file', '', "the robot's URDF ('' = the robot's)"
     )
     config = ros_io.declare_value(
-        node, 'robot_config_file', '', "the robot's YAML: acceleration limits, k_s ('' = the DB's)"
+        node,
+        'robot_config_file',
+        '',
+        "the robot's YAML: acceleration limits, k_s ('' = the robot's)",
     )
-    robot = load_robot_limits(urdf or None, config or None)
+    try:
+        urdf_file, config_file = robot_files(name)
+    except DescriptionError as err:
+        raise LimitFiltersError(f'robot: {err}') from None
+    robot = load_robot_limits(urdf or urdf_file, config or config_file)
     joints: tuple[str, ...] = ros_io.declare_value(
         node, 'joints', (), 'the joints this stage filters, in this order ([] = all of the robot)'
     )

@@ -29,8 +29,7 @@ from typing import Any
 import numpy as np
 
 from humanoid_description.errors import DescriptionError
-from humanoid_description.files import robot_files
-from humanoid_description.robot_yaml import load_robot_config
+from humanoid_description.robot_yaml import robot_config
 from limit_filters.errors import LimitFiltersError
 from tracking_learner.assessment import lag_ms, rms_error
 from tracking_learner.errors import LearningError
@@ -71,8 +70,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.iterations < 1:
             raise BringupError(f'--iterations: expected >= 1, got {args.iterations}')
-        urdf, config_file = robot_files(args.robot)
-        robot = load_robot_config(config_file, urdf)
+        robot = robot_config(args.robot)
         if args.paper_rule:
             options = LearningOptions()
         elif args.params is not None:

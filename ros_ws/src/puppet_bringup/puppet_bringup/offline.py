@@ -18,7 +18,7 @@ from db_sim_robot.driver import LockstepDriver
 from db_sim_robot.safety import CommandGuard
 from db_sim_robot.simulation import DBSimulation
 from humanoid_description.files import robot_files
-from humanoid_description.robot_yaml import load_robot_config
+from humanoid_description.robot_yaml import robot_config
 from tracking_learner.learning import LearningOptions, next_feedforward
 from tracking_learner.learning_params import learning_options
 from tracking_learner.robot_model import RobotDynamics
@@ -67,8 +67,7 @@ def shipped_options(robot: str) -> LearningOptions:
     """The shipped learning rule (``config/learner.yaml``) on the robot named ``robot``: with
     the robot's own actuator lag, its YAML's ``actuator_lag`` (the DB's is the file's 0.02 s;
     the G1's 0.005 s — inverting the DB's lag on the G1 left rms[2]/rms[0] at 0.57)."""
-    urdf, config_file = robot_files(robot)
-    lag = load_robot_config(config_file, urdf).actuator_lag
+    lag = robot_config(robot).actuator_lag
     return dataclasses.replace(learning_options(None), actuator_lag_s=lag)
 
 
@@ -85,8 +84,8 @@ def learn(
     """
     opts = options or LearningOptions()
     if sim is None or (dynamics is None and opts.uses_model):
-        urdf, config_file = robot_files(trial.robot)
-        config = load_robot_config(config_file, urdf)
+        urdf = robot_files(trial.robot)[0]
+        config = robot_config(trial.robot)
         if sim is None:
             sim = DBSimulation(trial.names, urdf, config)
         if dynamics is None and opts.uses_model:

@@ -24,6 +24,7 @@ from typing import Any
 
 import yaml
 
+from humanoid_description.robot_yaml import robot_config
 from puppet_graph import latency_budget, topics
 from puppet_graph.ros_io import MAX_LOOKAHEAD_S
 
@@ -158,12 +159,15 @@ def graph_overrides(
     output_dir: str = '',
     save_dir: str = '',
     latency_budget_s: float | None = None,
+    robot: str | None = None,
 ) -> dict[str, Any]:
     """What ``run_trials`` changes in a graph node's parameter file for a run in ``mode``.
 
     lockstep: each iteration's command starts at the trial's own first frame (the simulator
     brings the robot there) and the simulator waits for each command's feedforward. A
-    ``latency_budget_s`` goes to every buffering stage (None: the files' own).
+    ``latency_budget_s`` goes to every buffering stage (None: the files' own); a ``robot``
+    (by name) to every node that knows the robot, and its actuator lag to the learner
+    (None: the files' own).
     """
     lockstep = mode == 'lockstep'
     overrides: dict[str, dict[str, Any]] = {
@@ -175,7 +179,15 @@ def graph_overrides(
     out = dict(overrides.get(executable, {}))
     if latency_budget_s is not None and executable in latency_budget.STAGES:
         out['latency_budget_s'] = float(latency_budget_s)
+    if robot is not None and executable in ROBOT_NODES:
+        out['robot'] = robot
+        if executable == 'learner':  # the robot's own lag, as offline.shipped_options
+            out['actuator_lag_s'] = robot_config(robot).actuator_lag
     return out
+
+
+#: The graph's nodes that take a ``robot`` parameter (the replay and the recorder do not).
+ROBOT_NODES = ('ik_mapper', 'joint_limit_scaler', 'velocity_limiter', 'db_sim', 'learner')
 
 
 def budget_argument(args: Mapping[str, str]) -> float | None:

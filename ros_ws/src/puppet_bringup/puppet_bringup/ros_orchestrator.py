@@ -173,6 +173,7 @@ class Orchestrator:
                     str(self.bags),
                     str(self.learned),
                     options.latency_budget_s,
+                    options.robot,
                 ),
                 group=self.group,
             )
@@ -425,6 +426,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         'iterations': options.iterations,
         'mode': options.mode,
         'latency_budget_s': options.latency_budget_s,
+        'robot': options.robot,
         'rate_scale': options.rate_scale if math.isfinite(options.rate_scale) else 'inf',
         'rms_rad': results,
         'exit_codes': codes,

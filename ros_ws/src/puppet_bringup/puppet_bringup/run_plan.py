@@ -14,6 +14,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from humanoid_description.errors import DescriptionError
+from humanoid_description.files import DEFAULT_ROBOT, robot_files
 from mocap_bridge.errors import MocapBridgeError
 from mocap_bridge.readers import read_motion
 from puppet_graph import latency_budget, topics
@@ -54,6 +56,9 @@ class RunOptions:
     #: the chain's lookahead budget [s] (``--profile`` / ``--latency-budget``), given to
     #: every buffering stage (:mod:`puppet_graph.latency_budget`)
     latency_budget_s: float = latency_budget.PROFILES['fidelity']
+    #: the robot by name (``humanoid_description.files.robot_files``), given to every node
+    #: that knows the robot
+    robot: str = DEFAULT_ROBOT
 
 
 #: The topics of a recorded trial bag that ``run_trials`` plays (``bag_replay``), and their types.
@@ -157,6 +162,7 @@ def arguments_parser() -> argparse.ArgumentParser:
         help='the budget [s] itself (performer frame -> robot command, every lookahead); '
         'overrides --profile',
     )
+    parser.add_argument('--robot', default=DEFAULT_ROBOT, help='the robot by name (db)')
     parser.add_argument('--rate-scale', type=float, default=1.0, help='replay speed (1; inf)')
     parser.add_argument('--timeout', type=float, default=120.0, help='longest wait [s] (120)')
     return parser
@@ -234,7 +240,12 @@ def run_options(args: argparse.Namespace) -> RunOptions:
         args.rate_scale,
         args.timeout,
         budget,
+        args.robot,
     )
+    try:
+        robot_files(args.robot)
+    except DescriptionError as err:
+        raise BringupError(f'--robot: {err}') from None
     # every motion file read and every recorded bag read through the checked reader, and no
     # two plays of one trial and iteration (one bag name), before anything starts
     for trial in options.trials:

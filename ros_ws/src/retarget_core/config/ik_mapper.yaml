@@ -2,8 +2,9 @@
 # human/joint_states + human/robot_description -> retarget/joint_states (SPEC §2.1)
 ik_mapper:
   ros__parameters:
-    robot_description_file: ''    # '' = the robot map's URDF (the DB)
-    robot_map_file: ''            # '' = retarget_core/config/robots/db.yaml
+    robot: db                    # the robot by name (db, g1); the *_file entries override its files
+    robot_description_file: ''    # '' = the robot map's URDF
+    robot_map_file: ''            # '' = retarget_core/config/robots/<robot>.yaml
     skeleton_map_file: ''         # '' = the shipped map that fits the performer's segments
     singular_threshold_deg: 10.0  # [deg] shoulder singular-region half width
     latency_budget_s: 0.75        # [s] the chain's lookahead budget, performer frame -> robot

@@ -54,7 +54,11 @@ def skeleton_map_paths() -> list[Path]:
     return sorted((config_dir() / 'skeleton_maps').glob('*.yaml'))
 
 
-def robot_map_path(name: str = 'db') -> Path:
+#: The robot whose map the retargeter takes when none is named (humanoid_description's default).
+DEFAULT_ROBOT = 'db'
+
+
+def robot_map_path(name: str = DEFAULT_ROBOT) -> Path:
     """The shipped robot map ``config/robots/<name>.yaml`` of the robot named ``name``.
 
     Raises:

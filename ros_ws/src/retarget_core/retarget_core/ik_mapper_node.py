@@ -28,7 +28,13 @@ from puppet_graph.joint_stream import Dropped, JointFrameChecker
 from puppet_graph.param_spec import check_ranges, ranged
 from puppet_graph.trial import TrialEvent, description_digest
 
-from .config import SkeletonMap, choose_skeleton_map, load_skeleton_map
+from .config import (
+    DEFAULT_ROBOT,
+    SkeletonMap,
+    choose_skeleton_map,
+    load_skeleton_map,
+    robot_map_path,
+)
 from .errors import RetargetConfigError, RetargetError
 from .options import RetargetOptions
 from .poses import HumanUrdfKinematics
@@ -50,8 +56,10 @@ class IkParams(latency_budget.BudgetedStage):
     """Parameters of ``ik_mapper``.
 
     Attributes:
-        robot_description_file: the robot's URDF ('' = the robot map's, the DB's).
-        robot_map_file: the robot map YAML ('' = the shipped ``robots/db.yaml``).
+        robot: the robot by name (``db``, ``g1``: humanoid_description's files, and its
+            robot map); the ``*_file`` parameters below override its files.
+        robot_description_file: the robot's URDF ('' = the robot map's).
+        robot_map_file: the robot map YAML ('' = the shipped ``robots/<robot>.yaml``).
         skeleton_map_file: the skeleton map YAML ('' = the shipped map that fits the
             performer's segments).
         singular_threshold_deg: a shoulder within this of its singularity gets the
@@ -76,6 +84,7 @@ class IkParams(latency_budget.BudgetedStage):
 
     STAGE: ClassVar[str] = 'ik_mapper'
 
+    robot: str = DEFAULT_ROBOT
     robot_description_file: str = ''
     robot_map_file: str = ''
     skeleton_map_file: str = ''
@@ -126,7 +135,8 @@ class IkMapperNode(ros_io.StageNode):
         ros_io.freeze_parameters(self)
         p = self.params
         self.robot = RobotKinematics(
-            load_robot_map(p.robot_map_file or None), p.robot_description_file or None
+            load_robot_map(p.robot_map_file or robot_map_path(p.robot)),
+            p.robot_description_file or None,
         )
         self.fixed_map = load_skeleton_map(p.skeleton_map_file) if p.skeleton_map_file else None
         self.options = RetargetOptions(singular_threshold=math.radians(p.singular_threshold_deg))

@@ -10,5 +10,6 @@ learner:
     lowpass_hz: 9.0              # [Hz] zero-phase low-pass of the next feedforward, 0 = none
     actuator_lag_s: 0.02         # [s] the actuators' lag, 0 = learn from the applied torque
     model_gain: 0.8              # weight of the model term (mass matrix on the error), 0 = none
-    robot_description_file: ''   # '' = the DB's URDF (mass matrix, damping)
+    robot: db                    # the robot by name (db, g1); the *_file entries override its files
+    robot_description_file: ''   # '' = the robot's URDF (mass matrix, damping)
     save_dir: ''                 # also save each learned feedforward as <trial>_<k>.npz here

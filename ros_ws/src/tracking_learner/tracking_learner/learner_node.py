@@ -25,7 +25,9 @@ import rclpy.node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
+from humanoid_description.files import DEFAULT_ROBOT, robot_files
 from humanoid_description.limits import load_limits
+from humanoid_description.robot_yaml import robot_config
 from puppet_graph import ros_io, topics
 from puppet_graph.errors import GraphError
 from puppet_graph.joint_stream import Dropped, JointFrameChecker
@@ -44,7 +46,9 @@ class LearnerParams:
     are documented).
 
     Attributes:
-        robot_description_file: the robot's URDF ('' = the DB's).
+        robot: the robot by name (``db``, ``g1``: humanoid_description's files: the mass
+            matrix, damping and rotor inertias); ``robot_description_file`` overrides its URDF.
+        robot_description_file: the robot's URDF ('' = the robot's).
         save_dir: also save each learned feedforward there ('' = no files).
         idle_timeout_s: a trial is over this long after its last frame [s].
     """
@@ -55,6 +59,7 @@ class LearnerParams:
     lowpass_hz: float = option_field(LearningOptions, 'lowpass_hz')
     actuator_lag_s: float = option_field(LearningOptions, 'actuator_lag_s')
     model_gain: float = option_field(LearningOptions, 'model_gain')
+    robot: str = DEFAULT_ROBOT
     robot_description_file: str = ''
     save_dir: str = ''
     idle_timeout_s: float = ranged(1.0, 0.0, low_open=True)
@@ -74,10 +79,11 @@ class LearnerNode(rclpy.node.Node):
         p = ros_io.declare_options(self, LearnerParams)
         # gain, lowpass_hz and actuator_lag_s may change live: the next learning uses them
         ros_io.freeze_parameters(self, p, self._set_live)
-        urdf = p.robot_description_file or None
+        urdf = p.robot_description_file or str(robot_files(p.robot)[0])
         names = tuple(load_limits(urdf))
         options = p.options
-        dynamics = RobotDynamics(names, urdf) if options.uses_model else None
+        config = robot_config(p.robot)
+        dynamics = RobotDynamics(names, urdf, config) if options.uses_model else None
         self.memory = TrialMemory(
             names, options, dynamics, Path(p.save_dir) if p.save_dir else None
         )

@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from humanoid_description.files import DEFAULT_ROBOT, description_path, robot_names
+from humanoid_description.limits import load_limits
 from puppet_graph import topics
 from puppet_graph.bag import open_bag
 from puppet_graph.errors import BagError
@@ -109,10 +111,12 @@ class Run:
     Attributes:
         root: the folder that holds the bag folders.
         trials: label → the trial's iterations, by iteration index.
+        robot: the robot that ran them, by name (the one whose joints the bags hold).
     """
 
     root: Path
     trials: dict[str, tuple[TrialRun, ...]]
+    robot: str = DEFAULT_ROBOT
 
     @property
     def labels(self) -> list[str]:
@@ -339,4 +343,20 @@ def load_run(directory: str | os.PathLike[str], salvage: bool = False) -> Run:
         label: tuple(by_label[label][k] for k in sorted(by_label[label]))
         for label in sorted(by_label)
     }
-    return Run(root=bags[0].parent, trials=trials)
+    first = next(iter(trials.values()))[0]
+    return Run(root=bags[0].parent, trials=trials, robot=robot_of(first.joints, first.bag))
+
+
+def robot_of(joints: Sequence[str], bag: Path) -> str:
+    """The shipped robot whose actuated joints are ``joints`` (a bag's ``/db`` joints).
+
+    Raises:
+        ReportError: No shipped robot has those joints.
+    """
+    for robot in robot_names():
+        if set(load_limits(description_path(robot))) == set(joints):
+            return robot
+    raise ReportError(
+        f"{bag}: its robot joints are no shipped robot's ({', '.join(robot_names())}): "
+        f'{", ".join(joints[:4])}, ...'
+    )

@@ -15,6 +15,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
+from humanoid_description.files import DEFAULT_ROBOT
 from tracking_learner.assessment import rms_error
 
 from .bags import TrialRun
@@ -73,22 +74,25 @@ def plot_error_matrix(summary: Mapping[str, Any], path: Path) -> Path:
     return _save(fig, path)
 
 
-def _limits() -> dict[str, tuple[float, float]]:
+def _limits(robot: str = DEFAULT_ROBOT) -> dict[str, tuple[float, float]]:
     _offscreen_gl()
+    from humanoid_description.files import description_path
     from humanoid_description.limits import load_limits
 
     return {
         name: (limit.min_position, limit.max_position)
-        for name, limit in load_limits().items()
+        for name, limit in load_limits(description_path(robot)).items()
         if limit.has_position_limits
     }
 
 
-def plot_stages(trial: TrialRun, path: Path, joints: Sequence[str]) -> Path:
+def plot_stages(
+    trial: TrialRun, path: Path, joints: Sequence[str], robot: str = DEFAULT_ROBOT
+) -> Path:
     """Per joint: IK output, after angle scaling, after velocity scaling, limits (Figure 3);
     of ``joints`` (the robot YAML's ``report_joints``), those the trial has."""
     names = [j for j in joints if j in trial.joints]
-    limits = _limits()
+    limits = _limits(robot)
     t = trial.t
     fig = Figure(figsize=(8.0, 2.2 * len(names) + 0.8))
     axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]

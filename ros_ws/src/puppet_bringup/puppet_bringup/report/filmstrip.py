@@ -13,6 +13,8 @@ import numpy as np
 import numpy.typing as npt
 from matplotlib.figure import Figure
 
+from humanoid_description.files import DEFAULT_ROBOT
+
 from .bags import HUMAN_DESCRIPTION, TrialRun
 from .common import FloatArray, ReportError, UInt8Array, _offscreen_gl
 from .figures import _save
@@ -115,8 +117,10 @@ def render_robot(
     joints: Sequence[str],
     width: int = RENDER_WIDTH,
     height: int = RENDER_HEIGHT,
+    robot: str = DEFAULT_ROBOT,
 ) -> list[UInt8Array]:
-    """The robot at each pose, rendered by MuJoCo offscreen, seen from the front.
+    """The robot (by name) at each pose, rendered by MuJoCo offscreen (its simulated model,
+    so the G1 from its meshes), seen from the front.
 
     Args:
         poses: ``(K, len(joints))`` joint angles [rad].
@@ -130,9 +134,11 @@ def render_robot(
     _offscreen_gl()
     import mujoco
 
+    from humanoid_description.files import description_path
     from humanoid_description.models import mujoco_joint_addresses, mujoco_model
+    from humanoid_description.robot_yaml import robot_config
 
-    model = mujoco_model()
+    model = mujoco_model(description_path(robot), robot_config(robot))
     model.vis.headlight.ambient[:] = (0.45, 0.45, 0.45)
     model.vis.headlight.diffuse[:] = (0.75, 0.75, 0.75)
     model.vis.headlight.specular[:] = (0.2, 0.2, 0.2)
@@ -172,7 +178,7 @@ def filmstrip_frames(trial: TrialRun, period_s: float = FILMSTRIP_PERIOD_S) -> l
     return out
 
 
-def plot_filmstrip(trial: TrialRun, path: Path) -> Path:
+def plot_filmstrip(trial: TrialRun, path: Path, robot: str = DEFAULT_ROBOT) -> Path:
     """Every 0.33 s: the performer's skeleton above the robot at the executed pose (Fig. 6).
 
     Raises:
@@ -185,7 +191,9 @@ def plot_filmstrip(trial: TrialRun, path: Path) -> Path:
         trial.human_description, trial.human_joints, trial.human[frames]
     )
     try:
-        images: list[UInt8Array] | None = render_robot(trial.executed[frames], trial.joints)
+        images: list[UInt8Array] | None = render_robot(
+            trial.executed[frames], trial.joints, robot=robot
+        )
         failure = ''
     except Exception as err:  # no OpenGL: keep the skeletons, say why the robot is missing
         warnings.warn(f'filmstrip: cannot render the robot: {err}', stacklevel=2)

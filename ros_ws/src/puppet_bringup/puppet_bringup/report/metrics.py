@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from humanoid_description.files import DEFAULT_ROBOT
 from tracking_learner.assessment import lag_ms, rms_error
 from tracking_learner.errors import LearningError
 
@@ -238,20 +239,20 @@ def short_label(label: str, regex: str = DEFAULT_PERFORMER_REGEX) -> str:
 
 
 # --- the summary ------------------------------------------------------------------------------
-def assessment_joints() -> tuple[str, ...]:
+def assessment_joints(robot: str = DEFAULT_ROBOT) -> tuple[str, ...]:
     """The eight joints of SPEC §2.5, from the robot configuration."""
     _offscreen_gl()
-    from humanoid_description.robot_yaml import load_robot_config
+    from humanoid_description.robot_yaml import robot_config
 
-    return tuple(load_robot_config().assessment_joints)
+    return tuple(robot_config(robot).assessment_joints)
 
 
-def figure_joints(figure: str) -> tuple[str, ...]:
+def figure_joints(figure: str, robot: str = DEFAULT_ROBOT) -> tuple[str, ...]:
     """The joints the report's ``figure`` (``stages``, ``tracking``) plots, from the robot
     configuration."""
-    from humanoid_description.robot_yaml import load_robot_config
+    from humanoid_description.robot_yaml import robot_config
 
-    return load_robot_config().figure_joints(figure)
+    return robot_config(robot).figure_joints(figure)
 
 
 def _finite(values: npt.ArrayLike, digits: int = 3) -> list[float | None]:
@@ -288,7 +289,7 @@ def summarize(
     """
     if align not in ALIGNS:
         raise ReportError(f'align: expected one of {ALIGNS}, got {align!r}')
-    eight = tuple(joints) if joints is not None else assessment_joints()
+    eight = tuple(joints) if joints is not None else assessment_joints(run.robot)
     labels = run.labels
     humans = [run.last(a).retarget[:, run.last(a).columns(eight)] for a in labels]
     robots = [run.last(b).executed[:, run.last(b).columns(eight)] for b in labels]

@@ -177,16 +177,21 @@ def make_report(
         plot_error_matrix(summary, out / 'error_matrix.png'),
         plot_rms(summary, out / 'rms_per_iteration.png'),
         plot_stages(
-            run.trials[first][0], out / f'figure3_{_safe_name(first)}.png', figure_joints('stages')
+            run.trials[first][0],
+            out / f'figure3_{_safe_name(first)}.png',
+            figure_joints('stages', run.robot),
+            run.robot,
         ),
     ]
-    tracking = figure_joints('tracking')
+    tracking = figure_joints('tracking', run.robot)
     for label, iterations in run.trials.items():
         figures.append(
             plot_tracking(iterations, out / f'tracking_{_safe_name(label)}.png', tracking)
         )
     for label in run.labels if filmstrip_all else [first]:
-        figures.append(plot_filmstrip(run.last(label), out / f'filmstrip_{_safe_name(label)}.png'))
+        figures.append(
+            plot_filmstrip(run.last(label), out / f'filmstrip_{_safe_name(label)}.png', run.robot)
+        )
     for stale in out.glob('*.png'):  # figures of an earlier report (other trials or options)
         if stale not in figures and stale.name.startswith(('figure3_', 'tracking_', 'filmstrip_')):
             stale.unlink()
