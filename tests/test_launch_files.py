@@ -617,6 +617,20 @@ def test_puppet_latency_budget(given: dict[str, str], budget: float | None) -> N
         assert node.overrides.get('latency_budget_s') == expected, name
 
 
+@pytest.mark.usefixtures('launch_api')
+def test_puppet_robot_argument() -> None:
+    """``robot:=g1`` goes to every node that knows the robot, with its actuator lag to the
+    learner; an unknown robot is refused by the argument's choices (the shipped robots)."""
+    from puppet_bringup.ros_launch import ROBOT_NODES
+
+    checked = check_all(run_launch('puppet.launch.py', robot='g1'))
+    for name, node in checked.items():
+        assert node.overrides.get('robot') == ('g1' if name in ROBOT_NODES else None), name
+    assert checked['learner'].overrides['actuator_lag_s'] == 0.005
+    with pytest.raises(AssertionError, match=r"robot:=nope not in \['db', 'g1'\]"):
+        run_launch('puppet.launch.py', robot='nope')
+
+
 # --- the checks can fail --------------------------------------------------------------------
 @pytest.mark.usefixtures('launch_api')
 def test_a_wrong_executable_fails(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -24,6 +24,7 @@ from typing import Any
 
 import yaml
 
+from humanoid_description.files import DEFAULT_ROBOT, robot_names
 from humanoid_description.robot_yaml import robot_config
 from puppet_graph import latency_budget, topics
 from puppet_graph.ros_io import MAX_LOOKAHEAD_S
@@ -311,6 +312,12 @@ def puppet_arguments() -> list[Argument]:
             f"learner: save each learned feedforward here ('' = {learner.get('save_dir')!r})",
         ),
         Argument(
+            'robot',
+            DEFAULT_ROBOT,
+            'the robot by name, to every node that knows the robot (its URDF, YAML and map)',
+            robot_names(),
+        ),
+        Argument(
             'robot_driver',
             'sim',
             'sim: the simulated DB (db_sim); none: your own driver subscribes '
@@ -336,6 +343,7 @@ def puppet_nodes(args: Mapping[str, str]) -> list[NodeLaunch]:
     mode = _choice(args, 'mode', MODES)
     driver = _choice(args, 'robot_driver', ROBOT_DRIVERS)
     budget = budget_argument(args)
+    robot = _choice({'robot': DEFAULT_ROBOT, **args}, 'robot', robot_names())
     graph = [
         node
         for node in graph_spec.NODES
@@ -356,6 +364,7 @@ def puppet_nodes(args: Mapping[str, str]) -> list[NodeLaunch]:
                 args.get('output_dir', ''),
                 args.get('save_dir', ''),
                 budget,
+                robot,
             ),
             _remappings(node, args),
         )
