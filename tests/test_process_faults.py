@@ -373,7 +373,13 @@ def test_a_killed_stage_is_restarted_and_the_robot_holds_meanwhile(
         killed = graph.kill(victim)
         graph.spin(3.0)  # (the stages downstream flush their lookahead buffers after 0.5 s idle)
         restarted = graph.restart(victim)
-        graph.spin_until(lambda: not replay.running(), STARTUP_S, 'the replay to end')
+        # The replay exits once every reader acknowledged its frames (deliver_all). The killed
+        # stage's trial/events reader should be unmatched after the 10 s DDS lease, but in 2
+        # of about 12 fresh-clone CI runs it was not within 50 s (cause not found; the replay
+        # had sent everything): wait as long as the replay itself waits, not less.
+        graph.spin_until(
+            lambda: not replay.running(), ros_io.DELIVER_TIMEOUT_S + 10.0, 'the replay to end'
+        )
         graph.spin(3.0)
     assert set(graph.codes.values()) == {0}, {n.name: n.log_tail() for n in nodes}
     commands, states = graph.received[COMMANDS], graph.received['db/joint_states']
