@@ -1,5 +1,5 @@
 """How well could any limiter do? The error matrix with every robot trial replaced by the best
-trajectory the robot's limits allow.
+trajectory the robot's limits allow (``--robot``: the DB by default).
 
 For each trial (a set of takes of the same motion, offline: retargeting with the shipped
 defaults, no ROS), each of the eight assessed joints gets
@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from humanoid_description.files import DEFAULT_ROBOT, robot_files, robot_names
 from limit_filters.limits import load_robot_limits
 from puppet_bringup.report import (
     Align,
@@ -44,9 +45,13 @@ def trial_files(patterns: Sequence[str]) -> list[str]:
 
 
 def feasible_bound(
-    patterns: Sequence[str], speeds: Sequence[float] = (), align: Align = 'common'
+    patterns: Sequence[str],
+    speeds: Sequence[float] = (),
+    align: Align = 'common',
+    robot_name: str = DEFAULT_ROBOT,
 ) -> dict[str, Any]:
-    """The bound's numbers for the trials of ``patterns`` (one motion set).
+    """The bound's numbers for the trials of ``patterns`` (one motion set) on the robot
+    named ``robot_name``.
 
     Returns a JSON-ready dict: ``labels``, ``performers``, ``joints``, ``align``, and per case
     — ``commands`` (the pipeline's offline commands), ``best`` (best feasible at the robot's
@@ -54,11 +59,11 @@ def feasible_bound(
     rad², rows human, columns robot), ``rows``, ``diagonal_smallest_rows``,
     ``same_performer_nearest_rows``, ``rows_with_other_take`` and ``mean_diagonal``.
     """
-    trials = [limited_trial(f) for f in trial_files(patterns)]
+    trials = [limited_trial(f, robot_name=robot_name) for f in trial_files(patterns)]
     labels = [t.source.stem for t in trials]
     performers = [performer_of(label) for label in labels]
-    robot = load_robot_limits()
-    joints = assessment_joints()
+    robot = load_robot_limits(*robot_files(robot_name))
+    joints = assessment_joints(robot_name)
 
     def columns(trial: LimitedTrial) -> list[int]:
         return [trial.names.index(j) for j in joints]
@@ -98,6 +103,7 @@ def feasible_bound(
         return robots
 
     result: dict[str, Any] = {
+        'robot': robot_name,
         'labels': labels,
         'performers': performers,
         'joints': list(joints),
@@ -124,10 +130,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('trials', nargs='+', help='motion files or globs (AMC/BVH/C3D)')
     parser.add_argument('--speed', type=float, nargs='*', default=[2.0, 3.0])
     parser.add_argument('--align', choices=('common', 'dtw'), default='common')
+    parser.add_argument('--robot', choices=robot_names(), default=DEFAULT_ROBOT)
     args = parser.parse_args(argv)
-    bound = feasible_bound(args.trials, args.speed, args.align)
+    bound = feasible_bound(args.trials, args.speed, args.align, args.robot)
     print(
-        f'{len(bound["labels"])} trials, align {args.align}, joints {", ".join(bound["joints"])}'
+        f'{args.robot}: {len(bound["labels"])} trials, align {args.align}, joints '
+        f'{", ".join(bound["joints"])}'
     )
     print(f'pipeline commands (offline limits):   {counts_text(bound["commands"])}')
     print(f'best feasible at the robot limits:    {counts_text(bound["best"])}')

@@ -2,9 +2,9 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 1251054229
+    nanoseconds: 1626429911
   starting_time:
-    nanoseconds_since_epoch: 1797843628587127415
+    nanoseconds_since_epoch: 1797879285941728041
   message_count: 556
   topics_with_message_count:
     - topic_metadata:
@@ -212,9 +212,9 @@ rosbag2_bagfile_information:
   files:
     - path: HDM_bd_rotateArmsBothBackward1Reps_001_120_iter1_0.mcap
       starting_time:
-        nanoseconds_since_epoch: 1797843628587127415
+        nanoseconds_since_epoch: 1797879285941728041
       duration:
-        nanoseconds: 1251054229
+        nanoseconds: 1626429911
       message_count: 556
   custom_data: ~
   ros_distro: jazzy

@@ -36,6 +36,17 @@ clamp changes nothing but rounding. With ``a = inf`` every added clip is the ide
 output is the paper's, bit for bit; where the passes' acceleration stays below ``a`` and they
 keep off the limits, the output is the paper's as well.
 
+**At rest before the first frame.** The robot holds still before a trial starts, so the
+command's first step is an acceleration from rest too. The forward pass starts at rest; the
+backward pass would reach the first frame at the performer's speed, and the average's first
+step would be up to half the speed limit in one frame (7 rad/s from rest on the G1's arm
+circles, a torque its shoulders do not have). With a finite ``a`` the backward pass's step out
+of frame ``f`` (towards ``f − 1``) is therefore also capped at ``a · f``, which braking at
+``a`` still stops from by the first frame (the cap shrinks by ``a`` per frame, so it always
+meets the other bounds). Both passes' first steps are then within ``a`` of rest, and so is
+their average's. The trial's end is not treated so: the forward pass cannot know it when
+streaming, and the robot holds the last command.
+
 **Rate.** ``k_s`` is quoted at the paper's 120 Hz; at another rate the gains come from
 :func:`~limit_filters.limits.filter_gains` (the same poles in seconds).
 
@@ -128,7 +139,7 @@ def pass_step(
 
 @numba.njit(
     'float64[:, :](float64[:, :], float64[:], float64[:], float64[:], float64[:], float64[:], '
-    'float64[:])',
+    'float64[:], float64[:])',
     cache=True,
     nogil=True,
 )
@@ -140,6 +151,7 @@ def tracking_pass(
     a_max: FloatArray,
     lo: FloatArray,
     hi: FloatArray,
+    rest_beyond: FloatArray,
 ) -> FloatArray:
     """One pass of the velocity- and acceleration-bounded, critically damped tracker.
 
@@ -155,6 +167,10 @@ def tracking_pass(
             ``lo``/``hi`` are not looked at: the paper's pass).
         lo: ``(K,)`` lower position limits [rad] a pass with a finite ``a_max`` brakes for.
         hi: ``(K,)`` upper position limits [rad].
+        rest_beyond: ``(K,)`` how many frames beyond the last row the pass must be at rest
+            [frames] (inf: nowhere): with a finite ``a_max`` the step out of row ``i`` is
+            capped at ``a_max · (M − 1 − i + rest_beyond)``, what braking at ``a_max`` still
+            stops from by then (the backward pass: at rest before the trial's first frame).
 
     Returns:
         ``(M, K)`` tracked positions θ_F [rad]; row 0 is ``x[0]``.
@@ -168,9 +184,10 @@ def tracking_pass(
     for i in range(frames - 1):
         for j in range(width):
             theta_dot = x[i, j] - x[i - 1, j] if i > 0 else 0.0
+            speed = min(v_max[j], a_max[j] * (frames - 1 - i + rest_beyond[j]))
             velocity[j] = pass_step(
                 theta_dot, x[i, j], out[i, j], velocity[j], stiffness[j], damping[j],
-                v_max[j], a_max[j], lo[j], hi[j],
+                speed, a_max[j], lo[j], hi[j],
             )  # fmt: skip
             out[i + 1, j] = out[i, j] + velocity[j]
     return out
@@ -293,8 +310,9 @@ def limit_velocity(
     amax = per_frame_acceleration(max_acceleration, rate_hz, joints)
     stiffness, damping = filter_gains(check_stiffness(k_s, joints), rate_hz, k_s_rate_hz)
     both = np.concatenate((theta, theta[::-1]), axis=1)
+    rest_beyond = np.concatenate((np.full(joints, np.inf), np.zeros(joints)))
     passes = tracking_pass(
-        both, *(np.tile(v, 2) for v in (stiffness, damping, vmax, amax, lo, hi))
+        both, *(np.tile(v, 2) for v in (stiffness, damping, vmax, amax, lo, hi)), rest_beyond
     )
     forward, backward = passes[:, :joints], passes[::-1, joints:]
     average = 0.5 * (forward + backward)

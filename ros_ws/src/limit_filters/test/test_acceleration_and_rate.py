@@ -31,7 +31,7 @@ def test_the_paper_s_output_where_the_acceleration_limit_does_not_bind(
 
     inf = np.full(2 * joints, np.inf)
     k = np.full(2 * joints, 0.2)
-    passes = tracking_pass(both, k, 2.0 * np.sqrt(k), np.tile(vmax / RATE, 2), inf, -inf, inf)
+    passes = tracking_pass(both, k, 2.0 * np.sqrt(k), np.tile(vmax / RATE, 2), inf, -inf, inf, inf)
     steps = np.diff(np.concatenate((np.zeros((1, 2 * joints)), np.diff(passes, axis=0))), axis=0)
     peak = np.abs(steps).max(axis=0)
     amax = 1.01 * np.maximum(peak[:joints], peak[joints:]) * RATE**2 + 1e-9
@@ -50,15 +50,17 @@ def test_the_output_keeps_position_velocity_and_acceleration_limits(
     theta, _ = scale_joint_limits(random_trajectory(seed, frames, lo, hi), lo, hi)
     out, report = limit_velocity(theta, lo, hi, vmax, RATE, 0.2, amax)
     assert np.all(out >= lo) and np.all(out <= hi)
-    # (the backward pass ends, and the forward pass ends, moving: the bound is between frames)
-    steps = np.diff(out, axis=0)
+    # the robot holds the first frame before the trial (the forward pass ends moving: the
+    # robot holds the last command after it, not bounded here)
+    steps = np.diff(np.vstack((out[:1], out)), axis=0)
     assert np.all(np.abs(steps) <= vmax / RATE + 1e-12)
     assert np.all(np.abs(np.diff(steps, axis=0)) <= amax / RATE**2 * (1 + 1e-9) + 1e-15)
     assert report.clamp_excess.max(initial=0.0) < 1e-12  # the passes brake for the limits
 
 
 def test_streamed_commands_stay_within_the_db_acceleration_limits(arm_trials, robot) -> None:
-    """Before: the streamed arm commands peaked at 622 rad/s² (the elbow's limit is 290)."""
+    """Before: the streamed arm commands peaked at 622 rad/s² (the elbow's limit is 290);
+    then, counting the start from rest, at the speed limit in one frame."""
     worst = 0.0
     for _, names, _, q in arm_trials[::4]:
         limits = robot.limits.select(names)
@@ -66,7 +68,7 @@ def test_streamed_commands_stay_within_the_db_acceleration_limits(arm_trials, ro
         options = VelocityOptions(k_s={n: robot.k_s[n] for n in names}, lookahead_s=0.25)
         stream = StreamingVelocityLimiter(limits, options)
         out = [f.q for i, row in enumerate(position) for f in stream.push(i + 1, row)]
-        out = np.array(out + [f.q for f in stream.flush()])
+        out = np.array(out[:1] + out + [f.q for f in stream.flush()])  # at rest before it
         accel = np.abs(np.diff(out, 2, axis=0)) * RATE**2
         worst = max(worst, float((accel / limits.acceleration).max()))
         assert np.all(out >= limits.min_position) and np.all(out <= limits.max_position)

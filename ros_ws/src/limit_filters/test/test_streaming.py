@@ -365,10 +365,10 @@ def test_without_prediction_each_frame_is_the_paper_streaming_form() -> None:
     k, damping = options.gains(limits.names)
     vmax, inf = limits.max_velocity / RATE, np.full(2, np.inf)
     lo, hi = limits.min_position.copy(), limits.max_position.copy()
-    forward = tracking_pass(q.copy(), k, damping, vmax, inf, lo, hi)
+    forward = tracking_pass(q.copy(), k, damping, vmax, inf, lo, hi, inf)
     for i in range(len(q) - lookahead):
         window = q[i : i + lookahead + 1][::-1].copy()
-        backward = tracking_pass(window, k, damping, vmax, inf, lo, hi)[-1]
+        backward = tracking_pass(window, k, damping, vmax, inf, lo, hi, inf)[-1]
         assert np.allclose(out[i], 0.5 * (forward[i] + backward), rtol=0, atol=1e-12), i
     predicted = StreamingVelocityLimiter(limits, replace(options, predict_s=0.25))
     assert predicted.options.predict_frames == lookahead  # never further than L

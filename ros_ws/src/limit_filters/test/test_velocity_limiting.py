@@ -64,7 +64,7 @@ def test_matches_the_spec_equations(seed: int, frames: int, joints: int) -> None
 def test_tracking_pass_starts_at_rest_and_lags_one_frame() -> None:
     x = np.array([0.0, 0.0, 1.0, 1.0, 1.0])[:, None]
     inf = np.array([np.inf])
-    out = tracking_pass(x, np.array([0.2]), 2.0 * np.sqrt([0.2]), inf, inf, -inf, inf)
+    out = tracking_pass(x, np.array([0.2]), 2.0 * np.sqrt([0.2]), inf, inf, -inf, inf, inf)
     assert out[0, 0] == 0.0 and out[1, 0] == 0.0 and out[2, 0] == 0.0  # θ_F,i+1 sees θ_i
     assert out[3, 0] > 0.0
 

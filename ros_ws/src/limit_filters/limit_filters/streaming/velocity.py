@@ -14,12 +14,13 @@ come from different backward passes and their step can exceed the speed limit. *
 every emitted frame is rate-limited against the previous emitted frame (``y_i ∈ [y_{i−1} − v,
 y_{i−1} + v]``, ``v = max_velocity / f``) and, with an acceleration limit, against its step
 (``y_i − y_{i−1} ∈ [s − a, s + a]``, ``s = y_{i−1} − y_{i−2}``, ``a = max_acceleration / f²``;
-not for the second frame after a fresh start, whose predecessor's step is unknown, as offline)
-and the braking bound of the passes (it can still stop inside the position limits), then
-clipped to the position limits (which keeps both: the window always meets them). The rule's
-activations (corrections > 1e-12 rad) are counted per joint. The reference survives
-:meth:`flush`, so the output stays within the speed limit across trials; :meth:`reset` forgets
-it; :meth:`StreamingVelocityLimiter.continue_from` hands it to a new limiter.
+after a fresh start ``s = 0``: the robot at rest before the first frame, as offline, where
+every backward pass brakes to rest by the trial's first frame) and the braking bound of the
+passes (it can still stop inside the position limits), then clipped to the position limits
+(which keeps both: the window always meets them). The rule's activations (corrections > 1e-12
+rad) are counted per joint. The reference survives :meth:`flush`, so the output stays within
+the speed limit across trials; :meth:`reset` forgets it;
+:meth:`StreamingVelocityLimiter.continue_from` hands it to a new limiter.
 """
 
 from __future__ import annotations
@@ -149,11 +150,8 @@ class StreamingVelocityLimiter(_StreamBase):
         self._theta = _Buffer(joints)
         self._forward = _Buffer(joints)
         self._last_out: FloatArray | None = None
-        # the last emitted step [rad/frame]; None after a first frame (its step is unknown,
-        # as offline at a trial start: the acceleration bound holds from the next step on)
-        self._last_step: FloatArray | None = None
-        self._no_limit = np.full(joints, np.inf)
-        self._at_rest = np.zeros(joints)
+        # the last emitted step [rad/frame]; zero after a first frame (at rest before it)
+        self._last_step = np.zeros(joints)
         self.rate_limited = np.zeros(joints, dtype=np.int64)
         self.clamped = np.zeros(joints, dtype=np.int64)
         self._start_trial()
@@ -173,7 +171,7 @@ class StreamingVelocityLimiter(_StreamBase):
         """Drop the buffer and forget the last emitted frame (the next push starts afresh)."""
         self._start_trial()
         self._last_out = None
-        self._last_step = None
+        self._last_step = np.zeros(self.limits.size)
 
     @property
     def last_output(self) -> FloatArray | None:
@@ -228,7 +226,7 @@ class StreamingVelocityLimiter(_StreamBase):
         self._forward.append(self._position)
         if len(self._theta) <= self.lookahead:
             return []
-        backward = self._backward(self._extended(self._theta.view()))[-1]
+        backward = self._backward(self._extended(self._theta.view()), self._emitted)[-1]
         frame = self._emit(self._forward.view()[0], backward)
         self._theta.pop_front()
         self._forward.pop_front()
@@ -244,7 +242,7 @@ class StreamingVelocityLimiter(_StreamBase):
         """
         out: list[StreamFrame] = []
         if len(self._theta):
-            backward = self._backward(self._theta.view())[::-1]
+            backward = self._backward(self._theta.view(), self._emitted)[::-1]
             for forward, back in zip(self._forward.view(), backward, strict=True):
                 out.append(self._emit(forward, back))
         self._start_trial()
@@ -260,10 +258,12 @@ class StreamingVelocityLimiter(_StreamBase):
         ahead = held[-1] + steps * (held[-1] - held[-2])
         return np.vstack((held, np.clip(ahead, self._lo, self._hi)))
 
-    def _backward(self, held: FloatArray) -> FloatArray:
-        """The backward pass over ``held`` (oldest first), in reversed time."""
+    def _backward(self, held: FloatArray, oldest: int) -> FloatArray:
+        """The backward pass over ``held`` (oldest first, the trial's frame ``oldest``), in
+        reversed time, at rest by the trial's first frame."""
+        rest = np.full(self.limits.size, float(oldest))
         return tracking_pass(
-            held[::-1], self._k, self._damping, self._vmax, self._amax, self._lo, self._hi
+            held[::-1], self._k, self._damping, self._vmax, self._amax, self._lo, self._hi, rest
         )
 
     def _emit(self, forward: FloatArray, backward: FloatArray) -> StreamFrame:
@@ -272,13 +272,10 @@ class StreamingVelocityLimiter(_StreamBase):
             final = np.clip(value, self._lo, self._hi)
             self.clamped += final != value
             qd = np.zeros_like(final)
-            self._last_step = None
+            self._last_step = np.zeros_like(final)
         else:
-            known = self._last_step is not None
             final, qd = _rate_limit(
-                forward, backward, self._last_out,
-                self._last_step if self._last_step is not None else self._at_rest,
-                self._vmax, self._amax if known else self._no_limit,
+                forward, backward, self._last_out, self._last_step, self._vmax, self._amax,
                 self._lo, self._hi, self._rate, self.rate_limited, self.clamped,
             )  # fmt: skip
             self._last_step = final - self._last_out
