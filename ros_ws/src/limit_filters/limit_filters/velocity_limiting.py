@@ -310,10 +310,12 @@ def limit_velocity(
     amax = per_frame_acceleration(max_acceleration, rate_hz, joints)
     stiffness, damping = filter_gains(check_stiffness(k_s, joints), rate_hz, k_s_rate_hz)
     both = np.concatenate((theta, theta[::-1]), axis=1)
-    rest_beyond = np.concatenate((np.full(joints, np.inf), np.zeros(joints)))
-    passes = tracking_pass(
-        both, *(np.tile(v, 2) for v in (stiffness, damping, vmax, amax, lo, hi)), rest_beyond
+    stiffness2, damping2, vmax2, amax2, lo2, hi2 = (
+        np.tile(v, 2) for v in (stiffness, damping, vmax, amax, lo, hi)
     )
+    # the backward pass (the second half) brakes to rest by the first frame
+    rest_beyond = np.concatenate((np.full(joints, np.inf), np.zeros(joints)))
+    passes = tracking_pass(both, stiffness2, damping2, vmax2, amax2, lo2, hi2, rest_beyond)
     forward, backward = passes[:, :joints], passes[::-1, joints:]
     average = 0.5 * (forward + backward)
     final = np.clip(average, lo, hi)
