@@ -16,6 +16,7 @@ ENV := source scripts/env.sh &&
 .PHONY: help setup test lint typecheck pytest demo bench stress clean
 help:
 	@echo "make demo   - set up, then run the main job on the data the project carries"
+	@echo "              (ROBOT=g1: on the Unitree G1 too, beside the DB)"
 	@echo "make test   - set up, then ruff, mypy and every test"
 	@echo "make bench  - set up, then the benchmarks (writes bench/results.json)"
 	@echo "make stress - set up, then the long fault and load tests (pytest -m stress)"
@@ -56,8 +57,10 @@ test: lint typecheck pytest
 stress: setup
 	$(ENV) python -m pytest -m stress $(PYTEST_ARGS)
 
+# ROBOT=g1: the G1 as well, beside the DB (out/demo/<robot>/, one comparison page)
+ROBOT ?= db
 demo: setup
-	$(ENV) python scripts/demo.py --out out/demo
+	$(ENV) python scripts/demo.py --out out/demo --robots db $(ROBOT)
 
 bench: setup
 	$(ENV) python bench/run.py --out bench/results.json

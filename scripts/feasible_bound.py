@@ -3,13 +3,14 @@ trajectory the robot's limits allow (``--robot``: the DB by default).
 
 For each trial (a set of takes of the same motion, offline: retargeting with the shipped
 defaults, no ROS), each of the eight assessed joints gets
-:func:`tracking_learner.assessment.best_feasible` — the trajectory inside its position limits
-and speed limit nearest to the performer's mapped motion. The error matrix of SPEC §2.5 over
-those "best robots" bounds what the real pipeline (joint-limit scaling, velocity limiting,
-tracking) can reach: if even the best robot trial of a take is not nearest its own performer,
-no choice of filters makes that row's diagonal smallest. Printed: the counts for the
-pipeline's own commands (``limits/velocity``, as limited offline), for the best feasible
-robots, and for the best feasible robots with the speed limits scaled by ``--speed``.
+:func:`tracking_learner.assessment.best_feasible` — the trajectory inside its position,
+speed and acceleration limits, from rest, nearest to the performer's mapped motion. The
+error matrix of SPEC §2.5 over those "best robots" bounds what the real pipeline (joint-limit
+scaling, velocity limiting, tracking) can reach: if even the best robot trial of a take is
+not nearest its own performer, no choice of filters makes that row's diagonal smallest.
+Printed: the counts for the pipeline's own commands (``limits/velocity``, as limited
+offline), for the best feasible robots, and for those of a robot ``--speed`` times as fast
+(speed limits × speed, acceleration limits × speed²: the same paths in 1/speed of the time).
 
     python scripts/feasible_bound.py 'data/mocap/hdm05/amc/rotateArmsBothBackward1Reps/*.amc'
 
@@ -94,6 +95,7 @@ def feasible_bound(
                             float(limits.min_position[c]),
                             float(limits.max_position[c]),
                             speed * float(limits.max_velocity[c]) / trial.rate_hz,
+                            max_accel=speed**2 * float(limits.acceleration[c]) / trial.rate_hz**2,
                         )
                         for c in columns(trial)
                     ],

@@ -127,26 +127,54 @@ def test_a_run_without_a_motion_shows_a_dash(
     assert table[2] == ['motB', '3 of 4', '–', '–', 'no bound']
 
 
+def test_two_robots_side_by_side_each_against_its_own_bound(
+    summaries: dict[str, dict[str, Any]], bounds: dict[str, dict[str, Any]]
+) -> None:
+    # the second robot: every run keeps every row, and its bound too (so its bar applies)
+    other = {'live': _summary({}), 'fidelity': _summary({})}
+    its_bounds = {m: {'labels': _labels(m), 'matrix': _block().tolist()} for m in MOTIONS}
+    comparisons = report.compare_robots(
+        {'db': summaries, 'g1': other}, {'db': bounds, 'g1': its_bounds}
+    )
+    assert comparisons['db']['motB']['required'] is False
+    assert comparisons['g1']['motB']['required'] is True
+    assert report.robots_table(comparisons) == [
+        ['robot', 'motion', 'live', 'fidelity', 'feasible bound', 'style bar'],
+        ['db', 'motA', '3 of 4', '4 of 4', '4 of 4', 'does not hold: live'],
+        ['g1', 'motA', '4 of 4', '4 of 4', '4 of 4', 'holds'],
+        ['db', 'motB', '3 of 4', '4 of 4', '3 of 4', 'not required (bound below every row)'],
+        ['g1', 'motB', '4 of 4', '4 of 4', '4 of 4', 'holds'],
+    ]
+
+
 def test_the_comparison_page_with_and_without_the_bench_curve(
     tmp_path: Path, summaries: dict[str, dict[str, Any]], bounds: dict[str, dict[str, Any]]
 ) -> None:
     out = tmp_path / 'compare'
-    index = report.write_comparison(summaries, out, bounds, {}, {'live': '../live/index.html'})
+    runs, robot_bounds = {'db': summaries}, {'db': bounds}
+    links = {'db': {'live': '../db/live/index.html'}}
+    index = report.write_comparison(runs, out, robot_bounds, {}, links)
     page = index.read_text()
     assert 'Not drawn' in page and not (out / 'fidelity_vs_budget.png').exists()
     assert page.count('<h4>') == 6  # per motion: live, fidelity, bound
-    assert 'does not hold: live' in page and '../live/index.html' in page
+    assert 'does not hold: live' in page and '../db/live/index.html' in page
     saved = json.loads((out / 'comparison.json').read_text())
-    assert saved['motA']['holds'] == {'fidelity': True, 'live': False}
+    assert saved['db']['motA']['holds'] == {'fidelity': True, 'live': False}
 
     bench = {
         'fidelity_vs_budget': {'0': 0.2, '50': 0.1, '150': 0.05, '750': 0.02},
         'ruckig_fidelity_rms_rad': 0.15,
     }
-    page = report.write_comparison(summaries, out, bounds, bench).read_text()
+    page = report.write_comparison(runs, out, robot_bounds, bench).read_text()
     png = out / 'fidelity_vs_budget.png'
     assert png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
     assert 'Not drawn' not in page and 'fidelity_vs_budget.png' in page
     # the curve without Ruckig's point is not drawn, and a stale figure goes
-    report.write_comparison(summaries, out, bounds, {'fidelity_vs_budget': {'0': 0.2}})
+    report.write_comparison(runs, out, robot_bounds, {'fidelity_vs_budget': {'0': 0.2}})
     assert not png.exists()
+    # two robots: each motion's matrices robot by robot, each with its own bound
+    page = report.write_comparison(
+        {'db': summaries, 'g1': summaries}, out, robot_bounds
+    ).read_text()
+    assert page.count('<h4>') == 6 + 4  # g1 has no bound
+    assert page.count('<h3>g1</h3>') == 2

@@ -72,3 +72,52 @@ def test_bad_input_is_refused(
 ) -> None:
     with pytest.raises(LearningError, match='best_feasible'):
         best_feasible(np.array(target), lower, upper, step)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.lists(st.floats(-8.0, 8.0), min_size=1, max_size=40),
+    st.floats(0.01, 0.3),
+    st.floats(0.001, 0.5),
+)
+def test_with_an_acceleration_limit_inside_every_limit_from_rest(
+    values: list[float], step: float, accel: float
+) -> None:
+    target = np.array(values)
+    r = best_feasible(target, -1.0, 1.5, step, max_accel=accel)
+    assert r.shape == target.shape
+    assert np.all(r >= -1.0 - 1e-12) and np.all(r <= 1.5 + 1e-12)
+    steps = np.diff(np.concatenate((r[:1], r)))  # at rest before the first frame
+    assert np.all(np.abs(steps) <= step * (1 + 1e-9))
+    assert np.all(np.abs(np.diff(steps)) <= accel * (1 + 1e-9))
+
+
+def test_with_an_acceleration_limit_optimal_against_every_lattice_trajectory(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Brute force over every (position, step) path of the lattice: speed limit 2 grid units
+    per frame, acceleration 1 unit per frame², 6 positions, 5 frames, from rest."""
+    from tracking_learner import assessment
+
+    monkeypatch.setattr(assessment, 'SPEED_LEVELS', 2)  # h = 0.2 / 2 (20 is too fine here)
+    rng = np.random.default_rng(5)
+    lower, upper, h = 0.0, 0.5, 0.1
+    for _ in range(5):
+        target = rng.uniform(-4, 4, size=5)
+        best = min(
+            cost(target, h * np.array(p))
+            for p in itertools.product(range(6), repeat=5)
+            if all(abs(s) <= 2 for s in np.diff(p))
+            and all(abs(c) <= 1 for c in np.diff(np.concatenate(([0], np.diff(p)))))
+        )
+        r = best_feasible(target, lower, upper, 2 * h, max_accel=h)
+        assert cost(target, r) == pytest.approx(best)
+
+
+def test_the_acceleration_limit_costs_what_it_forbids() -> None:
+    # a step from 0 to 1 rad: at 0.1 rad/frame and no acceleration limit the best path ramps
+    # in 10 frames; speeding up and braking at 0.01 rad/frame² takes 20
+    target = np.concatenate((np.zeros(20), np.ones(40)))
+    fast = cost(target, best_feasible(target, -0.5, 1.5, 0.1))
+    slow = cost(target, best_feasible(target, -0.5, 1.5, 0.1, max_accel=0.01))
+    assert slow > 1.1 * fast

@@ -102,11 +102,13 @@ if TYPE_CHECKING:
     from .compare import _block as _block
     from .compare import _matrix_html as _matrix_html
     from .compare import _run_order as _run_order
+    from .compare import compare_robots as compare_robots
     from .compare import compare_runs as compare_runs
     from .compare import comparison_table as comparison_table
     from .compare import matrix_table as matrix_table
     from .compare import motion_block as motion_block
     from .compare import plot_fidelity_vs_budget as plot_fidelity_vs_budget
+    from .compare import robots_table as robots_table
     from .compare import write_comparison as write_comparison
     from .figures import _limits as _limits
     from .figures import _safe_name as _safe_name
@@ -156,6 +158,8 @@ _LAZY = {
     'motion_block': 'compare',
     '_block': 'compare',
     'compare_runs': 'compare',
+    'compare_robots': 'compare',
+    'robots_table': 'compare',
     'comparison_table': 'compare',
     '_run_order': 'compare',
     'plot_fidelity_vs_budget': 'compare',

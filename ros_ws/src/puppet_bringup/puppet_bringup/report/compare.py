@@ -1,5 +1,6 @@
-"""Comparing runs (the demo's live and fidelity profiles) against the feasible bound: the
-per-motion blocks, the comparison table, the fidelity-vs-budget figure and the comparison page.
+"""Comparing runs (the demo's live and fidelity profiles, on one robot or several) against
+each robot's feasible bound: the per-motion blocks, the comparison table, the
+fidelity-vs-budget figure and the comparison page.
 """
 
 from __future__ import annotations
@@ -105,10 +106,38 @@ def compare_runs(
     return result
 
 
-def comparison_table(comparison: Mapping[str, Mapping[str, Any]]) -> list[list[str]]:
+def compare_robots(
+    runs: Mapping[str, Mapping[str, Mapping[str, Any]]],
+    bounds: Mapping[str, Mapping[str, Mapping[str, Any]]],
+) -> dict[str, dict[str, dict[str, Any]]]:
+    """:func:`compare_runs` per robot: ``runs`` robot → run name → summary, ``bounds`` robot →
+    motion → that robot's feasible bound; returns robot → motion → the comparison."""
+    return {robot: compare_runs(summaries, bounds.get(robot)) for robot, summaries in runs.items()}
+
+
+def robots_table(comparisons: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> list[list[str]]:
+    """:func:`comparison_table` of every robot (:func:`compare_robots`) under one header, a
+    robot column first: the robots side by side, motion by motion."""
+    names = sorted(
+        {n for comparison in comparisons.values() for c in comparison.values() for n in c['runs']},
+        key=_run_order,
+    )
+    rows = [['robot', *comparison_table({}, names)[0]]]
+    for motion in sorted({m for comparison in comparisons.values() for m in comparison}):
+        for robot, comparison in comparisons.items():
+            if motion in comparison:
+                rows.append([robot, *comparison_table({motion: comparison[motion]}, names)[1]])
+    return rows
+
+
+def comparison_table(
+    comparison: Mapping[str, Mapping[str, Any]], names: Sequence[str] | None = None
+) -> list[list[str]]:
     """The side-by-side counts as rows of text: a header, then per motion its run names'
-    'diagonal smallest' counts ('N of M'), the bound's, and whether the style bar holds."""
-    names = sorted({n for c in comparison.values() for n in c['runs']}, key=_run_order)
+    'diagonal smallest' counts ('N of M'), the bound's, and whether the style bar holds
+    (``names``: the run columns; default every run's, live first)."""
+    if names is None:
+        names = sorted({n for c in comparison.values() for n in c['runs']}, key=_run_order)
     rows = [['motion', *names, 'feasible bound', 'style bar']]
     for motion, c in comparison.items():
         cells = [motion or 'other']
@@ -209,62 +238,75 @@ def _matrix_html(title: str, block: Mapping[str, Any]) -> str:
 
 
 def write_comparison(
-    summaries: Mapping[str, Mapping[str, Any]],
+    runs: Mapping[str, Mapping[str, Mapping[str, Any]]],
     out: str | os.PathLike[str],
-    bounds: Mapping[str, Mapping[str, Any]] | None = None,
+    bounds: Mapping[str, Mapping[str, Mapping[str, Any]]] | None = None,
     bench: Mapping[str, Any] | None = None,
-    links: Mapping[str, str] | None = None,
+    links: Mapping[str, Mapping[str, str]] | None = None,
 ) -> Path:
-    """A comparison page ``OUT/index.html`` (and ``comparison.json``): per motion the runs'
-    style matrices side by side with the feasible bound's (:func:`compare_runs`), and the
-    fidelity-vs-budget curve of ``bench`` (:func:`plot_fidelity_vs_budget`) if it has one.
+    """A comparison page ``OUT/index.html`` (and ``comparison.json``): per motion, robot by
+    robot, the runs' style matrices side by side with that robot's feasible bound
+    (:func:`compare_robots`), and the fidelity-vs-budget curve of ``bench``
+    (:func:`plot_fidelity_vs_budget`) if it has one.
 
     Args:
-        summaries: run name → its report's summary.
+        runs: robot → run name → its report's summary.
         out: the folder to write.
-        bounds: motion → the feasible bound (see :func:`compare_runs`).
+        bounds: robot → motion → the robot's feasible bound (see :func:`compare_runs`).
         bench: the contents of ``bench/results.json``, or None.
-        links: run name → a link to its report (relative to ``out``).
+        links: robot → run name → a link to its report (relative to ``out``).
     """
     esc = html.escape
     root = Path(out)
     root.mkdir(parents=True, exist_ok=True)
-    comparison = compare_runs(summaries, bounds)
-    table = comparison_table(comparison)
-    names = table[0][1:-2]
+    comparisons = compare_robots(runs, bounds or {})
+    table = robots_table(comparisons)
+    names = table[0][2:-2]
     parts = [
         '<!DOCTYPE html>',
-        '<html lang="en"><head><meta charset="utf-8"><title>Style: profiles compared</title>',
+        '<html lang="en"><head><meta charset="utf-8"><title>Style: runs compared</title>',
         '<style>body{font-family:sans-serif;margin:2em;max-width:1800px}'
         'table{border-collapse:collapse;margin:0.5em 0}'
         'td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}'
         'th{background:#eee}td.diag{background:#e4ecf7}td.min{font-weight:bold;color:#b00}'
         '.row{display:flex;gap:2em;flex-wrap:wrap}'
         'img{max-width:100%;border:1px solid #ddd;margin:0.5em 0}</style></head><body>',
-        '<h1>Style error matrices: profiles compared</h1>',
-        '<p>Per motion set, E[a, b] in tenths of rad² (SPEC §2.5: human = IK output of trial a, '
-        'robot = executed motion of trial b, last iteration) for each run, beside the feasible '
-        "bound: every robot trial replaced by the best trajectory inside the DB's position and "
-        'speed limits (<code>scripts/feasible_bound.py</code>). The style bar: the diagonal '
-        'smallest in every row, on every run, for each set whose bound has it. Bold red: row '
-        'minimum; shaded: diagonal.</p>',
+        f'<h1>Style error matrices: {esc(", ".join(runs))}, {esc(", ".join(names))}</h1>',
+        '<p>Per motion set and robot, E[a, b] in tenths of rad² (SPEC §2.5: human = IK output '
+        'of trial a, robot = executed motion of trial b, last iteration) for each run, beside '
+        "the robot's feasible bound: every robot trial replaced by the best trajectory inside "
+        "that robot's position, speed and acceleration limits, from rest "
+        '(<code>scripts/feasible_bound.py</code>). The style bar: the diagonal smallest in every '
+        'row, on every run, for each set whose bound has it. Bold red: row minimum; shaded: '
+        'diagonal.</p>',
         '<h2>Diagonal smallest</h2><table>',
         '<tr>' + ''.join(f'<th>{esc(h)}</th>' for h in table[0]) + '</tr>',
         *('<tr>' + ''.join(f'<td>{esc(c)}</td>' for c in row) + '</tr>' for row in table[1:]),
         '</table>',
     ]
-    if links:
+    for robot, robot_links in (links or {}).items():
         parts.append(
-            '<p>Reports: '
-            + ', '.join(f'<a href="{esc(links[n])}">{esc(n)}</a>' for n in names if n in links)
+            f'<p>Reports ({esc(robot)}): '
+            + ', '.join(
+                f'<a href="{esc(robot_links[n])}">{esc(n)}</a>' for n in names if n in robot_links
+            )
             + '</p>'
         )
-    for motion, c in comparison.items():
-        parts.append(f'<h2>{esc(motion or "other")}</h2><div class="row">')
-        parts.extend(_matrix_html(name, c['runs'][name]) for name in names if name in c['runs'])
-        if c['bound'] is not None:
-            parts.append(_matrix_html('feasible bound', c['bound']))
-        parts.append('</div>')
+    for motion in sorted({m for comparison in comparisons.values() for m in comparison}):
+        parts.append(f'<h2>{esc(motion or "other")}</h2>')
+        for robot, comparison in comparisons.items():
+            c = comparison.get(motion)
+            if c is None:
+                continue
+            parts.append(f'<h3>{esc(robot)}</h3><div class="row">')
+            parts.extend(
+                _matrix_html(f'{robot} {name}', c['runs'][name])
+                for name in names
+                if name in c['runs']
+            )
+            if c['bound'] is not None:
+                parts.append(_matrix_html(f'{robot} feasible bound', c['bound']))
+            parts.append('</div>')
     parts.append('<h2>Fidelity against the latency budget</h2>')
     figure = plot_fidelity_vs_budget(bench or {}, root / 'fidelity_vs_budget.png')
     if figure is None:
@@ -281,7 +323,7 @@ def write_comparison(
         )
     parts.append('<p>Numbers in <a href="comparison.json">comparison.json</a>.</p></body></html>')
     (root / 'comparison.json').write_text(
-        json.dumps(comparison, indent=1, allow_nan=False) + '\n', encoding='utf-8'
+        json.dumps(comparisons, indent=1, allow_nan=False) + '\n', encoding='utf-8'
     )
     index = root / 'index.html'
     index.write_text('\n'.join(parts) + '\n', encoding='utf-8')
