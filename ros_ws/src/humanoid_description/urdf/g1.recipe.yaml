@@ -9,14 +9,16 @@ meshes: humanoid_description/meshes/g1
 # fixed pelvis, as the DB does).
 joints: (waist|left_shoulder|right_shoulder|left_wrist|right_wrist)_\w+_joint|(left|right)_elbow_joint
 # Rated joint speeds [rad/s]: Unitree's own URDF, unitree_ros robots/g1_description/
-# g1_29dof_rev_1_0.urdf, <limit velocity=...> (its efforts equal the MJCF's actuatorfrcrange).
+# g1_29dof_rev_1_0.urdf, <limit velocity=...>. Efforts are the MJCF's actuatorfrcrange (the
+# model simulated); Unitree's URDF agrees but for waist roll and pitch: 35 N·m there, 50 here.
 velocity:
   waist_yaw_joint: 32.0
-  waist_(roll|pitch)_joint: 37.0
+  waist_(roll|pitch)_joint: 30.0
   (left|right)_shoulder_\w+_joint: 37.0
   (left|right)_elbow_joint: 37.0
   (left|right)_wrist_roll_joint: 37.0
   (left|right)_wrist_(pitch|yaw)_joint: 22.0
 velocity_source: |
-  Unitree's g1_29dof_rev_1_0.urdf (unitree_ros, robots/g1_description): waist yaw 32;
-  waist roll and pitch 37; shoulders, elbows and wrist roll 37; wrist pitch and yaw 22.
+  Unitree's g1_29dof_rev_1_0.urdf (unitree_ros, robots/g1_description, read at commit
+  1ab5f1e2): waist yaw 32; waist roll and pitch 30; shoulders, elbows and wrist roll 37;
+  wrist pitch and yaw 22.

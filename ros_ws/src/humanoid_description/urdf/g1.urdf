@@ -8,8 +8,9 @@
   Revolute: the joints the recipe names (`joints`); every other joint of the MJCF is
   fixed at its zero (the root link is fixed: MuJoCo and Pinocchio make it the world).
   Velocity limits (not in the MJCF), rad/s:
-    Unitree's g1_29dof_rev_1_0.urdf (unitree_ros, robots/g1_description): waist yaw 32;
-    waist roll and pitch 37; shoulders, elbows and wrist roll 37; wrist pitch and yaw 22.
+    Unitree's g1_29dof_rev_1_0.urdf (unitree_ros, robots/g1_description, read at commit
+    1ab5f1e2): waist yaw 32; waist roll and pitch 30; shoulders, elbows and wrist roll 37;
+    wrist pitch and yaw 22.
 -->
 <robot name="unitree_g1">
   <link name="pelvis">
@@ -254,7 +255,7 @@
     <parent link="waist_yaw_link"/>
     <child link="waist_roll_link"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.52" upper="0.52" effort="50" velocity="37"/>
+    <limit lower="-0.52" upper="0.52" effort="50" velocity="30"/>
     <dynamics damping="0" friction="0.3"/>
   </joint>
   <link name="torso_link">
@@ -281,7 +282,7 @@
     <parent link="waist_roll_link"/>
     <child link="torso_link"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.52" upper="0.52" effort="50" velocity="37"/>
+    <limit lower="-0.52" upper="0.52" effort="50" velocity="30"/>
     <dynamics damping="0" friction="0.3"/>
   </joint>
   <link name="left_shoulder_pitch_link">
