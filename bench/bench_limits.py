@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from humanoid_description.files import DEFAULT_ROBOT, robot_files
 from limit_filters.joint_limit_scaling import scale_trajectory
 from limit_filters.limits import (
     LimitArrays,
@@ -60,18 +61,26 @@ RATE = 120.0
 PERIOD_NS = 8_333_333
 
 
-def retargeted_trials(paths: list[Path], names: tuple[str, ...]) -> list[np.ndarray]:
-    """The retargeter's output (IK angles, limits not applied) of each trial, columns in the
-    order of ``names`` [rad]; every trial must be at :data:`RATE`."""
+def retargeted_trials(
+    paths: list[Path], names: tuple[str, ...], robot_name: str = DEFAULT_ROBOT
+) -> list[np.ndarray]:
+    """The retargeter's output (IK angles, limits not applied) on ``robot_name`` of each
+    trial, columns in the order of ``names`` [rad]; every trial must be at :data:`RATE`."""
     from mocap_bridge.readers import read_motion
+    from retarget_core.config import robot_map_path
     from retarget_core.retarget import retarget_motion
+    from retarget_core.robot import RobotKinematics
+    from retarget_core.robot_map import load_robot_map
 
+    kinematics = RobotKinematics(
+        load_robot_map(robot_map_path(robot_name)), robot_files(robot_name)[0]
+    )
     out: list[np.ndarray] = []
     for path in paths:
         motion = read_motion(path)
         if abs(motion.rate_hz - RATE) > 1e-9:
             raise ValueError(f'{path}: {motion.rate_hz} Hz, the benchmark assumes {RATE} Hz')
-        result = retarget_motion(motion)
+        result = retarget_motion(motion, robot=kinematics)
         out.append(np.ascontiguousarray(reorder(result.q, result.names, names)))
     return out
 
@@ -163,6 +172,19 @@ def decay_per_frame(table: dict[str, float], start: int = 10) -> float:
     points = [(int(k), v) for k, v in table.items() if int(k) >= start and v > 0]
     lookahead, value = np.array(points, dtype=float).T
     return float(np.polyfit(lookahead, np.log(value), 1)[0])
+
+
+def bench_costs(robot_name: str, repeats: int = 5) -> dict[str, float]:
+    """``limits_batch_fps`` and ``limits_stream_ms_p99`` on the robot named ``robot_name``
+    (every joint of it)."""
+    robot = load_robot_limits(*robot_files(robot_name))
+    velocity = VelocityOptions(k_s=dict(robot.k_s), rate_hz=RATE)
+    full = retargeted_trials(hdm05_trials(), robot.limits.names, robot_name)
+    scaler_ms, velocity_ms = stream_cost_ms(full, robot.limits, velocity)
+    return {
+        'limits_batch_fps': round(batch_fps(full, robot.limits, velocity, repeats), 1),
+        'limits_stream_ms_p99': round(float(np.percentile(scaler_ms + velocity_ms, 99)), 4),
+    }
 
 
 def bench_limits(details: bool = False, repeats: int = 5) -> dict[str, object]:

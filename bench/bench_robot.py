@@ -17,17 +17,18 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def bench_robot(repeats: int = 5) -> dict[str, float]:
+def bench_robot(repeats: int = 5, robot: str = 'db') -> dict[str, float]:
     import numpy as np
 
     from db_sim_robot.simulation import DBSimulation
-    from puppet_bringup.offline import execute, learn
+    from humanoid_description.files import robot_files
+    from humanoid_description.robot_yaml import robot_config
+    from puppet_bringup.offline import execute, learn, shipped_options
     from puppet_bringup.trial_pipeline import limited_trial
-    from tracking_learner.learning_params import learning_options
 
     amc = sorted((ROOT / 'data/mocap/hdm05/amc').rglob('*.amc'))
-    trials = [limited_trial(path) for path in amc[::4]]
-    sim = DBSimulation(trials[0].names)
+    trials = [limited_trial(path, robot_name=robot) for path in amc[::4]]
+    sim = DBSimulation(trials[0].names, robot_files(robot)[0], robot_config(robot))
     factors = []
     for _ in range(repeats):
         simulated = 0.0
@@ -36,7 +37,7 @@ def bench_robot(repeats: int = 5) -> dict[str, float]:
             execute(sim, trial, np.zeros_like(trial.q_desired))
             simulated += sim.time
         factors.append(simulated / (time.perf_counter() - start))
-    options = learning_options()
+    options = shipped_options(robot)
     per_iteration = []
     for trial in trials:
         start = time.perf_counter()

@@ -20,6 +20,10 @@ Figures:
     fidelity_vs_budget, live_fidelity_rms_rad, ruckig_fidelity_rms_rad,
         live_vs_ruckig_rms_ratio, command_accel_ratio_max, live_latency_ms_p50/_p99:
         bench/bench_live.py (the latency budget's trade-off, Ruckig as the peer).
+    <robot>_retarget_batch_fps, <robot>_retarget_stream_ms_p99, <robot>_limits_batch_fps,
+        <robot>_limits_stream_ms_p99, <robot>_sim_realtime_factor,
+        <robot>_learn_s_per_trial_iteration: the same per-frame costs on every other shipped
+        robot (``robots``; the G1: ``g1_...``), every joint of it.
     replay_timing_error_ms_p50, replay_timing_error_ms_p99: |arrival − schedule| of the
         ``replay`` node's frames at 1× (the schedule is the frame's stamp), seen by a
         subscriber in another process (so DDS transport is included), over the 10 HDM05
@@ -42,7 +46,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / 'data' / 'mocap'
 SHARED = ROOT.parent / 'shared' / 'mocap'
-BENCHES = ('readers', 'limits', 'retarget', 'robot', 'replay', 'graph', 'load', 'live')
+BENCHES = ('readers', 'limits', 'retarget', 'robot', 'robots', 'replay', 'graph', 'load', 'live')
 
 
 def machine() -> str:
@@ -123,6 +127,28 @@ def replay_timing(files: list[Path], repeats: int = 5) -> tuple[float, float]:
     return statistics.median(p50s), statistics.median(p99s)
 
 
+def other_robots() -> dict[str, object]:
+    """The retarget, limits and robot figures of every shipped robot but the DB, each
+    figure's name prefixed with the robot's."""
+    from bench_limits import bench_costs
+    from bench_robot import bench_robot
+
+    from humanoid_description.files import DEFAULT_ROBOT, robot_names
+    from retarget_core.bench_retarget import bench_retarget
+
+    figures: dict[str, object] = {}
+    for robot in robot_names():
+        if robot == DEFAULT_ROBOT:
+            continue
+        measured = {
+            **{k: round(v, 4) for k, v in bench_retarget(robot_name=robot).items()},
+            **bench_costs(robot),
+            **bench_robot(robot=robot),
+        }
+        figures.update({f'{robot}_{k}': v for k, v in measured.items()})
+    return figures
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--out', type=Path, default=ROOT / 'bench' / 'results.json')
@@ -163,6 +189,8 @@ def main() -> int:
         from bench_robot import bench_robot
 
         results.update(bench_robot())
+    if 'robots' in only:
+        results.update(other_robots())
     if 'replay' in only:
         with domain_id() as domain:
             os.environ['ROS_DOMAIN_ID'] = str(domain)

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .config import DEFAULT_ROBOT
 from .poses import SegmentPoses
 from .retarget import Retargeter
 from .streaming import StreamingRetargeter
@@ -39,15 +40,16 @@ def default_files() -> list[Path]:
     return sorted((_project_root() / 'data' / 'mocap' / 'hdm05' / 'amc').glob('*/*.amc'))
 
 
-def _trials(files: Sequence[Path]) -> list[tuple[Retargeter, SegmentPoses]]:
+def _trials(files: Sequence[Path], robot_name: str) -> list[tuple[Retargeter, SegmentPoses]]:
+    from humanoid_description.files import robot_files
     from mocap_bridge.readers import read_motion
 
-    from .config import choose_skeleton_map
+    from .config import choose_skeleton_map, robot_map_path
     from .poses import human_body_from_skeleton, segment_poses_from_motion
     from .robot import RobotKinematics
     from .robot_map import load_robot_map
 
-    robot = RobotKinematics(load_robot_map())
+    robot = RobotKinematics(load_robot_map(robot_map_path(robot_name)), robot_files(robot_name)[0])
     out = []
     for path in files:
         motion = read_motion(path)
@@ -81,7 +83,10 @@ def _push_times(trials: list[tuple[Retargeter, SegmentPoses]], lookahead: int) -
 
 
 def bench_retarget(
-    files: Sequence[Path] | None = None, repeats: int = 5, lookahead: int = LOOKAHEAD
+    files: Sequence[Path] | None = None,
+    repeats: int = 5,
+    lookahead: int = LOOKAHEAD,
+    robot_name: str = DEFAULT_ROBOT,
 ) -> dict[str, float]:
     """Batch frames/s and the streaming per-frame cost p99.
 
@@ -89,11 +94,12 @@ def bench_retarget(
         files: Motion files (default :func:`default_files`).
         repeats: Repeats; the figures are medians over them.
         lookahead: The streaming lookahead [frames].
+        robot_name: The robot retargeted to.
 
     Returns:
         ``{'retarget_batch_fps': …, 'retarget_stream_ms_p99': …}``.
     """
-    trials = _trials(files if files is not None else default_files())
+    trials = _trials(files if files is not None else default_files(), robot_name)
     _batch_fps(trials)  # warm-up
     fps = statistics.median(_batch_fps(trials) for _ in range(repeats))
     p99 = statistics.median(
@@ -115,7 +121,7 @@ def bench_details(
         is the tracks' bookkeeping; ``human_fk_ms_p50`` (the node's Pinocchio forward kinematics
         of the performer URDF for the segments the map needs).
     """
-    trials = _trials(files if files is not None else default_files())
+    trials = _trials(files if files is not None else default_files(), DEFAULT_ROBOT)
     frames = sum(p.frames for _, p in trials)
     raw_t, solve_t = [], []
     for _ in range(repeats):
