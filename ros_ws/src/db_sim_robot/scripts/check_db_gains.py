@@ -1,14 +1,18 @@
 #!/usr/bin/env python3
-"""Design and check the DB servo gains against the URDF's inertias and the actuator lag.
+"""Design and check a robot's servo gains against its inertias and its actuator lag.
 
-For every joint: the effective inertia I = M_ii and the gravity stiffness k_g = ∂g_i/∂q_i at
-the design pose (the robot YAML's ``design_pose_deg``) and their range over random configurations
-within the limits; the URDF damping; the YAML's lag. ``--design`` searches the stiffest
-(kp, kv) whose closed loop (``gains.servo_poles``) has every pole's damping ratio >= 0.6 at the
-typical pose and >= 0.3 at every sampled configuration; without it the script checks the
-YAML's gains and prints, per joint, the lag-free ω_n and ζ and the poles with the lag.
+For every joint: the effective inertia I = M_ii (rotor inertia included) and the gravity
+stiffness k_g = ∂g_i/∂q_i at the design pose (the robot YAML's ``design_pose_deg``) and their
+range over random configurations within the limits; the URDF damping; the YAML's lag.
+``--design`` searches the stiffest (kp, kv) whose closed loop (``gains.servo_poles``) has every
+pole's damping ratio >= 0.6 at the typical pose and >= 0.3 at every sampled configuration (the
+DB's rule); ``--design-w W`` keeps the ratio kv = 1.5 I w, kp = I w² and takes the largest
+w <= W meeting the same bounds (the G1's and Apollo's rule: a servo stiffer than about 30 rad/s
+follows the 120 Hz command's frame steps, see g1_robot.yaml). Without either the script checks
+the YAML's gains and prints, per joint, the lag-free ω_n and ζ and the poles with the lag.
 
-    .venv/bin/python ros_ws/src/db_sim_robot/scripts/check_db_gains.py [--design]
+    .venv/bin/python ros_ws/src/db_sim_robot/scripts/check_db_gains.py [--robot NAME]
+        [--design | --design-w W]
 """
 
 from __future__ import annotations
@@ -25,7 +29,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / 'humanoid_description'))
 
 from db_sim_robot import gains  # noqa: E402
-from humanoid_description.files import description_path  # noqa: E402
+from humanoid_description.files import robot_files  # noqa: E402
 from humanoid_description.models import pinocchio_model  # noqa: E402
 from humanoid_description.robot_yaml import load_robot_config  # noqa: E402
 from humanoid_description.urdf import load_dynamics  # noqa: E402
@@ -77,13 +81,34 @@ def design(
     return best
 
 
+def design_w(
+    inertia: float,
+    k_g: float,
+    lag: float,
+    damping: float,
+    pairs: list[tuple[float, float]],
+    w_max: float,
+) -> tuple[float, float]:
+    """kp = I w², kv = 1.5 I w (two significant digits) at the largest w <= ``w_max`` (1 rad/s
+    steps) meeting both damping bounds."""
+    for w in np.arange(math.floor(w_max), 0.0, -1.0):
+        kp, kv = (float(f'{v:.2g}') for v in (inertia * w * w, 1.5 * inertia * w))
+        typical = gains.damping_ratio(gains.servo_poles(kp, kv, inertia, lag, damping, k_g))
+        if typical >= ZETA_TYPICAL and worst_zeta(kp, kv, lag, damping, pairs) >= ZETA_WORST:
+            return kp, kv
+    return math.nan, math.nan
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    parser.add_argument('--design', action='store_true', help='search new gains')
+    parser.add_argument('--robot', default='db', help='a shipped robot (default db)')
+    rule = parser.add_mutually_exclusive_group()
+    rule.add_argument('--design', action='store_true', help='search new gains')
+    rule.add_argument('--design-w', type=float, metavar='W', help='new gains at w <= W')
     args = parser.parse_args()
-    urdf = description_path()
-    config = load_robot_config()
-    model = pinocchio_model(urdf)
+    urdf, yaml_path = robot_files(args.robot)
+    config = load_robot_config(yaml_path, urdf)
+    model = pinocchio_model(urdf, config)
     dynamics = load_dynamics(urdf)
     lag = config.actuator_lag
     typical = gains.design_configuration(model, config)
@@ -110,6 +135,8 @@ def main() -> None:
         pairs = [(i[name], k[name]) for i, k in sampled]
         if args.design:
             kp, kv = design(inertia[name], stiffness[name], lag, d, pairs)
+        elif args.design_w:
+            kp, kv = design_w(inertia[name], stiffness[name], lag, d, pairs, args.design_w)
         else:
             kp, kv = config.gains[name].kp, config.gains[name].kv
         wn0, z0 = gains.second_order(kp, kv, inertia[name], d, stiffness[name])

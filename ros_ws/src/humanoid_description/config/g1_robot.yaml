@@ -52,6 +52,8 @@ design_pose_deg: {left_shoulder_pitch_joint: -28.6479, right_shoulder_pitch_join
 # iterations 0.57 of the first trial's at w ≈ 62, 0.17 at half of it). Shoulder pitch is the
 # soft one: with the arm raised sideways it only turns the arm about its own axis (I 0.012
 # against 0.20 at the design pose), so damping caps it lower.
+# db_sim_robot/scripts/check_db_gains.py --robot g1 --design-w 30 runs this rule (at 500
+# random poses; it gives the right shoulder pitch 97, where the left arm's 80 is mirrored here).
 # Columns: I at the design pose (range over the random poses) | w [rad/s] | worst damping.
 gains:
   waist_yaw_joint:            {kp: 430.0, kv: 22.0}  # I 0.48 (0.12-1.10)   | 30 | 0.47
