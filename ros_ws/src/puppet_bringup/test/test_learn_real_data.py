@@ -3,18 +3,19 @@ DB, with the shipped learning parameters (``config/learner.yaml``).
 
 Each trial is retargeted and limited as the graph does (``trial_pipeline``) and executed five
 times in lockstep (``offline.learn``), the first time without feedforward. Measured on the
-40 trials (rms over all 20 joints, [rad]):
+40 trials (rms over all 20 joints, [rad]; since the commands start from rest, issue 16):
 
-- without feedforward rms 0.037-0.063 (median 0.052);
-- rms[1] / rms[0] 0.189-0.389 (median 0.258), rms[2] / rms[0] 0.083-0.244 (median 0.146;
-  the worst is dg_rotateArmsBothBackward1Reps_010), rms[4] / rms[0] 0.059-0.202 (median
-  0.102);
-- after iteration 1 the error only falls: the largest rms[k + 1] / rms[k], k >= 1, is 0.978,
-  so max(rms[2:]) == rms[2] on every trial;
+- without feedforward rms 0.037-0.063 (median 0.051);
+- rms[1] / rms[0] 0.172-0.326 (median 0.228), rms[2] / rms[0] 0.080-0.173 (median 0.108;
+  the worst is dg_rotateArmsBothBackward1Reps_010), rms[4] / rms[0] 0.046-0.139 (median
+  0.069);
+- after iteration 2 the error does not grow beyond it: max(rms[2:]) == rms[2] on every trial;
+  the largest rms[k + 1] / rms[k], k >= 1, is 1.00997 (tr_rotateArmsBothBackward1Reps_014,
+  iteration 4 against 3, at 0.007 rad: inside the test's 1 %, with little to spare);
 - the lag of iteration 0 (median over the eight assessment joints, ``assessment.lag_ms``):
-  3.0-35.2 ms, median 17.3 ms; above 10 ms on 39 trials, the lowest of them 10.6 ms
+  3.2-38.7 ms, median 16.7 ms; above 10 ms on 39 trials, the lowest of them 10.7 ms
   (bk_grabHighR_006). The exception, dg_elbowToKnee1RepsLelbowStart_014 (1 s long), lags
-  3.0 ms: five of its eight joints show no delay, by the correlation peak and by the shift that
+  3.2 ms: five of its eight joints show no delay, by the correlation peak and by the shift that
   best aligns them alike (the servo's error there is sag, not lag); it is marked xfail, strict.
 - the paper's rule alone (``LearningOptions()``) fails the 1/3 bar on all 40 trials:
   rms[2] / rms[0] 0.53-1.26 (median 0.96), above 1 (worse than no learning) on 16 of them.
