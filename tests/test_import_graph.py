@@ -35,6 +35,7 @@ HEAVY = {
         'puppet_bringup/report/filmstrip.py',
     },
     'pinocchio': {
+        'puppet_graph/tf_frames.py',
         'humanoid_description/models.py',
         'retarget_core/robot.py',
         'retarget_core/poses.py',

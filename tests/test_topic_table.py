@@ -56,7 +56,7 @@ def spelled_topics(path: Path, root: Path = ROOT) -> list[str]:
 
 
 def test_the_table_names_every_stream_once() -> None:
-    assert len(NAMES) == 11
+    assert len(NAMES) == 13  # the graph's 11 and the recorder's /tf, /tf_static
     assert set(topics.STAGE_STREAMS) <= set(topics.GRAPH_TOPICS)
     assert topics.LATCHED_TOPICS <= set(topics.GRAPH_TOPICS)
     assert topics.in_bag(topics.ROBOT_STATE) == '/db/joint_states'

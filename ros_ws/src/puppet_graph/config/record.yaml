@@ -7,3 +7,4 @@ record:
                               # or (a stream lost frames) this long after the last message
     idle_timeout_s: 2.0       # a bag of a source without trial events closes after this idle time [s]
     flush_period_s: 0.25      # longest a message waits before it is on disk = the most a SIGKILL loses [s]
+    tf: true                  # /tf and /tf_static in each bag: the robot's executed links and the performer's

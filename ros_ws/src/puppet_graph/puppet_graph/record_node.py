@@ -18,7 +18,11 @@ from . import ros_io, topics
 from .bag import BagWriter
 from .errors import GraphError
 from .recording import RecordOptions, TrialRecorder
+from .tf_frames import TfDeriver, TreeSpec
 from .trial import TrialEvent, description_digest
+
+#: Where the performer's tree stands beside the robot's in the bags' TF [m].
+PERFORMER_OFFSET = (0.0, 1.5, 0.0)
 
 
 class RecordNode(Node):
@@ -35,6 +39,7 @@ class RecordNode(Node):
             self.wanted[name.lstrip('/')] = msgtype or topics.GRAPH_TOPICS.get(name, '')
         for msgtype in filter(None, self.wanted.values()):
             ros_io.message_class(msgtype)  # refuse an unknown type at start-up
+        self.tf = self._tf_deriver() if self.options.tf else None
         self.recorder = TrialRecorder(
             self.options,
             open_writer=self._open_writer,
@@ -45,6 +50,7 @@ class RecordNode(Node):
             ),
             qos_of=ros_io.offered_qos,
             report=self.get_logger().error,
+            derive=self.tf.derive if self.tf is not None else None,
         )
         self.subscriptions_by_topic: dict[str, object] = {}
         self.bad_events = 0
@@ -55,6 +61,26 @@ class RecordNode(Node):
         self.create_timer(0.5, self._subscribe_known)
         self.get_logger().info(
             f'recording {len(self.wanted)} topics into {Path(self.options.output_dir).resolve()}'
+        )
+
+    def _tf_deriver(self) -> TfDeriver:
+        """TF of the robot (its executed state) and of the performer, side by side."""
+        trees = [
+            TreeSpec(topics.ROBOT_DESCRIPTION, topics.ROBOT_STATE, 'robot', (0.0, 0.0, 0.0)),
+            TreeSpec(
+                topics.HUMAN_DESCRIPTION, topics.HUMAN_JOINT_STATES, 'performer', PERFORMER_OFFSET
+            ),
+        ]
+        return TfDeriver(
+            [
+                TreeSpec(
+                    self.resolve_topic_name(t.description_topic),
+                    self.resolve_topic_name(t.joint_states_topic),
+                    t.prefix,
+                    t.offset,
+                )
+                for t in trees
+            ]
         )
 
     def _open_writer(self, path: Path) -> BagWriter:
@@ -113,6 +139,11 @@ class RecordNode(Node):
 
     def close(self) -> None:
         self.recorder.close()
+        if self.tf is not None and self.tf.skipped:
+            self.get_logger().warning(
+                f'TF: joint-state frames without transforms {self.tf.skipped}; last reasons '
+                f'{self.tf.errors}'
+            )
         self.get_logger().info(
             f'closed; {self.recorder.messages} messages in {len(self.recorder.bags)} bags'
             + (

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal, Protocol
@@ -63,6 +63,9 @@ class RecordOptions:
         flush_period_s: longest time a received message waits before it is on disk [s]; a
             SIGKILLed recorder loses at most this tail (see :mod:`puppet_graph.bag`).
         preroll_s: how long a message outside any trial waits for a ``start`` event [s].
+        tf: write ``/tf`` and ``/tf_static`` into each bag, derived from the recorded
+            descriptions and joint states of the robot and the performer
+            (:mod:`puppet_graph.tf_frames`).
     """
 
     output_dir: str = 'bags'
@@ -71,6 +74,7 @@ class RecordOptions:
     idle_timeout_s: float = ranged(2.0, 0.0, low_open=True)
     flush_period_s: float = ranged(0.25, 0.0, low_open=True)
     preroll_s: float = ranged(1.0, 0.0, low_open=True)
+    tf: bool = True
 
     def __post_init__(self) -> None:
         if not self.output_dir:
@@ -167,6 +171,8 @@ class TrialRecorder:
         qos_of: the offered QoS of a topic, for the bag's metadata.
         report: takes the one-line message of an error that costs a recording (a trial
             whose bag name is taken); default: this module's logger (stderr).
+        derive: the messages a recorded message adds to the same bag, each ``(topic, type,
+            cdr, offered QoS)`` (the TF of :class:`puppet_graph.tf_frames.TfDeriver`).
 
     Attributes:
         bags: the bags written, in order.
@@ -181,8 +187,10 @@ class TrialRecorder:
         latched: frozenset[str],
         qos_of: Callable[[str], Any],
         report: Callable[[str], object] | None = None,
+        derive: Callable[[str, bytes], Sequence[tuple[str, str, bytes, Any]]] | None = None,
     ) -> None:
         self.report = report or logging.getLogger(__name__).error
+        self.derive = derive
         self.refused: list[Path] = []
         self.dropped = 0
         self.options = options
@@ -228,11 +236,17 @@ class TrialRecorder:
             self.current.writer.close()
         self.current = None
 
-    def _write(self, bag: _OpenBag, topic: str, msgtype: str, cdr: bytes, now_ns: int) -> None:
+    def _write(
+        self, bag: _OpenBag, topic: str, msgtype: str, cdr: bytes, now_ns: int, qos: Any = None
+    ) -> None:
         if topic not in bag.topics:
-            bag.writer.add_topic(topic, msgtype, qos_profiles=self.qos_of(topic))
+            offered = qos if qos is not None else self.qos_of(topic)
+            bag.writer.add_topic(topic, msgtype, qos_profiles=offered)
             bag.topics.add(topic)
         bag.writer.write(topic, now_ns, cdr)
+        if qos is None and self.derive is not None:  # (derived messages derive nothing)
+            for derived in self.derive(topic, cdr):
+                self._write(bag, *derived[:3], now_ns, derived[3])
         if bag.window is not None and msgtype == JOINT_STATE and bag.holds(header_stamp_ns(cdr)):
             bag.counts[topic] = bag.counts.get(topic, 0) + 1
         if isinstance(bag.writer, _Refused):

@@ -30,9 +30,14 @@ ROBOT_STATE = 'db/joint_states'
 FEEDFORWARD = 'feedforward/effort'
 #: The robot's URDF (latched; ``ik_mapper`` and ``db_sim`` publish the same one).
 ROBOT_DESCRIPTION = 'robot_description'
+#: The robot's and the performer's link transforms, derived by ``record`` into each bag
+#: (:mod:`puppet_graph.tf_frames`; absolute, as tf2 names them).
+TF = '/tf'
+TF_STATIC = '/tf_static'
 
 JOINT_STATE = 'sensor_msgs/msg/JointState'
 STRING = 'std_msgs/msg/String'
+TF_MESSAGE = 'tf2_msgs/msg/TFMessage'
 
 #: The recorded topics and their types, recorded by default.
 GRAPH_TOPICS: dict[str, str] = {

@@ -41,7 +41,6 @@ def default_files() -> list[Path]:
 
 
 def _trials(files: Sequence[Path], robot_name: str) -> list[tuple[Retargeter, SegmentPoses]]:
-    from humanoid_description.files import robot_files
     from mocap_bridge.readers import read_motion
 
     from .config import choose_skeleton_map, robot_map_path
@@ -49,7 +48,7 @@ def _trials(files: Sequence[Path], robot_name: str) -> list[tuple[Retargeter, Se
     from .robot import RobotKinematics
     from .robot_map import load_robot_map
 
-    robot = RobotKinematics(load_robot_map(robot_map_path(robot_name)), robot_files(robot_name)[0])
+    robot = RobotKinematics(load_robot_map(robot_map_path(robot_name)))  # the map's URDF
     out = []
     for path in files:
         motion = read_motion(path)
