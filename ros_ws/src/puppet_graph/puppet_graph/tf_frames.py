@@ -2,24 +2,26 @@
 ``robot_state_publisher`` gives them, from a URDF and its joint states (no ROS here).
 
 Each URDF is a tree of links; a link's transform is its pose in its parent link's frame, the
-joint's origin times the joint's motion. Pinocchio reads the URDF (``buildModelFromXML``) and
-computes every link's pose (forward kinematics); the transform of a link is then its parent's
-pose inverted times its own. Links below a fixed joint never move: their transforms go to
+joint's origin times the joint's motion (:class:`TfFrames`: Pinocchio reads the URDF, numpy
+moves every joint at once). Links below a fixed joint never move: their transforms go to
 ``/tf_static`` once, the others to ``/tf`` at every joint-state frame, stamped with the frame's
 header stamp (as ``robot_state_publisher`` does). Frame names are the URDF's link names behind
 a prefix per tree (``robot/pelvis``, ``performer/lhumerus``); both trees hang from one root
-frame, ``world``, at fixed offsets side by side, so a TF viewer (Foxglove's 3D panel) draws
-the robot and the performer next to each other from a bag alone.
+frame, ``world``, at fixed offsets side by side, so a TF viewer draws the robot and the
+performer next to each other from a bag alone.
 
-:class:`TfFrames` does it for one description topic and its joint-state topic;
 :class:`TfDeriver` turns the recorder's raw messages (CDR bytes) into the ``/tf`` and
-``/tf_static`` messages (``tf2_msgs/msg/TFMessage``, serialized with the rosbags Jazzy
-typestore: ``tf2_msgs`` is not on PyPI for rclpy). A frame it cannot use (another joint set,
-non-finite values) is counted and skipped; it never stops the recording.
+``/tf_static`` messages (``tf2_msgs/msg/TFMessage``; ``tf2_msgs`` is not on PyPI for rclpy).
+It reads the joint states' CDR and writes the TF messages' CDR itself, laid out once per tree
+(:class:`_TfMessageCdr`, checked byte for byte against the rosbags serializer): through
+rosbags' message objects a frame cost 1.4 ms, which at 1 kHz on two streams is more than a
+core. A frame it cannot use (another joint set, non-finite values, bad bytes) is counted and
+skipped; it never stops the recording.
 """
 
 from __future__ import annotations
 
+import struct
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, cast
@@ -27,6 +29,7 @@ from typing import Any, cast
 import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
+from scipy.spatial.transform import Rotation
 
 from . import topics
 from .bag import qos_profile
@@ -35,6 +38,8 @@ from .errors import GraphError
 FloatVector = npt.NDArray[np.float64]
 Derived = tuple[str, str, bytes, list[dict[str, Any]]]
 TF_TOPIC, TF_STATIC_TOPIC, TF_MESSAGE = topics.TF, topics.TF_STATIC, topics.TF_MESSAGE
+_IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])
+_LITTLE_ENDIAN = b'\x00\x01\x00\x00'  # CDR encapsulation
 #: The frame every tree hangs from.
 ROOT_FRAME = 'world'
 #: ``/tf_static`` as ``robot_state_publisher`` offers it (transient local: late joiners get it).
@@ -60,82 +65,196 @@ class TreeSpec:
 class TfFrames:
     """The link transforms of one URDF.
 
+    A moving link's transform is ``P · M(q) · C``: ``P`` the parent link's frame to the joint's
+    frame at zero and ``C`` the joint's frame to the child link's (both constant, from
+    Pinocchio's model), ``M(q)`` the joint's own motion, a rotation about its axis or a
+    translation along it. They are computed for all moving links at once with numpy (per link
+    through Pinocchio's bindings this took 1.2 ms a frame for the DB).
+
     Args:
         urdf: the URDF text.
         prefix: frame-name prefix (``prefix/link``).
         offset: the root link's position in :data:`ROOT_FRAME` [m].
 
     Raises:
-        TfError: Pinocchio cannot read the URDF.
+        TfError: Pinocchio cannot read the URDF, or a joint moves in more than one way.
     """
 
     def __init__(self, urdf: str, prefix: str, offset: Sequence[float] = (0.0, 0.0, 0.0)):
         try:
-            self.model = pin.buildModelFromXML(urdf)
+            model = pin.buildModelFromXML(urdf)
         except (RuntimeError, ValueError) as err:
             raise TfError(f'the URDF cannot be read: {err}') from None
-        self.data = self.model.createData()
-        self.prefix = prefix
-        self.offset = np.asarray(offset, dtype=np.float64)
-        frames = self.model.frames
+        data = model.createData()
+        frames = model.frames
         links = [f for f in range(len(frames)) if frames[f].type == pin.FrameType.BODY]
-        #: (parent link frame, child link frame, fixed?) for every link but the root
-        self.edges: list[tuple[int, int, bool]] = []
+        name = {f: f'{prefix}/{frames[f].name}' for f in links}
+        static, moving = [], []
         for child in links:
             joint = frames[child].parentFrame
-            if joint == child or frames[joint].type not in (
-                pin.FrameType.JOINT,
-                pin.FrameType.FIXED_JOINT,
-            ):
-                continue
+            kind = frames[joint].type
             parent = frames[joint].parentFrame
+            if joint == child or kind not in (pin.FrameType.JOINT, pin.FrameType.FIXED_JOINT):
+                continue
             if frames[parent].type == pin.FrameType.BODY:
-                self.edges.append((parent, child, frames[joint].type == pin.FrameType.FIXED_JOINT))
-        children = {c for _, c, _ in self.edges}
+                (static if kind == pin.FrameType.FIXED_JOINT else moving).append((parent, child))
+        children = {c for _, c in static + moving}
         roots = [f for f in links if f not in children]
         if not roots:
             raise TfError('the URDF has no root link')
-        self.root = roots[0]
-        self.names = [self.model.names[j] for j in range(1, self.model.njoints)]
-        self._q_index = {n: self.model.joints[self.model.getJointId(n)].idx_q for n in self.names}
-        self.frame_names = {f: f'{prefix}/{frames[f].name}' for f in links}
+        self.names = tuple(model.names[j] for j in range(1, model.njoints))
+        pin.framesForwardKinematics(model, data, pin.neutral(model))
+        #: (parent frame, child frame, translation, quaternion x y z w) of the fixed links and
+        #: of the root under ROOT_FRAME
+        self.static = [(ROOT_FRAME, name[roots[0]], np.asarray(offset, float), _IDENTITY)]
+        for parent, child in static:
+            rel = data.oMf[parent].actInv(data.oMf[child])
+            quaternion = np.asarray(pin.Quaternion(rel.rotation).coeffs(), dtype=np.float64)
+            self.static.append((name[parent], name[child], rel.translation.copy(), quaternion))
+        #: (parent frame, child frame) of the moving links, the order of :meth:`moving`
+        self.moving_frames = [(name[p], name[c]) for p, c in moving]
+        joints = [frames[c].parentJoint for _, c in moving]
+        self._column = np.array([self.names.index(model.names[j]) for j in joints], dtype=int)
+        before = [
+            frames[p].placement.inverse() * model.jointPlacements[j]
+            for (p, _), j in zip(moving, joints, strict=True)
+        ]
+        after = [frames[c].placement for _, c in moving]
+        self._p_rot = np.array([m.rotation for m in before]).reshape(-1, 3, 3)
+        self._p_pos = np.array([m.translation for m in before]).reshape(-1, 3)
+        c_rot = np.array([m.rotation for m in after]).reshape(-1, 3, 3)
+        self._c_pos = np.array([m.translation for m in after]).reshape(-1, 3)
+        # (scipy's Rotation costs ~1 ms a call: only here, once)
+        self._p_quat = Rotation.from_matrix(self._p_rot).as_quat().reshape(-1, 4)
+        self._c_quat = Rotation.from_matrix(c_rot).as_quat().reshape(-1, 4)
+        # each joint's motion at q = 1 (the others at zero): its axis, and whether it turns
+        self._axis = np.zeros((len(joints), 3))
+        self._turns = np.zeros(len(joints), dtype=bool)
+        for k, j in enumerate(joints):
+            if model.joints[j].nq != 1:
+                raise TfError(f'joint {model.names[j]}: expected one degree of freedom')
+            q = pin.neutral(model)
+            q[model.joints[j].idx_q] = 1.0
+            pin.forwardKinematics(model, data, q)
+            motion = model.jointPlacements[j].actInv(data.liMi[j])
+            turn = pin.log3(motion.rotation)
+            self._turns[k] = bool(np.linalg.norm(turn) > 1e-9)
+            self._axis[k] = turn if self._turns[k] else motion.translation
 
-    def poses(self, names: Sequence[str], positions: npt.ArrayLike) -> None:
-        """Forward kinematics at the joint state ``names`` → ``positions``.
+    def moving(self, positions: npt.ArrayLike) -> tuple[FloatVector, FloatVector]:
+        """``(translations (E, 3), quaternions x y z w (E, 4))`` of the moving links at the
+        joint positions ``positions`` [rad, m], in the order of :attr:`names`.
 
         Raises:
-            TfError: ``names`` are not the URDF's moving joints, or a value is not finite.
+            TfError: Not one finite position per joint.
         """
-        if set(names) != set(self.names) or len(names) != len(self.names):
-            missing = sorted(set(self.names) - set(names))[:3]
-            raise TfError(f"the joint state is not this URDF's joints (missing {missing})")
         values = np.asarray(positions, dtype=np.float64)
-        if values.shape != (len(names),) or not np.isfinite(values).all():
-            raise TfError('the joint state has no finite position for every joint')
-        q = pin.neutral(self.model)
-        for name, value in zip(names, values, strict=True):
-            q[self._q_index[name]] = value
-        pin.framesForwardKinematics(self.model, self.data, q)
+        if values.shape != (len(self.names),) or not np.isfinite(values).all():
+            raise TfError(f'expected {len(self.names)} finite joint positions')
+        q = values[self._column]
+        angle = np.where(self._turns, q, 0.0)
+        k = np.zeros((len(q), 3, 3))  # the axes' cross-product matrices (Rodrigues)
+        ax = self._axis
+        k[:, 0, 1], k[:, 0, 2], k[:, 1, 2] = -ax[:, 2], ax[:, 1], -ax[:, 0]
+        k[:, 1, 0], k[:, 2, 0], k[:, 2, 1] = ax[:, 2], -ax[:, 1], ax[:, 0]
+        s, c = np.sin(angle)[:, None, None], (1.0 - np.cos(angle))[:, None, None]
+        turn = np.eye(3) + s * k + c * (k @ k)
+        shift = np.where(self._turns[:, None], 0.0, ax * q[:, None])
+        inner = (turn @ self._c_pos[..., None])[..., 0] + shift
+        translation = (self._p_rot @ inner[..., None])[..., 0] + self._p_pos
+        half = (0.5 * angle)[:, None]
+        motion = np.concatenate((ax * np.sin(half), np.cos(half)), axis=1)
+        return translation, _product(_product(self._p_quat, motion), self._c_quat)
 
-    def transforms(self, fixed: bool) -> list[tuple[str, str, FloatVector, FloatVector]]:
-        """``(parent frame, child frame, translation, quaternion xyzw)`` of the fixed (static)
-        or the moving links, at the last :meth:`poses`; the static ones include the root's
-        placement under :data:`ROOT_FRAME`."""
-        out = []
-        if fixed:
-            out.append(
-                (ROOT_FRAME, self.frame_names[self.root], self.offset, np.array([0, 0, 0, 1.0]))
-            )
-        for parent, child, is_fixed in self.edges:
-            if is_fixed != fixed:
-                continue
-            rel = self.data.oMf[parent].actInv(self.data.oMf[child])
-            quaternion = pin.Quaternion(rel.rotation).coeffs()  # x, y, z, w
-            out.append(
-                (self.frame_names[parent], self.frame_names[child], rel.translation.copy(),
-                 np.asarray(quaternion, dtype=np.float64))
-            )  # fmt: skip
-        return out
+
+def _product(a: FloatVector, b: FloatVector) -> FloatVector:
+    """Hamilton products of the quaternions (x, y, z, w) ``a`` and ``b``, row by row."""
+    ax, ay, az, aw = a.T
+    bx, by, bz, bw = b.T
+    return np.stack(
+        (
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz,
+        ),
+        axis=1,
+    )
+
+
+class _TfMessageCdr:
+    """The CDR bytes of a ``TFMessage`` whose transforms link fixed (parent, child) pairs:
+    laid out once, then each frame writes its stamp and seven numbers per transform into it
+    (little-endian CDR as rclpy and rosbags write it: ``test_tf_frames.py`` compares with the
+    rosbags serializer byte for byte). Building the message through rosbags' objects cost
+    0.3 ms a frame, more than the kinematics.
+    """
+
+    def __init__(self, pairs: Sequence[tuple[str, str]]) -> None:
+        buf = bytearray(_LITTLE_ENDIAN)
+
+        def align(size: int) -> None:
+            buf.extend(bytes(-(len(buf) - 4) % size))
+
+        def string(text: str) -> None:
+            raw = text.encode() + b'\x00'
+            align(4)
+            buf.extend(struct.pack('<I', len(raw)) + raw)
+
+        buf.extend(struct.pack('<I', len(pairs)))
+        self._stamps, self._values = [], []
+        for parent, child in pairs:
+            align(4)
+            self._stamps.append(len(buf))
+            buf.extend(bytes(8))
+            string(parent)
+            string(child)
+            align(8)
+            self._values.append(len(buf))
+            buf.extend(bytes(56))
+        self._buffer = buf
+
+    def fill(self, sec: int, nanosec: int, values: FloatVector) -> bytes:
+        """The message stamped ``sec``/``nanosec`` with ``values`` (E, 7): translation x y z,
+        then quaternion x y z w, per transform."""
+        buf = self._buffer
+        for offset in self._stamps:
+            struct.pack_into('<iI', buf, offset, sec, nanosec)
+        for offset, row in zip(self._values, values.tolist(), strict=True):
+            struct.pack_into('<7d', buf, offset, *row)
+        return bytes(buf)
+
+
+def _joint_state(cdr: bytes) -> tuple[int, int, bytes, FloatVector]:
+    """``(sec, nanosec, the raw bytes of the name list, positions)`` of a little-endian
+    ``sensor_msgs/JointState`` in CDR.
+
+    Raises:
+        TfError: Not a little-endian JointState of that layout (too short, bad lengths).
+    """
+    if cdr[:2] != _LITTLE_ENDIAN[:2]:
+        raise TfError('not a little-endian CDR message')
+    try:
+        sec, nanosec, length = struct.unpack_from('<iII', cdr, 4)
+        at = 16 + length
+        at += -(at - 4) % 4
+        (count,) = struct.unpack_from('<I', cdr, at)
+        names_from = at = at + 4
+        for _ in range(count):
+            at += -(at - 4) % 4
+            (length,) = struct.unpack_from('<I', cdr, at)
+            at += 4 + length
+        names = cdr[names_from:at]
+        at += -(at - 4) % 4
+        (values,) = struct.unpack_from('<I', cdr, at)
+        at += 4
+        at += -(at - 4) % 8
+        positions = np.frombuffer(cdr, dtype='<f8', count=values, offset=at)
+    except (struct.error, ValueError) as err:
+        raise TfError(f'not a JointState: {err}') from None
+    if count != values:
+        raise TfError(f'{count} names and {values} positions')
+    return sec, nanosec, names, positions
 
 
 class TfDeriver:
@@ -158,6 +277,8 @@ class TfDeriver:
         self._by_description = {t.description_topic: t for t in trees}
         self._by_states = {t.joint_states_topic: t for t in trees}
         self._frames: dict[str, TfFrames] = {}
+        self._layout: dict[str, _TfMessageCdr] = {}
+        self._order: dict[tuple[str, bytes], npt.NDArray[np.int64]] = {}
         self.skipped: dict[str, int] = {}
         self.errors: dict[str, str] = {}
 
@@ -173,43 +294,40 @@ class TfDeriver:
         if frames is None:
             return self._skip(topic, 'no description yet')
         try:
-            state: Any = self._store.deserialize_cdr(cdr, topics.JOINT_STATE)
-            frames.poses(list(state.name), state.position)
+            sec, nanosec, names, positions = _joint_state(cdr)
+            order = self._order.get((topic, names))
+            if order is None:
+                order = self._order[(topic, names)] = self._columns(frames, cdr)
+            translations, quaternions = frames.moving(positions[order])
         except self._unusable as err:
             return self._skip(topic, str(err))
-        stamp = state.header.stamp
-        return [(TF_TOPIC, TF_MESSAGE, self._message(frames, False, stamp), TF_QOS)]
+        values = np.concatenate((translations, quaternions), axis=1)
+        return [(TF_TOPIC, TF_MESSAGE, self._layout[topic].fill(sec, nanosec, values), TF_QOS)]
+
+    def _columns(self, frames: TfFrames, cdr: bytes) -> npt.NDArray[np.int64]:
+        """Where each of ``frames.names`` is in this joint state's name list (decoded with
+        rosbags once per name list)."""
+        names = list(cast(Any, self._store.deserialize_cdr(cdr, topics.JOINT_STATE)).name)
+        if sorted(names) != sorted(frames.names):
+            missing = sorted(set(frames.names) - set(names))[:3]
+            raise TfError(f"the joint state is not this URDF's joints (missing {missing})")
+        return np.array([names.index(n) for n in frames.names], dtype=np.int64)
 
     def _description(self, spec: TreeSpec, cdr: bytes) -> list[Derived]:
         try:
             text = cast(Any, self._store.deserialize_cdr(cdr, topics.STRING)).data
             frames = TfFrames(text, spec.prefix, spec.offset)
-            frames.poses(frames.names, np.zeros(len(frames.names)))
         except self._unusable as err:
             self.errors[spec.description_topic] = str(err)
             self._frames.pop(spec.joint_states_topic, None)
             return []
         self._frames[spec.joint_states_topic] = frames
-        stamp = self._store.types['builtin_interfaces/msg/Time'](sec=0, nanosec=0)
-        return [(TF_STATIC_TOPIC, TF_MESSAGE, self._message(frames, True, stamp), TF_STATIC_QOS)]
+        self._layout[spec.joint_states_topic] = _TfMessageCdr(frames.moving_frames)
+        static = _TfMessageCdr([(p, c) for p, c, _, _ in frames.static])
+        values = np.array([np.concatenate((t, r)) for _, _, t, r in frames.static])
+        return [(TF_STATIC_TOPIC, TF_MESSAGE, static.fill(0, 0, values), TF_STATIC_QOS)]
 
     def _skip(self, topic: str, why: str) -> list[Derived]:
         self.skipped[topic] = self.skipped.get(topic, 0) + 1
         self.errors[topic] = why
         return []
-
-    def _message(self, frames: TfFrames, fixed: bool, stamp: Any) -> bytes:
-        types = self._store.types
-        transforms = [
-            types['geometry_msgs/msg/TransformStamped'](
-                header=types['std_msgs/msg/Header'](stamp=stamp, frame_id=parent),
-                child_frame_id=child,
-                transform=types['geometry_msgs/msg/Transform'](
-                    translation=types['geometry_msgs/msg/Vector3'](*map(float, t)),
-                    rotation=types['geometry_msgs/msg/Quaternion'](*map(float, r)),
-                ),
-            )
-            for parent, child, t, r in frames.transforms(fixed)
-        ]
-        message = types[TF_MESSAGE](transforms=transforms)
-        return bytes(self._store.serialize_cdr(message, TF_MESSAGE))

@@ -15,6 +15,8 @@ from puppet_graph.tf_frames import (
     TfError,
     TfFrames,
     TreeSpec,
+    _joint_state,
+    _TfMessageCdr,
 )
 
 STORE = get_typestore(Stores.ROS2_JAZZY)
@@ -34,7 +36,11 @@ def _state(names: list[str], positions: list[float]) -> bytes:
     )
     empty = np.zeros(0)
     message = TYPES['sensor_msgs/msg/JointState'](
-        header=header, name=names, position=np.array(positions), velocity=empty, effort=empty
+        header=header,
+        name=names,
+        position=np.array(positions, float),
+        velocity=empty,
+        effort=empty,
     )
     return bytes(STORE.serialize_cdr(message, 'sensor_msgs/msg/JointState'))
 
@@ -83,3 +89,51 @@ def test_a_description_that_is_no_urdf_drops_the_tree(urdf: str) -> None:
     assert deriver.derive('/db/joint_states', _state(names, [0.0] * 17)) == []
     with pytest.raises(TfError, match='URDF'):
         TfFrames('not xml', 'robot')
+
+
+def test_the_hand_written_cdr_is_rosbags_byte_for_byte() -> None:
+    rng = np.random.default_rng(3)
+    pairs = [('world', 'robot/pelvis'), ('robot/pelvis', 'robot/L_upper_arm_long_name')]
+    values = rng.normal(size=(2, 7))
+    layout = _TfMessageCdr(pairs)
+    for sec, nanosec in ((5, 7), (1797882142, 319715818)):
+        transforms = [
+            TYPES['geometry_msgs/msg/TransformStamped'](
+                header=TYPES['std_msgs/msg/Header'](
+                    stamp=TYPES['builtin_interfaces/msg/Time'](sec=sec, nanosec=nanosec),
+                    frame_id=parent,
+                ),
+                child_frame_id=child,
+                transform=TYPES['geometry_msgs/msg/Transform'](
+                    translation=TYPES['geometry_msgs/msg/Vector3'](*row[:3]),
+                    rotation=TYPES['geometry_msgs/msg/Quaternion'](*row[3:]),
+                ),
+            )
+            for (parent, child), row in zip(pairs, values, strict=True)
+        ]
+        message = TYPES['tf2_msgs/msg/TFMessage'](transforms=transforms)
+        expected = bytes(STORE.serialize_cdr(message, 'tf2_msgs/msg/TFMessage'))
+        assert layout.fill(sec, nanosec, values) == expected
+    for names in (['a'], ['joint_one', 'j2', 'x' * 13], []):
+        cdr = _state(names, list(range(len(names))))
+        sec, nanosec, _, positions = _joint_state(cdr)
+        assert (sec, nanosec) == (5, 7) and positions.tolist() == list(range(len(names)))
+
+
+def test_the_moving_transforms_are_pinocchio_s(urdf: str) -> None:
+    import pinocchio as pin
+
+    frames = TfFrames(urdf, 'robot')
+    model = pin.buildModelFromXML(urdf)
+    data = model.createData()
+    q = np.random.default_rng(4).uniform(-1, 1, len(frames.names))
+    translations, quaternions = frames.moving(q)
+    config = pin.neutral(model)
+    for name, value in zip(frames.names, q, strict=True):
+        config[model.joints[model.getJointId(name)].idx_q] = value
+    pin.framesForwardKinematics(model, data, config)
+    for (parent, child), t, r in zip(frames.moving_frames, translations, quaternions, strict=True):
+        rel = data.oMf[model.getFrameId(parent[6:])].actInv(data.oMf[model.getFrameId(child[6:])])
+        assert np.abs(rel.translation - t).max() < 1e-12
+        expected = np.asarray(pin.Quaternion(rel.rotation).coeffs())
+        assert min(np.abs(expected - r).max(), np.abs(expected + r).max()) < 1e-12
