@@ -89,7 +89,8 @@ class TfFrames:
         frames = model.frames
         links = [f for f in range(len(frames)) if frames[f].type == pin.FrameType.BODY]
         name = {f: f'{prefix}/{frames[f].name}' for f in links}
-        static, moving = [], []
+        static: list[tuple[int, int]] = []
+        moving: list[tuple[int, int]] = []
         for child in links:
             joint = frames[child].parentFrame
             kind = frames[joint].type
