@@ -15,6 +15,7 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-pinocchio</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <!-- Not in rosdep's base keys: installed from PyPI at the versions in requirements.txt. -->
   <exec_depend>python3-mcap-pip</exec_depend>
