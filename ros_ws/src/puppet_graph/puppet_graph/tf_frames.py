@@ -274,7 +274,11 @@ class TfDeriver:
         from rosbags.typesys import Stores, get_typestore
 
         self._store = get_typestore(Stores.ROS2_JAZZY)
-        self._unusable = (TfError, SerdeError, ValueError, TypeError, IndexError, AssertionError)
+        # what bad bytes or a bad URDF can raise on the way: counted, never out of the recorder
+        self._unusable = (
+            TfError, SerdeError, ValueError, TypeError, IndexError, KeyError, AssertionError,
+            RuntimeError, struct.error,
+        )  # fmt: skip
         self._by_description = {t.description_topic: t for t in trees}
         self._by_states = {t.joint_states_topic: t for t in trees}
         self._frames: dict[str, TfFrames] = {}

@@ -137,3 +137,24 @@ def test_the_moving_transforms_are_pinocchio_s(urdf: str) -> None:
         assert np.abs(rel.translation - t).max() < 1e-12
         expected = np.asarray(pin.Quaternion(rel.rotation).coeffs())
         assert min(np.abs(expected - r).max(), np.abs(expected + r).max()) < 1e-12
+
+
+def test_no_bytes_make_it_raise(urdf: str) -> None:
+    deriver = TfDeriver([TREE])
+    deriver.derive('/robot_description', _string(urdf))
+    good = _state(list(TfFrames(urdf, 'robot').names), [0.1] * 17)
+    rng = np.random.default_rng(9)
+    cases = [good[:n] for n in range(len(good))]
+    for _ in range(300):
+        flipped = bytearray(good)
+        flipped[int(rng.integers(len(good)))] ^= int(rng.integers(1, 256))
+        cases.append(bytes(flipped))
+    cases += [
+        bytes(rng.integers(0, 256, int(rng.integers(0, 400)), dtype=np.uint8)) for _ in range(200)
+    ]
+    for cdr in cases:
+        for topic, _, out, _ in deriver.derive('/db/joint_states', cdr):
+            STORE.deserialize_cdr(out, 'tf2_msgs/msg/TFMessage')  # what it writes decodes
+            assert topic == TF_TOPIC
+    for cdr in cases[::7]:
+        deriver.derive('/robot_description', cdr)
