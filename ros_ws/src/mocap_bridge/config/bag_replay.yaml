@@ -2,7 +2,7 @@
 bag_replay:
   ros__parameters:
     bag: bags/HDM_bd_rotateArmsBothBackward1Reps_001_120_iter0
-    topics: []                # [] = every topic in the bag
+    topics: []                # [] = every topic in the bag whose type is installed (tf2_msgs is not: /tf is left out, with a warning)
     rate_scale: 1.0           # 1.0 = recorded timing; .inf = as fast as possible
     start_delay: 0.0          # [s]
     wait_for_subscribers: 0   # wait for this many subscribers on each wait_topics entry

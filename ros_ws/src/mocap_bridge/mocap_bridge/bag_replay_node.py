@@ -40,7 +40,8 @@ class BagReplayOptions:
 
     Attributes:
         bag: the bag folder (or its .mcap file).
-        topics: topics to publish (empty = all in the bag).
+        topics: topics to publish (empty = all in the bag whose message types are installed;
+            the others are left out with a warning, as ``ros2 bag play`` does).
         rate_scale: replay speed, 1.0 = as recorded; ``.inf`` = as fast as possible.
         start_delay: wait before the first message [s].
         wait_for_subscribers: wait until this many subscriptions match each ``wait_topics``.
@@ -75,6 +76,14 @@ class BagReplayOptions:
             )
 
 
+def _installed(msgtype: str) -> bool:
+    try:
+        ros_io.message_class(msgtype)
+    except ValueError:
+        return False
+    return True
+
+
 class BagReplayNode(Node):
     """Publishes a recorded bag's messages at their recorded timing."""
 
@@ -86,9 +95,21 @@ class BagReplayNode(Node):
         checked = open_bag(self.options.bag, salvage=self.options.salvage)
         if checked.findings:  # salvage: true (else open_bag raised)
             self.get_logger().warning(checked.warning())
+        installed = {m.msgtype: _installed(m.msgtype) for m in checked.messages}
+        # every topic by default, as ros2 bag play: but a type rclpy does not have here (the
+        # recorder's tf2_msgs/TFMessage) is left out and said; a topic asked for by name is not
         self.messages = [
-            m for m in checked.messages if not wanted or m.topic.lstrip('/') in wanted
+            m
+            for m in checked.messages
+            if (m.topic.lstrip('/') in wanted if wanted else installed[m.msgtype])
         ]
+        left_out = sorted({f'{m.topic} ({m.msgtype})' for m in checked.messages
+                           if not wanted and not installed[m.msgtype]})  # fmt: skip
+        if left_out:
+            self.get_logger().warning(
+                f'{self.options.bag}: not played, their message types are not installed here: '
+                + ', '.join(left_out)
+            )
         if not self.messages:
             raise BagReplayOptionsError(f'{self.options.bag}: no messages to replay')
         # the checked range of log times [ns]: every kept message is inside it
