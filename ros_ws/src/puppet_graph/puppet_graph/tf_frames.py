@@ -283,6 +283,7 @@ class TfDeriver:
         self._by_states = {t.joint_states_topic: t for t in trees}
         self._frames: dict[str, TfFrames] = {}
         self._layout: dict[str, _TfMessageCdr] = {}
+        self._built: dict[str, tuple[str, TfFrames]] = {}
         self._order: dict[tuple[str, bytes], npt.NDArray[np.int64]] = {}
         self.skipped: dict[str, int] = {}
         self.errors: dict[str, str] = {}
@@ -321,7 +322,13 @@ class TfDeriver:
     def _description(self, spec: TreeSpec, cdr: bytes) -> list[Derived]:
         try:
             text = cast(Any, self._store.deserialize_cdr(cdr, topics.STRING)).data
-            frames = TfFrames(text, spec.prefix, spec.offset)
+            built = self._built.get(spec.description_topic)  # each bag repeats it: build once
+            frames = (
+                built[1]
+                if built and built[0] == text
+                else TfFrames(text, spec.prefix, spec.offset)
+            )
+            self._built[spec.description_topic] = (text, frames)
         except self._unusable as err:
             self.errors[spec.description_topic] = str(err)
             self._frames.pop(spec.joint_states_topic, None)
