@@ -86,7 +86,9 @@ class TfFrames:
         except (RuntimeError, ValueError) as err:
             raise TfError(f'the URDF cannot be read: {err}') from None
         data = model.createData()
-        frames = model.frames
+        # (Python lists: indexing Pinocchio's own vectors costs microseconds a time)
+        frames, names = list(model.frames), list(model.names)
+        placements, joint_models = list(model.jointPlacements), list(model.joints)
         links = [f for f in range(len(frames)) if frames[f].type == pin.FrameType.BODY]
         name = {f: f'{prefix}/{frames[f].name}' for f in links}
         static: list[tuple[int, int]] = []
@@ -103,21 +105,22 @@ class TfFrames:
         roots = [f for f in links if f not in children]
         if not roots:
             raise TfError('the URDF has no root link')
-        self.names = tuple(model.names[j] for j in range(1, model.njoints))
+        self.names = tuple(names[1:])
         pin.framesForwardKinematics(model, data, pin.neutral(model))
         #: (parent frame, child frame, translation, quaternion x y z w) of the fixed links and
         #: of the root under ROOT_FRAME
         self.static = [(ROOT_FRAME, name[roots[0]], np.asarray(offset, float), _IDENTITY)]
+        poses = list(data.oMf)
         for parent, child in static:
-            rel = data.oMf[parent].actInv(data.oMf[child])
+            rel = poses[parent].actInv(poses[child])
             quaternion = np.asarray(pin.Quaternion(rel.rotation).coeffs(), dtype=np.float64)
             self.static.append((name[parent], name[child], rel.translation.copy(), quaternion))
         #: (parent frame, child frame) of the moving links, the order of :meth:`moving`
         self.moving_frames = [(name[p], name[c]) for p, c in moving]
         joints = [frames[c].parentJoint for _, c in moving]
-        self._column = np.array([self.names.index(model.names[j]) for j in joints], dtype=int)
+        self._column = np.array([self.names.index(names[j]) for j in joints], dtype=int)
         before = [
-            frames[p].placement.inverse() * model.jointPlacements[j]
+            frames[p].placement.inverse() * placements[j]
             for (p, _), j in zip(moving, joints, strict=True)
         ]
         after = [frames[c].placement for _, c in moving]
@@ -128,19 +131,17 @@ class TfFrames:
         # (scipy's Rotation costs ~1 ms a call: only here, once)
         self._p_quat = Rotation.from_matrix(self._p_rot).as_quat().reshape(-1, 4)
         self._c_quat = Rotation.from_matrix(c_rot).as_quat().reshape(-1, 4)
-        # each joint's motion at q = 1 (the others at zero): its axis, and whether it turns
+        # each joint's motion subspace in its own frame (its Jacobian column, LOCAL): a unit
+        # angular part for a revolute joint, a unit linear part for a prismatic one
         self._axis = np.zeros((len(joints), 3))
         self._turns = np.zeros(len(joints), dtype=bool)
+        pin.computeJointJacobians(model, data, pin.neutral(model))
         for k, j in enumerate(joints):
-            if model.joints[j].nq != 1:
-                raise TfError(f'joint {model.names[j]}: expected one degree of freedom')
-            q = pin.neutral(model)
-            q[model.joints[j].idx_q] = 1.0
-            pin.forwardKinematics(model, data, q)
-            motion = model.jointPlacements[j].actInv(data.liMi[j])
-            turn = pin.log3(motion.rotation)
-            self._turns[k] = bool(np.linalg.norm(turn) > 1e-9)
-            self._axis[k] = turn if self._turns[k] else motion.translation
+            if joint_models[j].nv != 1:
+                raise TfError(f'joint {names[j]}: expected one degree of freedom')
+            column = pin.getJointJacobian(model, data, j, pin.LOCAL)[:, joint_models[j].idx_v]
+            self._turns[k] = bool(np.linalg.norm(column[3:]) > 1e-9)
+            self._axis[k] = column[3:] if self._turns[k] else column[:3]
 
     def moving(self, positions: npt.ArrayLike) -> tuple[FloatVector, FloatVector]:
         """``(translations (E, 3), quaternions x y z w (E, 4))`` of the moving links at the
@@ -284,6 +285,18 @@ class TfDeriver:
         self._frames: dict[str, TfFrames] = {}
         self._layout: dict[str, _TfMessageCdr] = {}
         self._built: dict[str, tuple[str, TfFrames]] = {}
+        # rosbags compiles a type's deserializer on first use (~16 ms): at start-up, not in the
+        # middle of a trial's messages (it would delay the recorded receive times)
+        types = self._store.types
+        empty = np.zeros(0)
+        header = types['std_msgs/msg/Header'](
+            stamp=types['builtin_interfaces/msg/Time'](sec=0, nanosec=0), frame_id=''
+        )
+        for msgtype, sample in (
+            (topics.STRING, types[topics.STRING](data='')),
+            (topics.JOINT_STATE, types[topics.JOINT_STATE](header, [], empty, empty, empty)),
+        ):
+            self._store.deserialize_cdr(self._store.serialize_cdr(sample, msgtype), msgtype)
         self._order: dict[tuple[str, bytes], npt.NDArray[np.int64]] = {}
         self.skipped: dict[str, int] = {}
         self.errors: dict[str, str] = {}
