@@ -95,7 +95,7 @@ class BagReplayNode(Node):
         checked = open_bag(self.options.bag, salvage=self.options.salvage)
         if checked.findings:  # salvage: true (else open_bag raised)
             self.get_logger().warning(checked.warning())
-        installed = {m.msgtype: _installed(m.msgtype) for m in checked.messages}
+        installed = {t: _installed(t) for t in {m.msgtype for m in checked.messages}}
         # every topic by default, as ros2 bag play: but a type rclpy does not have here (the
         # recorder's tf2_msgs/TFMessage) is left out and said; a topic asked for by name is not
         self.messages = [
