@@ -10,7 +10,8 @@ matrix of the URDF in Pinocchio against MuJoCo's of the MJCF):
 * every body is a link with its inertial (mass, centre of mass, principal inertia in the
   ``iquat`` frame);
 * a body whose hinge is in the recipe's ``joints`` is a revolute joint: axis, range, effort
-  (``actuatorfrcrange``), the recipe's velocity, damping and friction (``frictionloss``);
+  (the joint's ``actuatorfrcrange``, else the control range of the motor that drives it, times
+  its gear), the recipe's velocity, damping and friction (``frictionloss``);
   every other body hangs on a fixed joint (the root's free joint and the legs: pelvis fixed,
   legs held at their zero);
 * the mesh geoms of the visual group are ``<visual>`` meshes under ``package://`` + the
@@ -65,6 +66,26 @@ def _rpy(quat_wxyz: np.ndarray) -> str:
 
 def _origin(pos: np.ndarray, quat: np.ndarray) -> str:
     return f'<origin xyz="{_vec(pos)}" rpy="{_rpy(quat)}"/>'
+
+
+def _effort(model: mujoco.MjModel, j: int, mjcf: Path) -> float:
+    """The joint's torque limit [N·m]: its ``actuatorfrcrange``, else its one motor's
+    ``ctrlrange`` times the gear (the H1's MJCF states efforts on the motors)."""
+    if model.jnt_actfrclimited[j]:
+        return float(model.jnt_actfrcrange[j][1])
+    joint_type = int(mujoco.mjtTrn.mjTRN_JOINT)
+    motors = [
+        a
+        for a in range(model.nu)
+        if model.actuator_trntype[a] == joint_type and model.actuator_trnid[a][0] == j
+    ]
+    if len(motors) != 1 or not model.actuator_ctrllimited[motors[0]]:
+        raise SystemExit(
+            f'{mjcf}: joint {model.joint(j).name}: no actuatorfrcrange, and not one motor with '
+            f'a ctrlrange ({len(motors)} actuators)'
+        )
+    a = motors[0]
+    return float(max(abs(model.actuator_ctrlrange[a])) * abs(model.actuator_gear[a][0]))
 
 
 def make_urdf(robot: str) -> str:
@@ -145,7 +166,7 @@ def make_urdf(robot: str) -> str:
         speeds = [v for pattern, v in velocity.items() if pattern.fullmatch(joint.name)]
         if len(speeds) != 1:
             raise SystemExit(f'{recipe_path}: velocity: {len(speeds)} entries match {joint.name}')
-        effort = float(model.jnt_actfrcrange[j][1])
+        effort = _effort(model, j, mjcf)
         dof = int(model.jnt_dofadr[j])
         lower, upper = model.jnt_range[j]
         lines += [

@@ -6,12 +6,14 @@ driving human segment's world orientation, or the torso triangle's for the torso
 (:mod:`retarget_core.torso`), or, for a role no segment drives, its parent's. Then, parents
 first, in three stacked stages:
 
-a. 3-DOF groups hanging from a driven link: the rotation from the parent's target to the
-   child's target, in the group's canonical frame, split into solution A
+a. 3- and 2-joint groups hanging from a driven link: the rotation from the parent's target
+   to the child's target, in the group's canonical frame, split into solution A
    (:mod:`retarget_core.euler`), frames near the singularity marked;
 h. hinges (the elbows): the human bone of the child role in the parent's target frame gives
-   the hinge angle (:mod:`retarget_core.elbow`);
-w. 3-DOF groups hanging from a hinge's child (the wrists): split from the child link the
+   the hinge angle (:mod:`retarget_core.elbow`); a hinge fitted to the rotation (a torso
+   that only turns) takes the angle of the rotation about its axis nearest the parent→child
+   target rotation;
+w. split groups hanging from a hinge's child (the wrists): split from the child link the
    hinge *achieves* (parent target · R(axis, angle) · M0) to the child's target, so the
    hinge's residual rotation goes to the wrist.
 
@@ -46,7 +48,7 @@ from scipy.spatial.transform import Rotation
 
 from .calibration import Calibration, calibrate, human_reference_pose
 from .config import ROOT_ROLE, SkeletonMap
-from .elbow import hinge_angles, hinge_basis, hinge_rotations
+from .elbow import hinge_angles, hinge_basis, hinge_rotations, twist_angles
 from .errors import RetargetConfigError, RetargetInputError
 from .euler import split_xyz
 from .glitch import Glitch, bridge, find_glitches, turn
@@ -98,6 +100,8 @@ class _Plan:
     h_bone: IntArray  # per hinge: index into the human bones, or -1
     h_child: IntArray  # rows of D (for hinges without a human bone)
     h_child_bone: FloatArray  # (GH, 3) B_c · bone in the child frame
+    h_twist: IntArray  # positions in the h stage of the hinges fitted to the rotation
+    h_twist_right: FloatArray  # (GT, 3, 3) B_c M0ᵀ
     w_index: list[int]
     w_hinge: IntArray  # position in the h stage
     w_upper: IntArray  # rows of D (the hinge's parent)
@@ -207,8 +211,11 @@ class Retargeter:
         a: dict[str, list[Any]] = {k: [] for k in ('index', 'parent', 'child', 'left', 'right')}
         h: dict[str, list[Any]] = {
             k: []
-            for k in ('index', 'parent', 'parent_b', 'axes', 'p0', 'side', 'bone', 'child', 'cb')
-        }
+            for k in (
+                'index', 'parent', 'parent_b', 'axes', 'p0', 'side', 'bone', 'child', 'cb',
+                'twist', 'twist_right',
+            )
+        }  # fmt: skip
         w: dict[str, list[Any]] = {
             k: [] for k in ('index', 'hinge', 'upper', 'child', 'left', 'mid', 'right')
         }
@@ -231,7 +238,13 @@ class Retargeter:
                         f'{self.robot.robot_map.source}: groups.{spec.name}: a hinge after a '
                         'hinge is not supported'
                     )
-                p0, side = hinge_basis(grp.axes[0], grp.bone)
+                axis = grp.axes[0]
+                if spec.fit == 'rotation':  # no bone: any direction across the axis
+                    h['twist'].append(len(h['index']))
+                    h['twist_right'].append(c_b @ grp.zero_rotation.T)
+                    p0, side = hinge_basis(axis, np.eye(3)[int(np.argmin(np.abs(axis)))])
+                else:
+                    p0, side = hinge_basis(axis, grp.bone)
                 hinge_children[spec.child] = len(h['index'])
                 h['index'].append(index)
                 h['parent'].append(p_row)
@@ -293,6 +306,8 @@ class Retargeter:
             h_bone=_ints(h['bone']),
             h_child=_ints(h['child']),
             h_child_bone=stack(h['cb'], (3,)),
+            h_twist=_ints(h['twist']),
+            h_twist_right=stack(h['twist_right'], (3, 3)),
             w_index=w['index'],
             w_hinge=_ints(w['hinge']),
             w_upper=_ints(w['upper']),
@@ -421,6 +436,11 @@ class Retargeter:
                     )
             v = (plan.h_parent_b @ frames_t[:, plan.h_parent] @ world[..., None])[..., 0]
             hinge = hinge_angles(plan.h_p0, plan.h_side, v)
+            if plan.h_twist.size:  # T_pᵀ·T_c·M0ᵀ = B_pᵀ (D_pᵀ D_c) B_c M0ᵀ, nearest twist
+                tw = plan.h_twist
+                rel = frames_t[:, plan.h_parent[tw]] @ frames[:, plan.h_child[tw]]
+                target = plan.h_parent_b[tw] @ rel @ plan.h_twist_right
+                hinge[:, tw] = twist_angles(plan.h_axes[tw], target)
         # Stage w: from the forearm the hinge achieves, T_u·R(e, θ)·M0_h, to the child target.
         if plan.w_index:
             turn = hinge_rotations(plan.h_axes[plan.w_hinge], -hinge[:, plan.w_hinge])

@@ -25,7 +25,18 @@ then ``R(a3, q3) = R(a2, −δ) R(ã3, q3) R(a2, δ)`` and
 the orthogonal case with ``φ = (q1, q2 − δ, s·q3)`` (:meth:`GroupKinematics.to_q`). The split
 is singular where ``φ2 = ±π/2``, i.e. at ``q2 = δ ± π/2``: found from the axes here, never
 assumed (the DB: ±90°; the G1's left shoulder: roll 106° and −74°). A group whose middle axis
-is not perpendicular to both others cannot reach every rotation and is refused. Construction
+is not perpendicular to both others cannot reach every rotation and is refused.
+
+A **2-joint group** (perpendicular axes ``a1 ⟂ a2``, e.g. a neck's yaw and pitch) is split as a
+3-joint group with a virtual third axis ``a3 = a1 × a2`` whose angle is dropped: since
+``R(a3, φ3)`` leaves ``a3`` where it is, the two joints turn the child's ``a3`` direction
+exactly onto the target's (a yaw–pitch neck's gaze, a pitch–roll shoulder's arm hanging along
+it) and the twist about it, which the group cannot make, is not made. Singular where that
+direction meets ``a1`` (``φ2 = ±π/2``), as the 3-joint split. A **hinge** is fitted either to
+its child's bone (:mod:`retarget_core.elbow`; the bone runs to the next role of the arm, or is
+given in the child link frame where the arm ends) or to the target rotation: the angle about
+its axis ``a`` of the rotation ``T`` nearest it, ``atan2(a·(t₃₂ − t₂₃, t₁₃ − t₃₁, t₂₁ − t₁₂),
+tr T − aᵀTa)`` (:func:`retarget_core.elbow.twist_angles`). Construction
 checks the formula against Pinocchio's own forward kinematics and the split against the
 formula on random configurations (1e-9), and that the joints form a serial chain from the
 parent link to the child link.
@@ -63,16 +74,18 @@ class GroupKinematics:
         q_index: ``(k,)`` columns of the group's joints in the robot's q vector.
         axes: ``(k, 3)`` unit joint axes in the parent link frame at q = 0.
         zero_rotation: ``(3, 3)`` M0, parent link → child link rotation at q = 0.
-        frame: ``(3, 3)`` K (3-DOF groups; identity for hinges).
-        signs: ``(k,)`` φ = signs · (q − offset): ``(1, 1, s)`` for a 3-DOF group, ``(1,)``
-            for a hinge.
-        mid: ``(k,)`` middle of each joint's range, in φ coordinates [rad].
-        half: ``(k,)`` half of each joint's range [rad] (π without limits).
+        frame: ``(3, 3)`` K (split groups; identity for hinges).
+        signs: φ = signs · (q − offset), 3 split angles for a 3- or 2-joint group (the third a
+            virtual one for 2 joints), 1 for a hinge: ``(1, 1, s)``, ``(1, 1, 1)``, ``(1,)``.
+        mid: Middle of each joint's range, in φ coordinates [rad] (a virtual angle: 0).
+        half: Half of each joint's range [rad] (π without limits; a virtual angle: ∞, so
+            it does not weigh in the choice of solution).
         singular_at: Middle-angle values φ2 [rad] at which the split is singular (±π/2 for a
-            3-DOF group; none for a hinge).
-        bone: Hinges only: ``(3,)`` unit direction of the child link's bone in the *parent*
-            link frame at q = 0 (``M0 ·`` the bone in the child frame); zeros otherwise.
-        offset: ``(k,)`` q − signs·φ [rad]: ``(0, δ, 0)`` for a 3-DOF group, 0 for a hinge.
+            split group; none for a hinge).
+        bone: Hinges fitted to a bone: ``(3,)`` unit direction of the child link's bone in the
+            *parent* link frame at q = 0 (``M0 ·`` the bone in the child frame); zeros
+            otherwise.
+        offset: q − signs·φ [rad]: ``(0, δ, 0)`` for a 3-joint group, 0 otherwise.
         split_rotation: ``(3, 3)`` M0' = R(a2, δ) · M0, what the split removes on the right
             (M0 where δ = 0 and for hinges).
     """
@@ -91,9 +104,11 @@ class GroupKinematics:
     split_rotation: FloatArray
 
     def to_q(self, phi: FloatArray) -> FloatArray:
-        """Joint angles ``(..., k)`` [rad] of split angles φ: ``signs · φ + offset``."""
+        """Joint angles ``(..., k)`` [rad] of split angles φ: ``signs · φ + offset`` (a 2-joint
+        group's virtual third angle dropped)."""
         out: FloatArray = phi * self.signs
-        return out + self.offset if self._offset else out
+        out = out + self.offset if self._offset else out
+        return out[..., :2] if len(self.spec.joints) == 2 else out
 
     @functools.cached_property
     def _offset(self) -> bool:
@@ -101,7 +116,10 @@ class GroupKinematics:
         return bool(self.offset.any())
 
     def to_phi(self, q: FloatArray) -> FloatArray:
-        """Split angles φ ``(..., k)`` of joint angles q [rad] (the inverse of :meth:`to_q`)."""
+        """Split angles φ of joint angles q ``(..., k)`` [rad] (the inverse of :meth:`to_q`; a
+        2-joint group's virtual third angle 0)."""
+        if len(self.spec.joints) == 2:
+            q = np.concatenate([q, np.zeros(q.shape[:-1] + (1,))], axis=-1)
         out: FloatArray = (q - self.offset) * self.signs
         return out
 
@@ -241,11 +259,18 @@ class RobotKinematics:
         return np.asarray(local[0] / length, dtype=np.float64)
 
     def arm_bones(self) -> dict[str, list[tuple[str, str, FloatArray]]]:
-        """Side → [(role, tip role, unit bone in the role's link frame)] along each arm."""
-        return {
-            side: [(a, b, self.bone(a, b)) for a, b in zip(roles[:-1], roles[1:], strict=True)]
-            for side, roles in self.robot_map.arms.items()
-        }
+        """Side → [(role, tip role, unit bone in the role's link frame)] along each arm; an
+        arm whose last role is a hinge's child with a ``bone`` ends with that bone (tip role
+        ``''``)."""
+        given = {g.child: g for g in self.robot_map.groups if g.bone is not None}
+        out: dict[str, list[tuple[str, str, FloatArray]]] = {}
+        for side, roles in self.robot_map.arms.items():
+            out[side] = [
+                (a, b, self.bone(a, b)) for a, b in zip(roles[:-1], roles[1:], strict=True)
+            ]
+            if roles[-1] in given:
+                out[side].append((roles[-1], '', self._hinge_bone(given[roles[-1]], '')))
+        return out
 
     # --- construction helpers ---------------------------------------------------------------
     def position_limits(self) -> tuple[FloatArray, FloatArray]:
@@ -293,14 +318,33 @@ class RobotKinematics:
         mid_q = (lo[qi] + hi[qi]) / 2.0
         half = (hi[qi] - lo[qi]) / 2.0
         if spec.is_hinge:
-            tip = self._hinge_tip(spec, where)
-            bone = m0 @ self.bone(spec.child, tip)
+            bone = np.zeros(3)
+            if spec.fit == 'bone_direction':
+                bone = m0 @ self._hinge_bone(spec, where)
+                if np.linalg.norm(np.cross(bone, axes_arr[0])) < 1e-6:
+                    raise RetargetConfigError(
+                        f'{key}: the bone lies along the hinge axis; the hinge cannot turn it'
+                    )
             return GroupKinematics(
                 spec, qi, axes_arr, m0, np.eye(3), np.ones(1), mid_q, half, (), bone,
                 np.zeros(1), m0,
             )  # fmt: skip
-        a1, a2, a3 = axes_arr
         gram = axes_arr @ axes_arr.T
+        if len(ids) == 2:
+            if abs(gram[0, 1]) > 1e-9:
+                raise RetargetConfigError(
+                    f'{key}: the two joint axes are not perpendicular at the zero pose (cosine '
+                    f'{gram[0, 1]:.6g}); a 2-joint group needs them so'
+                )
+            a1, a2 = axes_arr
+            a3_virtual = np.cross(a1, a2)
+            self._check_singular_map(spec, key, 0.0)
+            return GroupKinematics(
+                spec, qi, axes_arr, m0, np.column_stack([a1, a2, a3_virtual]), np.ones(3),
+                np.append(mid_q, 0.0), np.append(half, math.inf), (math.pi / 2, -math.pi / 2),
+                np.zeros(3), np.zeros(3), m0,
+            )  # fmt: skip
+        a1, a2, a3 = axes_arr
         if abs(gram[0, 1]) > 1e-9 or abs(gram[1, 2]) > 1e-9:
             raise RetargetConfigError(
                 f'{key}: the middle joint axis is not perpendicular to the outer two at the '
@@ -338,14 +382,30 @@ class RobotKinematics:
                     f'{", ".join(f"{math.degrees(f):.4g}" for f in found)} deg'
                 )
 
-    def _hinge_tip(self, spec: JointGroup, where: str) -> str:
-        for roles in self.robot_map.arms.values():
-            if spec.child in roles[:-1]:
-                return roles[roles.index(spec.child) + 1]
-        raise RetargetConfigError(
-            f'{where}: groups.{spec.name}: the hinge fits the bone of {spec.child!r}, so that '
-            'role must be followed by another role in one of the arms'
-        )
+    def _hinge_bone(self, spec: JointGroup, where: str) -> FloatArray:
+        """The unit bone a hinge fits, in its child link's frame: to the next role of the arm,
+        or the map's ``bone`` where the arm ends at the child."""
+        tips = [
+            r[r.index(spec.child) + 1]
+            for r in self.robot_map.arms.values()
+            if spec.child in r[:-1]
+        ]
+        key = f'{where}: groups.{spec.name}'
+        if spec.bone is not None:
+            if tips:
+                raise RetargetConfigError(
+                    f'{key}.bone: the bone of {spec.child!r} runs to {tips[0]!r} (the next role '
+                    'of its arm); a bone is given only where the arm ends'
+                )
+            given = np.asarray(spec.bone, dtype=np.float64)
+            return np.asarray(given / np.linalg.norm(given), dtype=np.float64)
+        if not tips:
+            raise RetargetConfigError(
+                f'{key}: the hinge fits the bone of {spec.child!r}, so that role must be followed '
+                'by another role in one of the arms, or the group must give its bone (or fit: '
+                'rotation)'
+            )
+        return self.bone(spec.child, tips[0])
 
     def _check_groups(self, where: str) -> None:
         """The group formula against Pinocchio on random configurations (1e-9)."""

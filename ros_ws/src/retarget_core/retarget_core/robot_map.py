@@ -1,10 +1,10 @@
 """The robot map, as a validated, frozen value.
 
 A **robot map** (``config/robots/<robot>.yaml``) says which URDF link plays each role, which
-joints form each 3-DOF group (in chain order, from the parent role's link to the child
-role's link) or 1-DOF hinge, where a group is singular, which roles form each arm, the named
-reference poses, and the joints held still. Nothing in the code knows the DB: another robot is
-another robot map (and its URDF).
+joints form each group between two roles (in chain order, from the parent role's link to the
+child role's link: 3 joints, 2, or a 1-joint hinge and how it is fitted), where a group is
+singular, which roles form each arm, the named reference poses, and the joints held still.
+Nothing in the code knows the DB: another robot is another robot map (and its URDF).
 
 Angles in the YAML file are degrees (keys ending ``_deg``, and pose tables); the values here
 are radians. Every problem raises :class:`RetargetConfigError` ``<file>: <key>: <what>``. The
@@ -24,20 +24,30 @@ from puppet_graph.files import package_file
 from .config import ROOT_ROLE, _read_yaml, _Reader, robot_map_path
 from .errors import RetargetConfigError
 
+#: How a hinge (a 1-joint group) is fitted: its child's bone pointed as near the human's as
+#: the hinge allows (an elbow), or the rotation about its axis nearest the target's (a torso
+#: that only turns).
+HINGE_FITS = ('bone_direction', 'rotation')
+
 
 @dataclass(frozen=True)
 class JointGroup:
-    """Joints between two mapped links: a 3-DOF group (Euler split) or a 1-DOF hinge.
+    """Joints between two mapped links: a 3- or 2-joint group (an Euler split) or a hinge.
 
     Attributes:
         name: Group name (e.g. ``left_shoulder``).
-        joints: Joint names in chain order from the parent role's link to the child's (3 or 1).
+        joints: Joint names in chain order from the parent role's link to the child's (3, 2
+            or 1).
         parent: Role of the link before the first joint.
         child: Role of the link after the last joint.
-        singular_joint: 3-DOF only, optional: the middle joint, where the outer axes align.
+        singular_joint: Optional, 3 or 2 joints: the second joint, at whose singular angles the
+            split is singular.
         singular_at: Angles [rad] of ``singular_joint`` at which the group is singular
             (optional: :class:`retarget_core.robot.RobotKinematics` finds them from the axes
             and refuses a map whose values differ).
+        fit: Hinges only: one of :data:`HINGE_FITS`.
+        bone: Hinges fitted to a bone whose child role ends its arm: the bone's direction in
+            the child link's frame (otherwise the bone runs to the next role of the arm).
     """
 
     name: str
@@ -46,6 +56,8 @@ class JointGroup:
     child: str
     singular_joint: str | None = None
     singular_at: tuple[float, ...] = ()
+    fit: str = 'bone_direction'
+    bone: tuple[float, float, float] | None = None
 
     @property
     def is_hinge(self) -> bool:
@@ -91,8 +103,8 @@ class RobotMap:
         known_roles = {ROOT_ROLE}
         for group in self.groups:
             key = f'groups.{group.name}'
-            if len(group.joints) not in (1, 3):
-                raise r.fail(f'{key}.joints', 'expected 3 joints (a 3-DOF group) or 1 (a hinge)')
+            if len(group.joints) not in (1, 2, 3):
+                raise r.fail(f'{key}.joints', 'expected 3, 2 or 1 joints (a hinge)')
             for role, what in ((group.parent, 'parent'), (group.child, 'child')):
                 if role not in self.links:
                     raise r.fail(f'{key}.{what}', f'role {role!r} is not in links')
@@ -111,14 +123,20 @@ class RobotMap:
             if group.is_hinge:
                 if group.singular_joint is not None or group.singular_at:
                     raise r.fail(key, 'a hinge has no singularity keys')
+                if group.fit not in HINGE_FITS:
+                    raise r.fail(f'{key}.fit', f'expected one of {", ".join(HINGE_FITS)}')
+                if group.bone is not None and group.fit != 'bone_direction':
+                    raise r.fail(f'{key}.bone', 'only a hinge fitted to a bone has one')
                 continue
+            if group.fit != 'bone_direction' or group.bone is not None:
+                raise r.fail(key, 'only hinges have a fit or a bone')
             if group.singular_joint is None:
                 continue
             if group.singular_joint != group.joints[1]:
                 raise r.fail(
                     f'{key}.singular_joint',
-                    f'expected the middle joint {group.joints[1]} (the outer axes align when '
-                    'it is at ±90°)',
+                    f'expected the second joint {group.joints[1]} (the split is singular at '
+                    'its angles where the first and the last axis align)',
                 )
             if not group.singular_at:
                 raise r.fail(f'{key}.singular_at_deg', 'expected at least one angle')
@@ -208,11 +226,15 @@ def robot_map_from_dict(data: object, source: str) -> RobotMap:
             spec,
             key,
             required=('joints', 'parent', 'child'),
-            optional=('singular_joint', 'singular_at_deg', 'fit'),
+            optional=('singular_joint', 'singular_at_deg', 'fit', 'bone'),
         )
-        joints = r.names(g['joints'], f'{key}.joints', lengths=(1, 3))
-        if 'fit' in g and (len(joints) != 1 or g['fit'] != 'bone_direction'):
-            raise r.fail(f'{key}.fit', 'only hinges have a fit, and it is "bone_direction"')
+        joints = r.names(g['joints'], f'{key}.joints', lengths=(1, 2, 3))
+        for only in ('fit', 'bone'):
+            if only in g and len(joints) != 1:
+                raise r.fail(f'{key}.{only}', 'only a hinge (one joint) has one')
+        fit = g.get('fit', 'bone_direction')
+        if not isinstance(fit, str):
+            raise r.fail(f'{key}.fit', f'expected one of {", ".join(HINGE_FITS)}, got {fit!r}')
         at = g.get('singular_at_deg', [])
         if not isinstance(at, list):
             raise r.fail(f'{key}.singular_at_deg', 'expected a list of angles [deg]')
@@ -231,6 +253,8 @@ def robot_map_from_dict(data: object, source: str) -> RobotMap:
                     math.radians(r.number(v, f'{key}.singular_at_deg[{i}]'))
                     for i, v in enumerate(at)
                 ),
+                fit=fit,
+                bone=r.vector(g['bone'], f'{key}.bone') if 'bone' in g else None,
             )
         )
     arms = {

@@ -31,7 +31,7 @@ SKELETON_MAPS = HERE.parent / 'config' / 'skeleton_maps'
 REPORT: list[str] = []
 
 
-@pytest.fixture(scope='session', params=['db', 'g1'])
+@pytest.fixture(scope='session', params=['db', 'g1', 'h1'])
 def each_robot(request: pytest.FixtureRequest) -> RobotKinematics:
     """Each shipped robot: its robot map on humanoid_description's URDF (source tree)."""
     path = HERE.parent / 'config' / 'robots' / f'{request.param}.yaml'

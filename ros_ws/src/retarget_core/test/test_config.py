@@ -137,8 +137,15 @@ def test_yaml_syntax_error_gives_the_line(tmp_path: Path) -> None:
     [
         ('wheels', 2, 'r.yaml: wheels: unknown key'),
         ('links.pelvis', DELETE, 'r.yaml: links.pelvis: missing'),
-        ('groups.neck.joints', ['B_HN', 'B_HT'], 'groups.neck.joints: expected 1 or 3 names'),
-        ('groups.neck.singular_joint', 'B_HN', 'singular_joint: expected the middle joint B_HT'),
+        ('groups.neck.joints', ['B_HN', 'B_HT', 'B_HR', 'L_EB'], 'expected 1 or 2 or 3 names'),
+        ('groups.neck.singular_joint', 'B_HN', 'singular_joint: expected the second joint B_HT'),
+        ('groups.neck.fit', 'rotation', 'groups.neck.fit: only a hinge (one joint) has one'),
+        (
+            'groups.left_elbow.fit',
+            'nearest',
+            'left_elbow.fit: expected one of bone_direction, rot',
+        ),
+        ('groups.left_elbow.bone', [0, 0, 0], 'groups.left_elbow.bone: expected a non-zero'),
         ('groups.neck.child', 'tail', "groups.neck.child: role 'tail' is not in links"),
         ('groups.neck.parent', 'head', "groups.neck.parent: role 'head' is not the child"),
         ('groups.left_elbow.singular_joint', 'L_EB', 'groups.left_elbow: a hinge has no'),

@@ -43,7 +43,7 @@ def test_the_g1_shoulder_axes_are_tilted_and_its_split_offset() -> None:
     np.testing.assert_allclose(wrap(back[inside] - q[inside]), 0.0, atol=1e-9)
 
 
-@pytest.mark.parametrize('robot_name', ['db', 'g1'])
+@pytest.mark.parametrize('robot_name', ['db', 'g1', 'h1'])
 def test_the_robot_yaml_singular_angles_are_the_axes(robot_name: str) -> None:
     """humanoid_description's singular joint sets (which the limit filters read) say what the
     axes give: the middle joint's ``δ ± 90°``."""
