@@ -1,11 +1,11 @@
-"""The arm circles on both robots against each robot's feasible bound (issue 16).
+"""The arm circles on every robot against each robot's feasible bound (issue 16).
 
 ``rotateArmsBothBackward1Reps`` (5 performers × 2 takes): on the DB even the best
 trajectories its limits allow (``scripts/feasible_bound.py``: position, speed and acceleration
 limits, from rest) keep the diagonal of the style matrix smallest in only 8 of 10 rows; the G1's
-arms are rated far faster, so its bound should keep every row. Measured on this machine
-(mean diagonal, tenths of rad²): DB bound 8/10 at 72.0, commands 4/10 at 105.4; G1 bound 10/10
-at 32.9, commands 3/10 at 88.3.
+and the H1's arms are rated far faster, so their bounds should keep every row. Measured on this
+machine (mean diagonal, tenths of rad²): DB bound 8/10 at 72.0, commands 4/10 at 105.4; G1 bound
+10/10 at 32.9, commands 3/10 at 88.3; H1 bound 10/10 at 31.4, commands 1/10 at 99.1.
 """
 
 from __future__ import annotations
@@ -26,22 +26,24 @@ TAKES = str(ROOT / 'data/mocap/hdm05/amc/rotateArmsBothBackward1Reps/*.amc')
 
 @pytest.fixture(scope='module')
 def bounds() -> dict[str, dict[str, Any]]:
-    return {robot: feasible_bound([TAKES], robot_name=robot) for robot in ('db', 'g1')}
+    return {robot: feasible_bound([TAKES], robot_name=robot) for robot in ('db', 'g1', 'h1')}
 
 
-def test_the_g1_s_limits_keep_every_performer_s_arm_circles(
-    bounds: dict[str, dict[str, Any]],
+@pytest.mark.parametrize('robot', ['g1', 'h1'])
+def test_a_faster_robot_s_limits_keep_every_performer_s_arm_circles(
+    bounds: dict[str, dict[str, Any]], robot: str
 ) -> None:
-    db, g1 = bounds['db']['best'], bounds['g1']['best']
-    assert g1['diagonal_smallest_rows'] == g1['rows'] == 10
+    db, fast = bounds['db']['best'], bounds[robot]['best']
+    assert fast['diagonal_smallest_rows'] == fast['rows'] == 10
     assert db['diagonal_smallest_rows'] < db['rows']
-    assert g1['mean_diagonal'] < 0.6 * db['mean_diagonal']
+    assert fast['mean_diagonal'] < 0.6 * db['mean_diagonal']
 
 
-def test_the_g1_s_commands_are_nearer_the_performers_than_the_db_s(
-    bounds: dict[str, dict[str, Any]],
+@pytest.mark.parametrize('robot', ['g1', 'h1'])
+def test_a_faster_robot_s_commands_are_nearer_the_performers_than_the_db_s(
+    bounds: dict[str, dict[str, Any]], robot: str
 ) -> None:
-    assert bounds['g1']['commands']['mean_diagonal'] < bounds['db']['commands']['mean_diagonal']
+    assert bounds[robot]['commands']['mean_diagonal'] < bounds['db']['commands']['mean_diagonal']
 
 
 @pytest.mark.xfail(

@@ -1,10 +1,11 @@
 """A robot is data: no core module names a robot's joints or links (issue 16).
 
-Every joint and link name of every robot humanoid_description ships (the DB, the G1) is looked
-for in the code of every package module — its names and string literals, docstrings and
+Every joint and link name of every robot humanoid_description ships (the DB, the G1, the H1) is
+looked for in the code of every package module — its names and string literals, docstrings and
 comments aside (they may give an example) — outside the tests and scripts. A robot's names
 belong in its own files: its URDF, its robot YAML, its robot map. The role vocabulary the maps
-share (``pelvis``, ``thorax``, ``head``) is not a robot's name.
+share (``pelvis``, ``thorax``, ``head``) and the skeleton maps' torso triangle (the H1's torso
+joint is ``torso``) are not a robot's names.
 """
 
 from __future__ import annotations
@@ -21,8 +22,8 @@ from humanoid_description.limits import load_limits
 
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / 'ros_ws' / 'src'
-#: Words a robot's link may share with the roles every robot map and skeleton map uses.
-ROLES = frozenset({'pelvis', 'thorax', 'head'})
+#: Words a robot's link or joint may share with the roles every robot map and skeleton map uses.
+ROLES = frozenset({'pelvis', 'thorax', 'head', 'torso'})
 #: Modules allowed a robot's names, and why.
 ALLOWED = {
     # the DB's channel map for the filters' tests, benchmark and Figure 3 (HDM05 channel →
