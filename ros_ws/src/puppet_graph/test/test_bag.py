@@ -592,3 +592,28 @@ def test_throughput(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
             f'({n * len(payloads[0]) / size:.1f}x zstd)'
         )
     assert count == n
+
+
+def test_a_recorded_topic_is_offered_back_with_the_qos_its_publishers_offered() -> None:
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, ReliabilityPolicy
+
+    from puppet_graph import ros_io
+
+    fallback = ros_io.STREAM_QOS
+    assert ros_io.replay_qos([], fallback) is fallback
+    stream = ros_io.replay_qos(ros_io.offered_qos('human/joint_states'), fallback)
+    latched = ros_io.replay_qos(ros_io.offered_qos('robot_description'), fallback)
+    assert (stream.history, stream.durability) == (
+        HistoryPolicy.KEEP_ALL,
+        DurabilityPolicy.VOLATILE,
+    )
+    assert (latched.history, latched.depth, latched.durability) == (
+        HistoryPolicy.KEEP_LAST,
+        1,
+        DurabilityPolicy.TRANSIENT_LOCAL,
+    )
+    # one best-effort publisher among reliable ones: best effort; one volatile: volatile
+    mixed = [qos_profile(durability='transient_local'), qos_profile(reliability='best_effort')]
+    adapted = ros_io.replay_qos(mixed, fallback)
+    assert adapted.reliability == ReliabilityPolicy.BEST_EFFORT
+    assert adapted.durability == DurabilityPolicy.VOLATILE

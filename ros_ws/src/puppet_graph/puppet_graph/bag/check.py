@@ -32,7 +32,7 @@ from puppet_graph.topics import JOINT_STATE
 from .definitions import _typestore
 from .folder import _resolve_bag
 from .mcap_file import _iter_file_messages, _Scan
-from .metadata import _parse_meta
+from .metadata import _load_metadata, _offered_qos, _parse_meta
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,6 +75,9 @@ class CheckedBag:
         findings: what does not check out, one located sentence each; empty: the bag is sound.
         dropped: messages found but not usable (damaged, of an unknown or wrong type, or
             logged outside the recorded time range).
+        qos: topic → the QoS profiles its publishers offered, as ``metadata.yaml`` lists
+            them (normalized: :func:`~puppet_graph.bag.qos_profile`'s form); empty without
+            one.
     """
 
     path: Path
@@ -90,6 +93,7 @@ class CheckedBag:
     decoded: tuple[Any, ...] = field(repr=False)
     findings: tuple[str, ...]
     dropped: int
+    qos: dict[str, list[dict[str, Any]]] = field(default_factory=dict)
 
     @property
     def ok(self) -> bool:
@@ -259,7 +263,16 @@ def check_bag(
             an unsupported storage or compression; the message names the path.
     """
     wanted = None if topics is None else frozenset([topics] if isinstance(topics, str) else topics)
+    target = Path(path)
+    sqlite_info = _load_metadata(target) if target.is_dir() else None
+    if sqlite_info is not None and sqlite_info.get('storage_identifier') == 'sqlite3':
+        from .sqlite_check import check_sqlite_bag
+
+        qos, qos_findings = _offered_qos(sqlite_info, str(target / 'metadata.yaml'))
+        return check_sqlite_bag(target, sqlite_info, wanted, qos, qos_findings)
     folder, files, info, findings = _resolve_bag(path)
+    qos, qos_findings = _offered_qos(info or {}, str(folder / 'metadata.yaml'))
+    findings.extend(qos_findings)
     meta = None if info is None else _parse_meta(folder / 'metadata.yaml', info)
     listed = len((info or {}).get('relative_file_paths') or files)
     scans: list[tuple[_Scan, list[tuple[Channel, Message]]]] = []
@@ -509,4 +522,5 @@ def check_bag(
         decoded=tuple(decoded),
         findings=tuple(findings),
         dropped=dropped,
+        qos=qos,
     )

@@ -64,7 +64,9 @@ def _resolve_bag(
     meta_path = target / 'metadata.yaml'
     storage = info.get('storage_identifier')
     if storage != 'mcap':
-        raise BagError(f'{meta_path}: storage_identifier {storage!r} not supported; expected mcap')
+        raise BagError(
+            f'{meta_path}: storage_identifier {storage!r} not supported; expected mcap or sqlite3'
+        )
     mode_value = info.get('compression_mode')
     if mode_value is not None and not isinstance(mode_value, str):
         raise BagError(

@@ -161,6 +161,26 @@ def _normalize_qos(
     return [_normalize_profile(p, f"{where}: topic '{topic}'") for p in qos_profiles]
 
 
+def _offered_qos(
+    info: Mapping[str, Any], where: str
+) -> tuple[dict[str, list[dict[str, Any]]], list[str]]:
+    """Topic → the offered QoS profiles ``metadata.yaml`` lists for it (rosbag2's string form
+    of versions 4-8 or the list of version 9, normalized), and a finding per topic whose
+    profiles do not parse (that topic is left out)."""
+    out: dict[str, list[dict[str, Any]]] = {}
+    findings: list[str] = []
+    for item in info.get('topics_with_message_count') or []:
+        meta = item.get('topic_metadata') if isinstance(item, Mapping) else None
+        if not isinstance(meta, Mapping) or not isinstance(meta.get('name'), str):
+            continue  # _parse_meta names it
+        name = meta['name']
+        try:
+            out[name] = _normalize_qos(meta.get('offered_qos_profiles'), name, where)
+        except BagError as err:
+            findings.append(f'metadata.yaml: topic {name}: offered_qos_profiles: {err}')
+    return out, findings
+
+
 class _MetadataDumper(yaml.SafeDumper):
     """Writes YAML as rosbag2's yaml-cpp does: indented sequences, ``~``, ``""``."""
 

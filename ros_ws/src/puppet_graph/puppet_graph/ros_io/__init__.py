@@ -34,7 +34,15 @@ from .parameters import (
     typed_value,
 )
 from .process import run, stamp_msg, stamp_ns, wait_for_graph, wait_for_subscribers
-from .qos import EVENT_QOS, LATCHED_QOS, STREAM_QOS, message_class, offered_qos, qos_for
+from .qos import (
+    EVENT_QOS,
+    LATCHED_QOS,
+    STREAM_QOS,
+    message_class,
+    offered_qos,
+    qos_for,
+    replay_qos,
+)
 from .stage import (
     CATCH_UP_BURST,
     CATCH_UP_RATE,
@@ -83,6 +91,7 @@ __all__ = [
     'parameter_sources',
     'publish_or_count',
     'qos_for',
+    'replay_qos',
     'run',
     'stamp_msg',
     'stamp_ns',

@@ -25,6 +25,27 @@ LATCHED_QOS = QoSProfile(
 EVENT_QOS = STREAM_QOS
 
 
+def replay_qos(offered: list[dict[str, Any]], fallback: QoSProfile) -> QoSProfile:
+    """The QoS to offer a recorded topic back with, from the profiles its publishers offered
+    (a bag's ``offered_qos_profiles``, normalized), as ``ros2 bag play`` adapts them: transient
+    local only if every recorded publisher was, reliable unless one was best effort; history
+    keep-last with the recorded depth where it is known, else keep-all (discovery does not
+    carry history, so a recorded ``unknown``/0 keeps every message for a late joiner).
+    ``fallback`` where the bag lists none."""
+    if not offered:
+        return fallback
+    durable = all(p['durability'] == 'transient_local' for p in offered)
+    best_effort = any(p['reliability'] == 'best_effort' for p in offered)
+    depth = max(int(p['depth']) for p in offered)
+    keep_last = all(p['history'] == 'keep_last' for p in offered) and depth > 0
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST if keep_last else HistoryPolicy.KEEP_ALL,
+        depth=depth if keep_last else 0,
+        reliability=ReliabilityPolicy.BEST_EFFORT if best_effort else ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if durable else DurabilityPolicy.VOLATILE,
+    )
+
+
 def message_class(msgtype: str) -> Any:
     """The Python class of a ROS message type such as ``sensor_msgs/msg/JointState``."""
     parts = msgtype.split('/')
