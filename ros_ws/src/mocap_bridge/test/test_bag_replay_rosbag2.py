@@ -66,11 +66,18 @@ class Listener:
         rclpy.shutdown(context=self.context)
 
 
-def replay(tmp_path: Path, domain: int, bag: Path, name: str, **params: object) -> NodeProcess:
+def replay(
+    tmp_path: Path,
+    domain: int,
+    bag: Path,
+    name: str,
+    remaps: dict[str, str] | None = None,
+    **params: object,
+) -> NodeProcess:
     env = child_env(domain, {'ROS_LOG_DIR': str(tmp_path / 'ros_log')})
     return NodeProcess(
         'mocap_bridge', 'bag_replay', log_dir=tmp_path / name, env=env,
-        params={'bag': str(bag), **params},
+        params={'bag': str(bag), **params}, remaps=remaps,
     ).start()  # fmt: skip
 
 
@@ -164,19 +171,20 @@ def test_a_topic_asked_for_that_is_not_in_the_bag_is_refused(
     assert f"{TALKER}: parameter 'topics': topic /chatter is not in the bag" in log, log
 
 
-def test_start_offset_and_loop(tmp_path: Path, ros_domain: int) -> None:
-    """From 2.5 s into the bag (the strings come ~0.5 s apart: the last 5), twice."""
+def test_start_offset_loop_and_a_remapped_topic(tmp_path: Path, ros_domain: int) -> None:
+    """From 2.5 s into the bag (the strings come ~0.5 s apart: the last 5), twice, on the
+    topic ``--ros-args -r /topic:=/chatter`` names."""
     listener = Listener(ros_domain)
     try:
-        listener.listen(String, '/topic', 10, 'data')
+        listener.listen(String, '/chatter', 10, 'data')
         node = replay(
-            tmp_path, ros_domain, TALKER, 'offset', rate_scale=8.0, start_offset=2.5,
-            loop=True, topics=['/topic'],
+            tmp_path, ros_domain, TALKER, 'offset', remaps={'/topic': '/chatter'},
+            rate_scale=8.0, start_offset=2.5, loop=True, topics=['/topic'],
         )  # fmt: skip
         deadline = time.monotonic() + 30
-        while len(listener.got['/topic']) < 10 and time.monotonic() < deadline:
+        while len(listener.got['/chatter']) < 10 and time.monotonic() < deadline:
             time.sleep(0.05)
         node.stop()
-        assert listener.got['/topic'][:10] == HELLO[5:] * 2
+        assert listener.got['/chatter'][:10] == HELLO[5:] * 2
     finally:
         listener.close()
