@@ -7,7 +7,8 @@ PY := $(VENV)/bin/python
 REQ_STAMP := $(VENV)/.requirements-installed
 BUILT := ros_ws/install/.built
 PKG_SOURCES := $(shell find ros_ws/src -name package.xml -o -name setup.py -o -name setup.cfg \
-	-o -path '*/config/*' -o -path '*/launch/*' -o -path '*/resource/*' 2>/dev/null)
+	-o -path '*/config/*' -o -path '*/launch/*' -o -path '*/resource/*' 2>/dev/null) \
+	$(shell find interfaces -type f 2>/dev/null)
 CORE_MODULES = $(shell find ros_ws/src/*/* -maxdepth 2 -name '*.py' ! -name '*_node.py' \
 	! -name 'ros_*.py' ! -path '*/ros_io/*' ! -name '*.launch.py' ! -name 'setup.py' ! -path '*/test/*')
 PYTEST_ARGS ?=
@@ -24,8 +25,9 @@ help:
 
 setup: $(BUILT)
 
-# Offscreen rendering of the robot for the report (MuJoCo on OSMesa, CPU only).
-APT_PACKAGES = libosmesa6
+# Offscreen rendering of the robot for the report (MuJoCo on OSMesa, CPU only); a C/C++
+# toolchain for the interface package interfaces/tf2_msgs.
+APT_PACKAGES = libosmesa6 cmake g++
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 $(REQ_STAMP): requirements.txt
@@ -38,7 +40,8 @@ $(REQ_STAMP): requirements.txt
 
 $(BUILT): $(REQ_STAMP) $(PKG_SOURCES)
 	cd ros_ws && source $(VENV)/bin/activate && AMENT_PREFIX_PATH=$(VENV) \
-		colcon --log-base log build --symlink-install --event-handlers console_cohesion- \
+		colcon --log-base log build --symlink-install --base-paths src ../interfaces \
+		--event-handlers console_cohesion- \
 		> build.log 2>&1 || { cat build.log; exit 1; }
 	touch $@
 

@@ -24,7 +24,7 @@ from humanoid_description.models import pinocchio_model
 from mocap_bridge.motion import forward_kinematics
 from mocap_bridge.readers import read_motion
 from puppet_bringup.ros_orchestrator import main as run_trials
-from puppet_graph.record_node import PERFORMER_OFFSET
+from puppet_graph.tf_frames import PERFORMER_OFFSET
 
 ROOT = Path(__file__).resolve().parents[1]
 AMC = ROOT / 'data/mocap/hdm05/amc/throwBasketball/HDM_bd_throwBasketball_001_120.amc'

@@ -627,7 +627,7 @@ def test_puppet_robot_argument() -> None:
     for name, node in checked.items():
         assert node.overrides.get('robot') == ('g1' if name in ROBOT_NODES else None), name
     assert checked['learner'].overrides['actuator_lag_s'] == 0.005
-    with pytest.raises(AssertionError, match=r"robot:=nope not in \['db', 'g1'\]"):
+    with pytest.raises(AssertionError, match=r"robot:=nope not in \['db', 'g1', 'h1'\]"):
         run_launch('puppet.launch.py', robot='nope')
 
 

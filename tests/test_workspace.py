@@ -31,6 +31,7 @@ DEPENDENCY_KEYS = {
     'rclpy': 'rclpy',
     'sensor_msgs': 'sensor_msgs',
     'std_msgs': 'std_msgs',
+    'tf2_msgs': 'tf2_msgs',  # interfaces/tf2_msgs here; ROS 2's own on a full install
     'builtin_interfaces': 'builtin_interfaces',
     'rcl_interfaces': 'rcl_interfaces',
     'ament_index_python': 'ament_index_python',

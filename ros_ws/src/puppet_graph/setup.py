@@ -26,6 +26,7 @@ setup(
     entry_points={
         'console_scripts': [
             'record = puppet_graph.record_node:main',
+            'tf_publisher = puppet_graph.tf_publisher_node:main',
         ],
     },
 )

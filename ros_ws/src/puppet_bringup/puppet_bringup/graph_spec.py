@@ -106,8 +106,29 @@ LEARNER = GraphNode(
     stage=False,
 )
 
+#: Live TF of the robot and the performer (``run_trials --tf``): not in the graph by default.
+TF_PUBLISHER = GraphNode(
+    'puppet_graph',
+    'tf_publisher',
+    'tf_publisher.yaml',
+    subscribes=(
+        topics.ROBOT_DESCRIPTION,
+        topics.ROBOT_STATE,
+        topics.HUMAN_DESCRIPTION,
+        topics.HUMAN_JOINT_STATES,
+    ),
+    publishes=(topics.TF, topics.TF_STATIC),
+    stage=False,
+    events=False,
+)
+
 #: Every node but the source, in start order (sinks first, so nothing sent is unheard).
 NODES = (RECORD, IK_MAPPER, JOINT_LIMIT_SCALER, VELOCITY_LIMITER, DB_SIM, LEARNER)
+
+
+def graph_nodes(tf: bool = False) -> tuple[GraphNode, ...]:
+    """The nodes ``run_trials`` starts: :data:`NODES`, and the live TF with ``tf``."""
+    return (TF_PUBLISHER, *NODES) if tf else NODES
 
 
 def endpoints(nodes: tuple[GraphNode, ...] = NODES) -> dict[str, tuple[int, int]]:

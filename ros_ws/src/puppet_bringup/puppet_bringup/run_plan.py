@@ -59,6 +59,8 @@ class RunOptions:
     #: the robot by name (``humanoid_description.files.robot_files``), given to every node
     #: that knows the robot
     robot: str = DEFAULT_ROBOT
+    #: also publish ``/tf`` and ``/tf_static`` live (``tf_publisher``)
+    tf: bool = False
 
 
 #: The topics of a recorded trial bag that ``run_trials`` plays (``bag_replay``), and their types.
@@ -165,12 +167,17 @@ def arguments_parser() -> argparse.ArgumentParser:
     parser.add_argument('--robot', default=DEFAULT_ROBOT, help='the robot by name (db)')
     parser.add_argument('--rate-scale', type=float, default=1.0, help='replay speed (1; inf)')
     parser.add_argument('--timeout', type=float, default=120.0, help='longest wait [s] (120)')
+    parser.add_argument(
+        '--tf',
+        action='store_true',
+        help='also publish /tf and /tf_static of the robot and the performer live (tf_publisher)',
+    )
     return parser
 
 
 #: The executables whose processes make a graph of the project on a domain (and run_trials).
 GRAPH_EXECUTABLES = (
-    *((node.package, node.executable) for node in graph_spec.NODES),
+    *((node.package, node.executable) for node in graph_spec.graph_nodes(tf=True)),
     (graph_spec.REPLAY.package, graph_spec.REPLAY.executable),
     (graph_spec.BAG_REPLAY.package, graph_spec.BAG_REPLAY.executable),
     ('puppet_bringup', 'run_trials'),
@@ -241,6 +248,7 @@ def run_options(args: argparse.Namespace) -> RunOptions:
         args.timeout,
         budget,
         args.robot,
+        args.tf,
     )
     try:
         robot_files(args.robot)

@@ -18,11 +18,8 @@ from . import ros_io, topics
 from .bag import BagWriter
 from .errors import GraphError
 from .recording import RecordOptions, TrialRecorder
-from .tf_frames import TfDeriver, TreeSpec
+from .tf_frames import TfDeriver, graph_trees
 from .trial import TrialEvent, description_digest
-
-#: Where the performer's tree stands beside the robot's in the bags' TF [m].
-PERFORMER_OFFSET = (0.0, 1.5, 0.0)
 
 
 class RecordNode(Node):
@@ -39,7 +36,7 @@ class RecordNode(Node):
             self.wanted[name.lstrip('/')] = msgtype or topics.GRAPH_TOPICS.get(name, '')
         for msgtype in filter(None, self.wanted.values()):
             ros_io.message_class(msgtype)  # refuse an unknown type at start-up
-        self.tf = self._tf_deriver() if self.options.tf else None
+        self.tf = TfDeriver(graph_trees(self.resolve_topic_name)) if self.options.tf else None
         self.recorder = TrialRecorder(
             self.options,
             open_writer=self._open_writer,
@@ -61,26 +58,6 @@ class RecordNode(Node):
         self.create_timer(0.5, self._subscribe_known)
         self.get_logger().info(
             f'recording {len(self.wanted)} topics into {Path(self.options.output_dir).resolve()}'
-        )
-
-    def _tf_deriver(self) -> TfDeriver:
-        """TF of the robot (its executed state) and of the performer, side by side."""
-        trees = [
-            TreeSpec(topics.ROBOT_DESCRIPTION, topics.ROBOT_STATE, 'robot', (0.0, 0.0, 0.0)),
-            TreeSpec(
-                topics.HUMAN_DESCRIPTION, topics.HUMAN_JOINT_STATES, 'performer', PERFORMER_OFFSET
-            ),
-        ]
-        return TfDeriver(
-            [
-                TreeSpec(
-                    self.resolve_topic_name(t.description_topic),
-                    self.resolve_topic_name(t.joint_states_topic),
-                    t.prefix,
-                    t.offset,
-                )
-                for t in trees
-            ]
         )
 
     def _open_writer(self, path: Path) -> BagWriter:

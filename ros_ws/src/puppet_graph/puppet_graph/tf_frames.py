@@ -22,7 +22,7 @@ skipped; it never stops the recording.
 from __future__ import annotations
 
 import struct
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, cast
 
@@ -60,6 +60,21 @@ class TreeSpec:
     joint_states_topic: str
     prefix: str
     offset: tuple[float, float, float]
+
+
+#: Where the performer's tree stands beside the robot's [m].
+PERFORMER_OFFSET = (0.0, 1.5, 0.0)
+
+
+def graph_trees(resolve: Callable[[str], str]) -> list[TreeSpec]:
+    """The graph's trees, their topics resolved by a node (``resolve_topic_name``): the robot
+    (its executed state) at the root frame, the performer beside it."""
+    return [
+        TreeSpec(resolve(topics.ROBOT_DESCRIPTION), resolve(topics.ROBOT_STATE), 'robot',
+                 (0.0, 0.0, 0.0)),
+        TreeSpec(resolve(topics.HUMAN_DESCRIPTION), resolve(topics.HUMAN_JOINT_STATES),
+                 'performer', PERFORMER_OFFSET),
+    ]  # fmt: skip
 
 
 class TfFrames:
@@ -298,6 +313,7 @@ class TfDeriver:
         ):
             self._store.deserialize_cdr(self._store.serialize_cdr(sample, msgtype), msgtype)
         self._order: dict[tuple[str, bytes], npt.NDArray[np.int64]] = {}
+        self._static: dict[str, tuple[list[tuple[str, str]], FloatVector]] = {}
         self.skipped: dict[str, int] = {}
         self.errors: dict[str, str] = {}
 
@@ -348,9 +364,20 @@ class TfDeriver:
             return []
         self._frames[spec.joint_states_topic] = frames
         self._layout[spec.joint_states_topic] = _TfMessageCdr(frames.moving_frames)
-        static = _TfMessageCdr([(p, c) for p, c, _, _ in frames.static])
+        pairs = [(p, c) for p, c, _, _ in frames.static]
         values = np.array([np.concatenate((t, r)) for _, _, t, r in frames.static])
-        return [(TF_STATIC_TOPIC, TF_MESSAGE, static.fill(0, 0, values), TF_STATIC_QOS)]
+        self._static[spec.description_topic] = (pairs, values)
+        cdr = _TfMessageCdr(pairs).fill(0, 0, values)
+        return [(TF_STATIC_TOPIC, TF_MESSAGE, cdr, TF_STATIC_QOS)]
+
+    def static_union(self) -> bytes:
+        """One ``/tf_static`` message of every tree's static transforms (a live publisher's:
+        its topic keeps one message for late joiners, as tf2's static broadcaster does)."""
+        pairs = [pair for p, _ in self._static.values() for pair in p]
+        values = [v for _, v in self._static.values()]
+        return _TfMessageCdr(pairs).fill(
+            0, 0, np.concatenate(values) if values else np.zeros((0, 7))
+        )
 
     def _skip(self, topic: str, why: str) -> list[Derived]:
         self.skipped[topic] = self.skipped.get(topic, 0) + 1
