@@ -5,6 +5,7 @@ ROOT := $(CURDIR)
 VENV := $(ROOT)/.venv
 PY := $(VENV)/bin/python
 REQ_STAMP := $(VENV)/.requirements-installed
+SHARED_WHEELS := $(ROOT)/../shared/wheels
 BUILT := ros_ws/install/.built
 PKG_SOURCES := $(shell find ros_ws/src -name package.xml -o -name setup.py -o -name setup.cfg \
 	-o -path '*/config/*' -o -path '*/launch/*' -o -path '*/resource/*' 2>/dev/null) \
@@ -36,6 +37,10 @@ $(REQ_STAMP): requirements.txt
 	test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --disable-pip-version-check pip==26.3
 	$(PY) -m pip install -q --disable-pip-version-check -r requirements.txt
+	# ROS 2's launch, launch_testing and launch_ros, built from source (not on PyPI), for the
+	# real-launch test, where ../shared has them (tests/test_real_launch.py skips otherwise)
+	if [ -d $(SHARED_WHEELS) ]; then $(PY) -m pip install -q --disable-pip-version-check \
+		--no-deps $(SHARED_WHEELS)/*.whl osrf-pycommon==2.0.2 lark==1.3.1; fi
 	touch $@
 
 $(BUILT): $(REQ_STAMP) $(PKG_SOURCES)

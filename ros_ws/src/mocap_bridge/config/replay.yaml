@@ -11,6 +11,7 @@ replay:
     loop: false
     start_delay: 0.0           # [s]
     iteration_pause: 0.5       # [s]
+    wait_for_robot: 0.0        # [s] at most, for db/joint_states to reach the last frame before the next iteration (0 = no wait)
     trial: ''                  # '' = the file's stem
     frame_id: world
     wait_for_subscribers: 0    # start when this many subscribers match human/joint_states and the URDF

@@ -40,6 +40,12 @@ class ReplayOptions:
         loop: play forever (iterations ignored).
         start_delay: wait before the first frame [s].
         iteration_pause: pause between iterations [s].
+        wait_for_robot: before the next iteration, wait up to this long [s] for the robot's
+            state (``db/joint_states``) to reach the last frame of the one before (0 = do not
+            wait): a lockstep graph is still executing a trial when its source has sent it, by
+            the chain's lookahead and more, and a trial that starts meanwhile cuts it short
+            for the learner. The launch file sets it in lockstep mode (``run_trials`` asks
+            for each trial itself).
         trial: trial label ('' = the file's stem).
         frame_id: ``header.frame_id`` of the joint states (a TF frame: not empty).
         wait_for_subscribers: wait until this many subscriptions match the joint-state and
@@ -62,6 +68,7 @@ class ReplayOptions:
     loop: bool = False
     start_delay: float = ranged(0.0, 0.0)
     iteration_pause: float = ranged(0.5, 0.0)
+    wait_for_robot: float = ranged(0.0, 0.0)
     trial: str = ''
     frame_id: str = 'world'
     wait_for_subscribers: int = ranged(0, 0)

@@ -56,6 +56,12 @@ class ReplayNode(Node):
         self._stop = threading.Event()
         self._requests: queue.Queue[TrialRequest] = queue.Queue()
         self._next_stamp_ns = 0  # the earliest stamp the next trial may start at
+        self._robot_ns = 0  # the latest robot state's stamp (wait_for_robot)
+        self._last_ns = 0  # the stamp of the latest frame sent
+        if opts.wait_for_robot:
+            self.create_subscription(
+                JointState, topics.ROBOT_STATE, self._robot_state, ros_io.STREAM_QOS
+            )
         self.sender = ros_io.SourcePublisher(self, self._stop)
         if opts.serve:
             self.status_pub = self.create_publisher(
@@ -90,6 +96,24 @@ class ReplayNode(Node):
             f'{file}: {self.motion.frames} frames at {self.motion.rate_hz:g} Hz, '
             f'{len(self.names)} joints; rate_scale {opts.rate_scale:g}'
         )
+
+    def _robot_state(self, msg: JointState) -> None:
+        self._robot_ns = max(self._robot_ns, ros_io.stamp_ns(msg.header.stamp))
+
+    def _await_robot(self, last_ns: int) -> bool:
+        """Until the robot's state reaches ``last_ns`` (at most ``wait_for_robot`` s); False if
+        stopped meanwhile."""
+        deadline = time.monotonic() + self.options.wait_for_robot
+        while self._robot_ns < last_ns:
+            if time.monotonic() > deadline:
+                self.get_logger().warning(
+                    f'the robot state did not reach the last frame of the trial within '
+                    f'{self.options.wait_for_robot:g} s; starting the next one'
+                )
+                return True
+            if self._stop.wait(0.01):
+                return False
+        return True
 
     def _request_received(self, msg: String) -> None:
         try:
@@ -130,6 +154,8 @@ class ReplayNode(Node):
             return
         iteration = 0
         while not self._stop.is_set() and (opts.loop or iteration < opts.iterations):
+            if iteration > 0 and opts.wait_for_robot and not self._await_robot(self._last_ns):
+                break
             if iteration > 0 and self._stop.wait(opts.iteration_pause):
                 break
             if not self._play_iteration(opts.first_iteration + iteration):
@@ -194,6 +220,7 @@ class ReplayNode(Node):
             if not self.sender.publish(self.joint_pub, msg):
                 return False
             self.sent += 1
+            self._last_ns = ros_io.stamp_ns(msg.header.stamp)
         last_ns = frame_stamp_ns(t0_ns, motion.frames - 1, motion.rate_hz)
         self._next_stamp_ns = frame_stamp_ns(t0_ns, motion.frames, motion.rate_hz)
         self._event('end', index, last_ns, self.sent - sent_before)

@@ -40,6 +40,7 @@ REPLAY = GraphNode(
     'mocap_bridge',
     'replay',
     'replay.yaml',
+    subscribes=(topics.ROBOT_STATE,),  # with wait_for_robot (the launch file, lockstep)
     publishes=(topics.HUMAN_JOINT_STATES, topics.HUMAN_DESCRIPTION, topics.TRIAL_EVENTS),
     stage=False,
     events=False,

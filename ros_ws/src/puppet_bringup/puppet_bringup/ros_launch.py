@@ -39,6 +39,9 @@ ROBOT_DRIVERS = ('sim', 'none')
 #: A launched source waits this long [s] for the graph's subscribers (every node starts at
 #: once under ``ros2 launch``; the parameter files' 10 s can be short for a first start).
 WAIT_TIMEOUT_S = 60.0
+#: How long the source lets the stages' own writers and readers match once its subscribers
+#: have [s] (``run_trials`` waits as long after the graph is up).
+SETTLE_S = 2.0
 
 #: The robot's state, published by the robot driver (``db_sim``, or the user's own).
 ROBOT_STATE = topics.ROBOT_STATE
@@ -223,10 +226,19 @@ def _subscribers(nodes: Sequence[GraphNode], topic: str) -> int:
     return sum(topic in node.subscribes for node in nodes)
 
 
-def source_overrides(source: GraphNode, graph: Sequence[GraphNode]) -> dict[str, Any]:
+def source_overrides(
+    source: GraphNode, graph: Sequence[GraphNode], mode: str = 'lockstep'
+) -> dict[str, Any]:
     """A source's waits for the graph it feeds (every node starts at once), and for
     ``bag_replay`` its topics: a recorded bag holds every stage's output, and only the
-    source's own topics may be played into a running graph."""
+    source's own topics may be played into a running graph.
+
+    The source sees its own subscribers match, not the stages' pairs among themselves (the
+    learner's feedforward to the simulator, say: lost before they match, the simulator waits a
+    second for the first command's), so it starts ``SETTLE_S`` later, as ``run_trials`` does
+    after the graph is up. In lockstep mode ``replay`` waits for the robot to finish each
+    iteration before the next (``wait_for_robot``), as ``run_trials`` plays one trial at a
+    time."""
     overrides: dict[str, Any] = {
         'wait_for_subscribers': min(
             _subscribers(graph, topics.HUMAN_JOINT_STATES),
@@ -234,9 +246,12 @@ def source_overrides(source: GraphNode, graph: Sequence[GraphNode]) -> dict[str,
         ),
         'wait_for_event_subscribers': _subscribers(graph, topics.TRIAL_EVENTS),
         'wait_timeout': WAIT_TIMEOUT_S,
+        'start_delay': SETTLE_S,
     }
     if source.executable == graph_spec.BAG_REPLAY.executable:
         overrides['topics'] = [topics.in_bag(topic) for topic in source.publishes]
+    elif mode == 'lockstep':
+        overrides['wait_for_robot'] = WAIT_TIMEOUT_S
     return overrides
 
 
@@ -371,7 +386,7 @@ def puppet_nodes(args: Mapping[str, str]) -> list[NodeLaunch]:
         for node in graph
     ]
     if source_node is not None:
-        overrides = source_overrides(source_node, graph)
+        overrides = source_overrides(source_node, graph, mode)
         overrides.update(_parameter_overrides(source_node, args))
         out.append(
             NodeLaunch(
