@@ -686,3 +686,15 @@ def test_a_remapping_of_an_unused_topic_fails() -> None:
     kwargs['remappings'] = [('db/joint_states', '/elsewhere')]
     with pytest.raises(AssertionError, match='does not use'):
         check_node(kwargs, launched.context)
+
+
+def test_puppet_tf_argument_adds_the_live_tf_publisher() -> None:
+    from puppet_bringup.ros_launch import puppet_nodes
+
+    def executables(args: dict[str, str]) -> list[str]:
+        return [launch.node.executable for launch in puppet_nodes(args)]
+
+    assert 'tf_publisher' not in executables({})
+    assert 'tf_publisher' in executables({'tf': 'true'})
+    with pytest.raises(ValueError, match="tf:='yes'"):
+        executables({'tf': 'yes'})

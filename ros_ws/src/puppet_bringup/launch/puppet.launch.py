@@ -6,6 +6,7 @@
         human_joint_states:=/your/joint_states
     ros2 launch puppet_bringup puppet.launch.py robot_driver:=none   # your robot driver
     ros2 launch puppet_bringup puppet.launch.py robot:=g1            # the Unitree G1
+    ros2 launch puppet_bringup puppet.launch.py tf:=true             # /tf live (RViz, tf2)
 
 ``record``, ``ik_mapper``, ``joint_limit_scaler``, ``velocity_limiter``, ``db_sim`` (unless
 ``robot_driver:=none``) and ``learner`` — the nodes ``run_trials`` starts, with its overrides

@@ -333,6 +333,13 @@ def puppet_arguments() -> list[Argument]:
             robot_names(),
         ),
         Argument(
+            'tf',
+            'false',
+            'true: also tf_publisher, /tf and /tf_static of the robot and the performer live '
+            '(tf2_msgs: interfaces/ builds it without a full ROS install)',
+            ('false', 'true'),
+        ),
+        Argument(
             'robot_driver',
             'sim',
             'sim: the simulated DB (db_sim); none: your own driver subscribes '
@@ -359,9 +366,10 @@ def puppet_nodes(args: Mapping[str, str]) -> list[NodeLaunch]:
     driver = _choice(args, 'robot_driver', ROBOT_DRIVERS)
     budget = budget_argument(args)
     robot = _choice({'robot': DEFAULT_ROBOT, **args}, 'robot', robot_names())
+    tf = _choice(args, 'tf', ('false', 'true')) == 'true'
     graph = [
         node
-        for node in graph_spec.NODES
+        for node in graph_spec.graph_nodes(tf)
         if not (driver == 'none' and ROBOT_STATE in node.publishes)
     ]
     source_node = sources().get(source)
