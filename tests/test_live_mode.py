@@ -59,8 +59,11 @@ COUNTED = (
 #: ROS's default QoS for a subscription: keep last 10, reliable, volatile
 DEFAULT_QOS = 10
 #: the latency of a frame the lookahead releases may exceed the budget by this at the
-#: median [s] (processing, six hops, a CPU hog beside them)
-LATENCY_SLACK_S = 0.05
+#: median [s] (processing, six hops, a CPU hog beside them). Measured on this 2-core VM with
+#: the 0.15 s live budget: p50 153-157 ms in a quiet hour, 184-201 ms when the VM runs about
+#: twice as slow (a fresh-clone CI run failed at 201.5 ms against the earlier 50 ms slack);
+#: a whole extra lookahead (+150 ms) still fails it
+LATENCY_SLACK_S = 0.075
 
 
 @contextmanager

@@ -447,7 +447,9 @@ def test_a_killed_simulator_is_restarted_and_the_next_trial_runs_inside_the_limi
     for topic in UPSTREAM['db_sim']:
         assert len({stamp(m) for m in msgs[topic]} & trial) == FRAMES, topic
     robot = {stamp(m) for m in msgs['/db/joint_states']} & trial
-    assert len(robot) < FRAMES - 100, len(robot)  # the outage shows
+    # the outage shows: at least the 0.5 s between kill and restart, 60 frames at 120 Hz (a
+    # fresh-clone CI run had 96 missing, against the 100 asked for before)
+    assert len(robot) < FRAMES - 60, len(robot)
     # the robot, inside the position limits (motion() checks): before the kill; then the
     # restarted simulator from its initial pose ran the rest of the trial as a lockstep
     # trial starts — it approached the first command it got and settled (not in the stamps),
