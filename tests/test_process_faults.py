@@ -384,10 +384,13 @@ def test_a_killed_stage_is_restarted_and_the_robot_holds_meanwhile(
     assert set(graph.codes.values()) == {0}, {n.name: n.log_tail() for n in nodes}
     commands, states = graph.received[COMMANDS], graph.received['db/joint_states']
     # once the commands stopped (what the stages downstream held is flushed first), the robot
-    # held still until the restart
+    # held still until the restart: over the second half of the silence. It settles on its
+    # physics time, which falls behind the clock when the simulator is starved of CPU (at
+    # most 0.1 s of physics per advance): from 0.8 s after the last command on, the robot
+    # still moved 0.26 and 0.07 rad in two fresh-clone CI runs on a slow VM
     stopped = max(t for t, _ in commands if t < restarted)
     assert stopped > killed - 0.1
-    held = np.array([m.position for t, m in states if stopped + 0.8 < t < restarted])
+    held = np.array([m.position for t, m in states if (stopped + restarted) / 2 < t < restarted])
     assert len(held) >= 10
     assert np.ptp(held, axis=0).max() < 0.01
     # after the restart the commands flow again, inside the limits
