@@ -182,12 +182,12 @@ class BagReplayNode(Node):
     def _play(self) -> None:
         opts = self.options
         events = opts.wait_for_event_subscribers
+        by_name = {self.resolve_topic_name(t): p for t, p in self.publishers_by_topic.items()}
         for topic in opts.wait_topics:
             count = events if topic == TRIAL_EVENTS and events >= 0 else None
             count = opts.wait_for_subscribers if count is None else count
             if not count:
                 continue
-            by_name = {self.resolve_topic_name(t): p for t, p in self.publishers_by_topic.items()}
             publisher = by_name.get(self.resolve_topic_name(topic)) or self.create_publisher(
                 ros_io.message_class(GRAPH_TOPICS[topic]), topic, ros_io.qos_for(topic)
             )

@@ -212,15 +212,16 @@ class ReplayNode(Node):
             if not self.finite[i]:
                 self.dropped += 1
                 continue
+            stamp_ns = frame_stamp_ns(t0_ns, i, motion.rate_hz)
             msg = JointState()
-            msg.header.stamp = ros_io.stamp_msg(frame_stamp_ns(t0_ns, i, motion.rate_hz))
+            msg.header.stamp = ros_io.stamp_msg(stamp_ns)
             msg.header.frame_id = opts.frame_id
             msg.name = self.names
             msg.position = motion.values[i].tolist()
             if not self.sender.publish(self.joint_pub, msg):
                 return False
             self.sent += 1
-            self._last_ns = ros_io.stamp_ns(msg.header.stamp)
+            self._last_ns = stamp_ns
         last_ns = frame_stamp_ns(t0_ns, motion.frames - 1, motion.rate_hz)
         self._next_stamp_ns = frame_stamp_ns(t0_ns, motion.frames, motion.rate_hz)
         self._event('end', index, last_ns, self.sent - sent_before)

@@ -65,20 +65,13 @@ class TfPublisherNode(Node):
         self._prefix = {t.joint_states_topic: t.prefix for t in self.trees}
         self._reported = (0.0, 0)  # when, and how many skipped frames then
         for tree in self.trees:
-            self.create_subscription(
-                String,
-                tree.description_topic,
-                lambda cdr, t=tree.description_topic: self._take(t, cdr),
-                ros_io.LATCHED_QOS,
-                raw=True,
-            )
-            self.create_subscription(
-                JointState,
-                tree.joint_states_topic,
-                lambda cdr, t=tree.joint_states_topic: self._take(t, cdr),
-                ros_io.STREAM_QOS,
-                raw=True,
-            )
+            for msgtype, topic, qos in (
+                (String, tree.description_topic, ros_io.LATCHED_QOS),
+                (JointState, tree.joint_states_topic, ros_io.STREAM_QOS),
+            ):
+                self.create_subscription(
+                    msgtype, topic, lambda cdr, t=topic: self._take(t, cdr), qos, raw=True
+                )
         self.get_logger().info(
             f'publishing {topics.TF} and {topics.TF_STATIC} of '
             + ', '.join(f'{t.prefix} ({t.joint_states_topic})' for t in self.trees)

@@ -21,7 +21,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from .check import BagMessage, CheckedBag, _n, _ns_text, _type_problem
+from .check import BagMessage, CheckedBag, _n, _ns_text, _TopicTally, _type_problem
 from .definitions import _typestore
 from .metadata import _parse_meta
 
@@ -78,7 +78,7 @@ def check_sqlite_bag(
     if not any(fmt != 'cdr' for fmt in formats.values()):
         store = _typestore()
         problems: dict[str, str | None] = {}
-        bad: dict[str, list[str]] = {}
+        bad: dict[str, _TopicTally] = {}
         low = meta.start_ns
         high = None if low is None or meta.duration_ns is None else low + meta.duration_ns
         for path in files:
@@ -103,15 +103,15 @@ def check_sqlite_bag(
                             f'not deserializable as {msgtype}: {" ".join(str(err).split())[:120]}'
                         )
                 if problem is not None:
-                    bad.setdefault(topic, []).append(f'message {index - 1}: {problem}')
+                    bad.setdefault(topic, _TopicTally()).add(f'message {index - 1}: {problem}')
                     dropped += 1
                     continue
                 if wanted is None or topic in wanted:
                     messages.append(BagMessage(topic, msgtype, t, t, bytes(raw)))
                     decoded.append(value)
-        for topic, lines in bad.items():
+        for topic, tally in bad.items():
             findings.append(
-                f'topic {topic}: {_n(len(lines), "message")} unusable; first: {lines[0]}'
+                f'topic {topic}: {_n(tally.count, "message")} unusable; first: {tally.first}'
             )
         for topic in [*meta.counts, *(t for t in counts if t not in meta.counts)]:
             read, said = counts.get(topic, 0), meta.counts.get(topic, 0)
