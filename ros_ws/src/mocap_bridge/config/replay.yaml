@@ -10,6 +10,7 @@ replay:
     first_iteration: 0         # iteration index of the first one (in events and bag names)
     loop: false
     start_delay: 0.0           # [s]
+    performer_lead: 0.5        # [s] a new performer's URDF before its first frame (the stages set it up)
     iteration_pause: 0.5       # [s]
     wait_for_robot: 0.0        # [s] at most, for db/joint_states to reach the last frame before the next iteration (0 = no wait)
     trial: ''                  # '' = the file's stem

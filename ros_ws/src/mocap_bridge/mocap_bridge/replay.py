@@ -39,6 +39,11 @@ class ReplayOptions:
             each iteration with its own replay process counts on).
         loop: play forever (iterations ignored).
         start_delay: wait before the first frame [s].
+        performer_lead: a performer new to the graph: its URDF goes out this long [s]
+            before its first frame, for the stages to set the performer up meanwhile (the
+            IK mapper builds its kinematics: 0.1-0.3 s on a loaded 2-core machine), as a
+            capture system's skeleton calibration precedes the take; frames that arrived
+            during the set-up would reach the robot late by as much.
         iteration_pause: pause between iterations [s].
         wait_for_robot: before the next iteration, wait up to this long [s] for the robot's
             state (``db/joint_states``) to reach the last frame of the one before (0 = do not
@@ -67,6 +72,7 @@ class ReplayOptions:
     first_iteration: int = ranged(0, 0)
     loop: bool = False
     start_delay: float = ranged(0.0, 0.0)
+    performer_lead: float = ranged(0.5, 0.0)
     iteration_pause: float = ranged(0.5, 0.0)
     wait_for_robot: float = ranged(0.0, 0.0)
     trial: str = ''

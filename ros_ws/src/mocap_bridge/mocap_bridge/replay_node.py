@@ -58,6 +58,8 @@ class ReplayNode(Node):
         self._next_stamp_ns = 0  # the earliest stamp the next trial may start at
         self._robot_ns = 0  # the latest robot state's stamp (wait_for_robot)
         self._last_ns = 0  # the stamp of the latest frame sent
+        self.description = ''  # the digest of the performer's URDF published last
+        self._new_performer = False  # published, not yet led (ReplayOptions.performer_lead)
         if opts.wait_for_robot:
             self.create_subscription(
                 JointState, topics.ROBOT_STATE, self._robot_state, ros_io.STREAM_QOS
@@ -90,7 +92,9 @@ class ReplayNode(Node):
         self.names = self.motion.skeleton.channel_names
         self.finite = np.isfinite(self.motion.values).all(axis=1)
         urdf = skeleton_to_urdf(self.motion.skeleton)
-        self.description = description_digest(urdf)
+        digest = description_digest(urdf)
+        self._new_performer = self._new_performer or digest != self.description
+        self.description = digest
         self.description_pub.publish(String(data=urdf))
         self.get_logger().info(
             f'{file}: {self.motion.frames} frames at {self.motion.rate_hz:g} Hz, '
@@ -149,8 +153,7 @@ class ReplayNode(Node):
         if opts.serve:
             self._serve()
             return
-        self._deliver_description()
-        if self._stop.wait(opts.start_delay):
+        if not self._deliver_description() or self._stop.wait(opts.start_delay):
             return
         iteration = 0
         while not self._stop.is_set() and (opts.loop or iteration < opts.iterations):
@@ -177,17 +180,19 @@ class ReplayNode(Node):
                 error = str(exc)
                 self.get_logger().error(f'request for {request.file} failed: {error}')
             else:
-                self._deliver_description()
-                if not self._play_iteration(request.iteration):
+                if not self._deliver_description() or not self._play_iteration(request.iteration):
                     return
             # (no wait for acknowledgements: this process stays, DDS delivers the rest)
             self.status_pub.publish(String(data=request.answer(error).to_json()))
 
-    def _deliver_description(self) -> None:
-        # the performer's URDF is delivered before the trial starts, so that no subscriber
-        # (a recorder's cache, the IK mapper) still holds another performer's at the start
+    def _deliver_description(self) -> bool:
+        """Deliver the performer's URDF before the trial starts, so that no subscriber (a
+        recorder's cache, the IK mapper) still holds another performer's at the start; then,
+        for a new performer, wait ``performer_lead``. False if stopped meanwhile."""
         timeout = Duration(seconds=self.options.wait_timeout)
         self.description_pub.wait_for_all_acked(timeout=timeout)
+        new, self._new_performer = self._new_performer, False
+        return not (new and self._stop.wait(self.options.performer_lead))
 
     def _play_iteration(self, index: int) -> bool:
         """Send one iteration's events and frames; False if stopped meanwhile."""
