@@ -11,6 +11,7 @@ machine (mean diagonal, tenths of rad²): DB bound 8/10 at 72.0, commands 4/10 a
 from __future__ import annotations
 
 import sys
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -24,12 +25,28 @@ from feasible_bound import feasible_bound  # noqa: E402
 TAKES = str(ROOT / 'data/mocap/hdm05/amc/rotateArmsBothBackward1Reps/*.amc')
 
 
+@cache
+def _bound(robot: str) -> dict[str, Any]:
+    return feasible_bound([TAKES], robot_name=robot)
+
+
+class _Bounds(dict[str, dict[str, Any]]):
+    """Each robot's bound, computed when first asked for (about 25 s a robot)."""
+
+    def __missing__(self, robot: str) -> dict[str, Any]:
+        return _bound(robot)
+
+
 @pytest.fixture(scope='module')
 def bounds() -> dict[str, dict[str, Any]]:
-    return {robot: feasible_bound([TAKES], robot_name=robot) for robot in ('db', 'g1', 'h1')}
+    return _Bounds()
 
 
-@pytest.mark.parametrize('robot', ['g1', 'h1'])
+#: the H1 (data only, like the G1) in ``make stress``: its bound costs 25 s of ``make test``
+FAST_ROBOTS = ['g1', pytest.param('h1', marks=pytest.mark.stress)]
+
+
+@pytest.mark.parametrize('robot', FAST_ROBOTS)
 def test_a_faster_robot_s_limits_keep_every_performer_s_arm_circles(
     bounds: dict[str, dict[str, Any]], robot: str
 ) -> None:
@@ -39,7 +56,7 @@ def test_a_faster_robot_s_limits_keep_every_performer_s_arm_circles(
     assert fast['mean_diagonal'] < 0.6 * db['mean_diagonal']
 
 
-@pytest.mark.parametrize('robot', ['g1', 'h1'])
+@pytest.mark.parametrize('robot', FAST_ROBOTS)
 def test_a_faster_robot_s_commands_are_nearer_the_performers_than_the_db_s(
     bounds: dict[str, dict[str, Any]], robot: str
 ) -> None:

@@ -688,7 +688,7 @@ def test_a_remapping_of_an_unused_topic_fails() -> None:
         check_node(kwargs, launched.context)
 
 
-def test_puppet_tf_argument_adds_the_live_tf_publisher() -> None:
+def test_puppet_tf_and_view_arguments_add_the_live_tf_publisher_and_the_live_view() -> None:
     from puppet_bringup.ros_launch import puppet_nodes
 
     def executables(args: dict[str, str]) -> list[str]:
@@ -696,5 +696,8 @@ def test_puppet_tf_argument_adds_the_live_tf_publisher() -> None:
 
     assert 'tf_publisher' not in executables({})
     assert 'tf_publisher' in executables({'tf': 'true'})
-    with pytest.raises(ValueError, match="tf:='yes'"):
-        executables({'tf': 'yes'})
+    assert 'live_view' not in executables({})
+    assert 'live_view' in executables({'view': 'true'})
+    for name in ('tf', 'view'):
+        with pytest.raises(ValueError, match=f"{name}:='yes'"):
+            executables({name: 'yes'})

@@ -43,6 +43,7 @@ DEPENDENCY_KEYS = {
     'mcap': 'python3-mcap-pip',
     'mcap_ros2': 'python3-mcap-pip',
     'rosbags': 'python3-rosbags-pip',
+    'foxglove': 'python3-foxglove-sdk-pip',
     'pinocchio': 'python3-pinocchio',
     'mujoco': 'python3-mujoco-pip',
     'matplotlib': 'python3-matplotlib',

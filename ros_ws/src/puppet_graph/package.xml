@@ -21,6 +21,7 @@
   <!-- Not in rosdep's base keys: installed from PyPI at the versions in requirements.txt. -->
   <exec_depend>python3-mcap-pip</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>python3-foxglove-sdk-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>

@@ -27,6 +27,7 @@ setup(
         'console_scripts': [
             'record = puppet_graph.record_node:main',
             'tf_publisher = puppet_graph.tf_publisher_node:main',
+            'live_view = puppet_graph.live_view_node:main',
         ],
     },
 )

@@ -123,13 +123,30 @@ TF_PUBLISHER = GraphNode(
     events=False,
 )
 
+#: The Foxglove live view (``run_trials --view``): not in the graph by default.
+LIVE_VIEW = GraphNode(
+    'puppet_graph',
+    'live_view',
+    'live_view.yaml',
+    subscribes=(
+        topics.ROBOT_DESCRIPTION,
+        topics.ROBOT_STATE,
+        topics.HUMAN_DESCRIPTION,
+        topics.HUMAN_JOINT_STATES,
+        topics.ROBOT_COMMAND,
+    ),
+    stage=False,
+    events=False,
+)
+
 #: Every node but the source, in start order (sinks first, so nothing sent is unheard).
 NODES = (RECORD, IK_MAPPER, JOINT_LIMIT_SCALER, VELOCITY_LIMITER, DB_SIM, LEARNER)
 
 
-def graph_nodes(tf: bool = False) -> tuple[GraphNode, ...]:
-    """The nodes ``run_trials`` starts: :data:`NODES`, and the live TF with ``tf``."""
-    return (TF_PUBLISHER, *NODES) if tf else NODES
+def graph_nodes(tf: bool = False, view: bool = False) -> tuple[GraphNode, ...]:
+    """The nodes ``run_trials`` starts: :data:`NODES`, the live TF with ``tf`` and the
+    Foxglove live view with ``view``."""
+    return (*((TF_PUBLISHER,) if tf else ()), *((LIVE_VIEW,) if view else ()), *NODES)
 
 
 def endpoints(nodes: tuple[GraphNode, ...] = NODES) -> dict[str, tuple[int, int]]:

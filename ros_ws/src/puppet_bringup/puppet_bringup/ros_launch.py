@@ -164,6 +164,7 @@ def graph_overrides(
     save_dir: str = '',
     latency_budget_s: float | None = None,
     robot: str | None = None,
+    view_port: int | None = None,
 ) -> dict[str, Any]:
     """What ``run_trials`` changes in a graph node's parameter file for a run in ``mode``.
 
@@ -171,7 +172,7 @@ def graph_overrides(
     brings the robot there) and the simulator waits for each command's feedforward. A
     ``latency_budget_s`` goes to every buffering stage (None: the files' own); a ``robot``
     (by name) to every node that knows the robot, and its actuator lag to the learner
-    (None: the files' own).
+    (None: the files' own); a ``view_port`` to the live view (None: its file's).
     """
     lockstep = mode == 'lockstep'
     overrides: dict[str, dict[str, Any]] = {
@@ -187,6 +188,8 @@ def graph_overrides(
         out['robot'] = robot
         if executable == 'learner':  # the robot's own lag, as offline.shipped_options
             out['actuator_lag_s'] = robot_config(robot).actuator_lag
+    if view_port is not None and executable == 'live_view':
+        out['port'] = int(view_port)
     return out
 
 
@@ -340,6 +343,13 @@ def puppet_arguments() -> list[Argument]:
             ('false', 'true'),
         ),
         Argument(
+            'view',
+            'false',
+            "true: also live_view, the Foxglove app's live view on ws://127.0.0.1:8765 "
+            '(this machine only; docs/foxglove.md)',
+            ('false', 'true'),
+        ),
+        Argument(
             'robot_driver',
             'sim',
             'sim: the simulated DB (db_sim); none: your own driver subscribes '
@@ -367,9 +377,10 @@ def puppet_nodes(args: Mapping[str, str]) -> list[NodeLaunch]:
     budget = budget_argument(args)
     robot = _choice({'robot': DEFAULT_ROBOT, **args}, 'robot', robot_names())
     tf = _choice(args, 'tf', ('false', 'true')) == 'true'
+    view = _choice(args, 'view', ('false', 'true')) == 'true'
     graph = [
         node
-        for node in graph_spec.graph_nodes(tf)
+        for node in graph_spec.graph_nodes(tf, view)
         if not (driver == 'none' and ROBOT_STATE in node.publishes)
     ]
     source_node = sources().get(source)

@@ -174,10 +174,11 @@ class Orchestrator:
                     str(self.learned),
                     options.latency_budget_s,
                     options.robot,
+                    options.view_port,
                 ),
                 group=self.group,
             )
-            for node in graph_spec.graph_nodes(options.tf)
+            for node in graph_spec.graph_nodes(options.tf, options.view_port is not None)
         ]
         if any(not trial.is_dir() for trial in options.trials):
             # one replay for every motion file: it plays each iteration on request, so no
@@ -215,7 +216,9 @@ class Orchestrator:
         rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
         self.probe = rclpy.create_node('run_trials')
         self.requests = request_channel(self.probe, self._status.append)
-        endpoints = graph_spec.endpoints(graph_spec.graph_nodes(self.options.tf))
+        endpoints = graph_spec.endpoints(
+            graph_spec.graph_nodes(self.options.tf, self.options.view_port is not None)
+        )
         if any(node.name == 'replay' for node in self.nodes):
             endpoints[topics.TRIAL_REQUESTS] = (1, 1)  # this node → replay
             endpoints[topics.TRIAL_REQUEST_STATUS] = (1, 1)  # and back

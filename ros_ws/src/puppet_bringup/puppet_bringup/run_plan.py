@@ -61,6 +61,8 @@ class RunOptions:
     robot: str = DEFAULT_ROBOT
     #: also publish ``/tf`` and ``/tf_static`` live (``tf_publisher``)
     tf: bool = False
+    #: also serve the Foxglove live view on this port (``live_view``; None: no view)
+    view_port: int | None = None
 
 
 #: The topics of a recorded trial bag that ``run_trials`` plays (``bag_replay``), and their types.
@@ -172,12 +174,21 @@ def arguments_parser() -> argparse.ArgumentParser:
         action='store_true',
         help='also publish /tf and /tf_static of the robot and the performer live (tf_publisher)',
     )
+    parser.add_argument(
+        '--view',
+        nargs='?',
+        type=int,
+        const=topics.LIVE_VIEW_PORT,
+        metavar='PORT',
+        help='also serve the Foxglove live view on ws://127.0.0.1:PORT (8765; this machine '
+        'only: live_view)',
+    )
     return parser
 
 
 #: The executables whose processes make a graph of the project on a domain (and run_trials).
 GRAPH_EXECUTABLES = (
-    *((node.package, node.executable) for node in graph_spec.graph_nodes(tf=True)),
+    *((node.package, node.executable) for node in graph_spec.graph_nodes(tf=True, view=True)),
     (graph_spec.REPLAY.package, graph_spec.REPLAY.executable),
     (graph_spec.BAG_REPLAY.package, graph_spec.BAG_REPLAY.executable),
     ('puppet_bringup', 'run_trials'),
@@ -249,6 +260,7 @@ def run_options(args: argparse.Namespace) -> RunOptions:
         budget,
         args.robot,
         args.tf,
+        args.view,
     )
     try:
         robot_files(args.robot)

@@ -35,6 +35,9 @@ ROBOT_DESCRIPTION = 'robot_description'
 TF = '/tf'
 TF_STATIC = '/tf_static'
 
+#: The Foxglove live view's WebSocket port (``live_view``; the Foxglove app's default).
+LIVE_VIEW_PORT = 8765
+
 JOINT_STATE = 'sensor_msgs/msg/JointState'
 STRING = 'std_msgs/msg/String'
 TF_MESSAGE = 'tf2_msgs/msg/TFMessage'

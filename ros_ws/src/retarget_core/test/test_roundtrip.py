@@ -124,10 +124,18 @@ def test_human_directions_are_the_robot_bones(
         assert np.abs(rot[role] @ bone - result.bone_dirs[::50, 0, j]).max() < 1e-9
 
 
+#: frames of the long-lookahead comparison (its stream re-plans the whole buffer at every
+#: frame: the 1200 frames took 15-26 s a seed); they cross singular regions
+LONG_FRAMES = 400
+
+
 def test_streaming_equals_batch_with_a_long_lookahead(
     case: tuple[np.ndarray, Retargeter, SegmentPoses, RetargetResult],
 ) -> None:
-    _, retargeter, poses, result = case
+    _, retargeter, poses, _ = case
+    poses = poses.frames_slice(0, LONG_FRAMES)
+    result = retargeter.retarget(poses)
+    assert result.singular.any()
     stream = StreamingRetargeter(retargeter, lookahead=poses.frames)
     out = []
     for i in range(poses.frames):
