@@ -24,6 +24,9 @@ Figures:
         <robot>_limits_stream_ms_p99, <robot>_sim_realtime_factor,
         <robot>_learn_s_per_trial_iteration: the same per-frame costs on every other shipped
         robot (``robots``; the G1: ``g1_...``), every joint of it.
+    mismatch_<case>_ratio2_median/_max, _over_third, _growing, _speed_ratio_max: learning on
+        a plant the software does not know exactly, the paper's rule beside the shipped one
+        (bench/bench_mismatch.py).
     replay_timing_error_ms_p50, replay_timing_error_ms_p99: |arrival − schedule| of the
         ``replay`` node's frames at 1× (the schedule is the frame's stamp), seen by a
         subscriber in another process (so DDS transport is included), over the 10 HDM05
@@ -46,7 +49,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / 'data' / 'mocap'
 SHARED = ROOT.parent / 'shared' / 'mocap'
-BENCHES = ('readers', 'limits', 'retarget', 'robot', 'robots', 'replay', 'graph', 'load', 'live')
+BENCHES = (
+    'readers', 'limits', 'retarget', 'robot', 'robots', 'mismatch', 'replay', 'graph', 'load',
+    'live',
+)  # fmt: skip
 
 
 def machine() -> str:
@@ -191,6 +197,10 @@ def main() -> int:
         results.update(bench_robot())
     if 'robots' in only:
         results.update(other_robots())
+    if 'mismatch' in only:
+        from bench_mismatch import bench_mismatch
+
+        results.update(bench_mismatch())
     if 'replay' in only:
         with domain_id() as domain:
             os.environ['ROS_DOMAIN_ID'] = str(domain)

@@ -58,6 +58,7 @@ VALUES: dict[str, dict[str, tuple[str, ...]]] = {
         'first_iteration': ('negative',),
         'loop': (),
         'start_delay': _NONNEG,
+        'performer_lead': _NONNEG,
         'iteration_pause': _NONNEG,
         'trial': (),
         'frame_id': ('empty',),
@@ -137,6 +138,7 @@ VALUES: dict[str, dict[str, tuple[str, ...]]] = {
         'live_tick_s': _POS,
         'approach_speed': (*_NONNEG, 'huge'),
         'settle_s': _NONNEG,
+        'plant_mismatch': _PATH,
     },
     'learner': {
         'gain': (*_POS, 'huge'),  # (0, 2)

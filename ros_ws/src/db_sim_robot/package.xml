@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-pinocchio</exec_depend>
   <!-- Not in rosdep's base keys: installed from PyPI (mujoco-core) at the version in
        requirements.txt. -->

@@ -16,3 +16,4 @@ db_sim:
     approach_speed: 0.5          # lockstep: move to a trial's first frame at this fraction of
                                  # the speed limits, then rest (0 = no move)
     settle_s: 0.5                # [s] lockstep: rest at a trial's first frame
+    plant_mismatch: exact        # exact | realistic | a YAML file: the plant differs from the description

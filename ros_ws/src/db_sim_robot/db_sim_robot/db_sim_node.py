@@ -76,6 +76,7 @@ from puppet_graph.trial import TrialEvent
 
 from .driver import LiveDriver, LockstepDriver
 from .errors import SimulationError
+from .plant import load_mismatch
 from .safety import CommandGuard
 from .simulation import DBSimulation
 
@@ -114,6 +115,9 @@ class DBSimParams:
         approach_speed: lockstep: speed of the move to a trial's first frame, as a fraction
             of the speed limits, in (0, 1] (0 = no move: the guard's step limit approaches it).
         settle_s: lockstep: rest at a trial's first frame before it starts [s].
+        plant_mismatch: how the simulated plant differs from the robot's description (the
+            learner keeps the description): ``exact`` (none), ``realistic``, or a YAML file
+            (:mod:`db_sim_robot.plant`).
     """
 
     mode: str = 'lockstep'
@@ -129,6 +133,7 @@ class DBSimParams:
     live_tick_s: float = ranged(0.005, 0.0, low_open=True)
     approach_speed: float = ranged(0.5, 0.0, 1.0)
     settle_s: float = ranged(0.5, 0.0)
+    plant_mismatch: str = 'exact'
 
     def __post_init__(self) -> None:
         check_ranges(self, SimulationError)
@@ -177,7 +182,8 @@ class DBSimNode(ros_io.StageNode):
         urdf_file, config_file = robot_files(p.robot)
         urdf = p.robot_description_file or str(urdf_file)
         config = load_robot_config(p.robot_config_file or config_file, urdf)
-        self.sim = DBSimulation(urdf_path=urdf, config=config)
+        plant = load_mismatch(p.plant_mismatch)
+        self.sim = DBSimulation(urdf_path=urdf, config=config, plant=plant)
         names = self.sim.names
         self.names = names
         initial = p.initial(names)
@@ -220,7 +226,8 @@ class DBSimNode(ros_io.StageNode):
             self.description.publish(String(data=handle.read()))
         self.get_logger().info(
             f'{p.mode} mode, {len(names)} joints, physics {1 / self.sim.dt:g} Hz, '
-            f'actuator lag {config.actuator_lag:g} s, feedforward {p.feedforward}'
+            f'actuator lag {config.actuator_lag:g} s, feedforward {p.feedforward}, plant '
+            f'{plant.name}'
         )
 
     # --- input ------------------------------------------------------------------------------

@@ -9,6 +9,18 @@ follows the command through a first-order lag (``actuator_lag``, the hydraulics)
 clamped to the joint's effort limit; the joint has the URDF's damping and Coulomb friction,
 gravity acts on every link, the pelvis is fixed (:func:`humanoid_description.models.mujoco_model`).
 
+**Flow-limited actuators.** A hydraulic joint moves no faster than its valve's flow allows,
+an electric one than its motor's back-EMF allows: after every physics step each joint's speed
+goes through :func:`saturated_speed` — unchanged up to the joint's speed limit, then bent
+smoothly (C¹, a tanh) toward ``1 + FLOW_MARGIN`` times it, never beyond. So the
+executed motion stays within 5 % of the speed limit however hard the servo pushes (before,
+the servo's overshoot drove the DB's head 2.8× and a wrist 2.5× past its limit), while a
+command at the limit is still followed at full speed. The torque the actuator applied is
+recorded as it was; what the saturation took away shows as tracking error.
+
+A :class:`db_sim_robot.plant.PlantMismatch` makes the plant differ from the description
+(masses, inertias, lag, friction, damping): the learner keeps the nominal model.
+
 The desired trajectory arrives as frames (120 Hz); :meth:`DBSimulation.track` interpolates
 between two frames with the cubic Hermite curve of their positions and velocities (C¹, so
 the servo sees no velocity steps at frame boundaries) and the feedforward linearly; the
@@ -30,7 +42,30 @@ from humanoid_description.limits import limit_arrays, load_limits, with_joint_li
 from humanoid_description.models import mujoco_joint_addresses, mujoco_model
 from humanoid_description.robot_yaml import RobotConfig, load_robot_config
 
+from .plant import PlantMismatch
+
 FloatArray = npt.NDArray[np.float64]
+
+#: A joint's speed saturates toward this fraction above its speed limit.
+FLOW_MARGIN = 0.05
+
+
+def saturated_speed(
+    velocity: npt.ArrayLike, limit: npt.ArrayLike, margin: float = FLOW_MARGIN
+) -> FloatArray:
+    """Joint speeds [rad/s] through flow-limited actuators: ``v`` where ``|v| <= limit``,
+    else ``sign(v) (limit + b tanh((|v| - limit) / b))`` with ``b = margin * limit`` — slope 1
+    at the limit (C¹), never above ``(1 + margin) * limit``. An infinite limit: unchanged."""
+    v = np.asarray(velocity, dtype=np.float64)
+    top = np.broadcast_to(np.asarray(limit, dtype=np.float64), v.shape)
+    out = v.copy()
+    over = np.isfinite(top) & (np.abs(v) > top)
+    if over.any():
+        band = margin * top[over]
+        out[over] = np.sign(v[over]) * (
+            top[over] + band * np.tanh((np.abs(v[over]) - top[over]) / band)
+        )
+    return out
 
 
 class DBSimulation:
@@ -44,6 +79,8 @@ class DBSimulation:
         urdf_path: The robot URDF (default: the DB's).
         config: Gains, actuator lag, time step and acceleration limits (default: the robot
             YAML).
+        plant: How the simulated plant differs from the description (default: not at all).
+        flow_limit: Saturate each joint's speed at its limit (:func:`saturated_speed`).
     """
 
     def __init__(
@@ -51,11 +88,15 @@ class DBSimulation:
         names: Sequence[str] | None = None,
         urdf_path: str | Path | None = None,
         config: RobotConfig | None = None,
+        plant: PlantMismatch | None = None,
+        flow_limit: bool = True,
     ) -> None:
         if config is None:
             config = load_robot_config(urdf_path=urdf_path)
         self.config = config
         self.model = mujoco_model(urdf_path, config)
+        self.plant = plant or PlantMismatch()
+        self.plant.apply(self.model)
         self.data = mujoco.MjData(self.model)
         self._gravity_data = mujoco.MjData(self.model)
         # the URDF's limits with the config's acceleration limits (the config is the one source)
@@ -66,6 +107,7 @@ class DBSimulation:
         self.envelope = limit_arrays(limits, self.names)
         self._qadr, self._dadr, self._act = mujoco_joint_addresses(self.model, self.names)
         self.kp, self.kv = config.gain_vectors(self.names)
+        self._speed_limit = self.envelope.max_velocity if flow_limit else None
         self.dt = float(self.model.opt.timestep)
         self.steps = 0
         #: the servo's torque command of the last step (before the actuator) [N·m]
@@ -125,6 +167,10 @@ class DBSimulation:
         data.ctrl[self._act] = tau
         self.commanded = tau
         mujoco.mj_step(self.model, data)
+        if self._speed_limit is not None:
+            v = data.qvel[self._dadr]
+            if (np.abs(v) > self._speed_limit).any():  # (infinite limits: never)
+                data.qvel[self._dadr] = saturated_speed(v, self._speed_limit)
         self.steps += 1
 
     def track(

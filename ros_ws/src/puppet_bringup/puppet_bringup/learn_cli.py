@@ -4,7 +4,9 @@ offline, no ROS (``--robot``: ``db``, the default, or ``g1``).
 The trial is retargeted and limited as the graph does (``trial_pipeline``), then executed K
 times on the simulated DB in lockstep (``offline``), the feedforward learned in between
 (learning parameters from ``config/learner.yaml`` with the robot's own actuator lag, its
-YAML's ``actuator_lag``, unless ``--params`` or ``--paper-rule``).
+YAML's ``actuator_lag``, unless ``--params`` or ``--paper-rule``). ``--plant-mismatch NAME|FILE``
+makes the simulated plant differ from the description the learner keeps
+(:mod:`db_sim_robot.plant`: ``realistic`` is shipped).
 Writes, per iteration ``k`` (0 = without feedforward), ``DIR/iteration_<k>.npz`` with
 ``names``, ``t`` [s], ``q_ik`` (mapped, not limited), ``desired`` and ``desired_velocity``
 (the command), ``executed``, ``executed_velocity``, ``effort`` (applied torque) and
@@ -28,7 +30,10 @@ from typing import Any
 
 import numpy as np
 
+from db_sim_robot.plant import load_mismatch
+from db_sim_robot.simulation import DBSimulation
 from humanoid_description.errors import DescriptionError
+from humanoid_description.files import robot_files
 from humanoid_description.robot_yaml import robot_config
 from limit_filters.errors import LimitFiltersError
 from tracking_learner.assessment import lag_ms, rms_error
@@ -50,6 +55,13 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument('--robot', default='db', help='robot by name (default %(default)s)')
     parser.add_argument('--iterations', type=int, default=3, help='trials to run (3)')
     parser.add_argument('--out', type=Path, required=True, help='output directory')
+    parser.add_argument(
+        '--plant-mismatch',
+        default='exact',
+        metavar='NAME|FILE',
+        help='the simulated plant differs from the description the learner knows: exact '
+        '(default), realistic, or a YAML file of the same form (db_sim_robot/config/plant)',
+    )
     rule = parser.add_mutually_exclusive_group()
     rule.add_argument('--params', type=Path, default=None, help='learner parameter file')
     rule.add_argument(
@@ -78,9 +90,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         else:
             options = shipped_options(args.robot)
         start = time.perf_counter()
+        plant = load_mismatch(args.plant_mismatch)
         trial = limited_trial(args.file, args.asf, args.robot)
         _output_folder(args.out)  # before the trials run, not after
-        runs = learn(trial, args.iterations, options)
+        urdf, _ = robot_files(args.robot)
+        sim = DBSimulation(trial.names, urdf, robot, plant=plant)
+        runs = learn(trial, args.iterations, options, sim)
         wall = time.perf_counter() - start
         eight = [trial.names.index(j) for j in robot.assessment_joints]
     except (
@@ -151,6 +166,7 @@ def _write(
         'rms_rad_eight': [rms_error(trial.q_desired, r.position, eight) for r in runs],
         'lag_ms': [_finite(lag_ms(trial.q_desired, r.position, trial.rate_hz)) for r in runs],
         'options': options.__dict__,
+        'plant_mismatch': args.plant_mismatch,
         'wall_s': round(wall, 3),
     }
     (args.out / 'summary.json').write_text(json.dumps(summary, indent=1) + '\n', encoding='utf-8')

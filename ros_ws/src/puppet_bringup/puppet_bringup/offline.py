@@ -19,9 +19,9 @@ from db_sim_robot.safety import CommandGuard
 from db_sim_robot.simulation import DBSimulation
 from humanoid_description.files import robot_files
 from humanoid_description.robot_yaml import robot_config
-from tracking_learner.learning import LearningOptions, next_feedforward
+from tracking_learner.learning import LearningOptions
 from tracking_learner.learning_params import learning_options
-from tracking_learner.robot_model import RobotDynamics
+from tracking_learner.robot_model import RobotDynamics, learned_feedforward
 
 from .trial_pipeline import LimitedTrial
 
@@ -107,11 +107,8 @@ def learn_step(
     dynamics: RobotDynamics | None,
 ) -> FloatArray:
     """The next feedforward after ``run`` of ``trial``."""
-    model: dict[str, FloatArray] = {}
-    if options.uses_model and dynamics is not None:
-        model = {
-            'error': trial.q_desired - run.position,
-            'mass': dynamics.mass(run.position),
-            'damping': dynamics.damping,
-        }
-    return next_feedforward(run.feedforward, run.effort, trial.rate_hz, options, **model)
+    ff, _ = learned_feedforward(
+        options, dynamics, run.feedforward, run.effort, trial.q_desired, run.position,
+        trial.rate_hz,
+    )  # fmt: skip
+    return ff

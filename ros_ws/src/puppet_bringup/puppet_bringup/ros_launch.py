@@ -165,6 +165,7 @@ def graph_overrides(
     latency_budget_s: float | None = None,
     robot: str | None = None,
     view_port: int | None = None,
+    plant_mismatch: str | None = None,
 ) -> dict[str, Any]:
     """What ``run_trials`` changes in a graph node's parameter file for a run in ``mode``.
 
@@ -172,7 +173,8 @@ def graph_overrides(
     brings the robot there) and the simulator waits for each command's feedforward. A
     ``latency_budget_s`` goes to every buffering stage (None: the files' own); a ``robot``
     (by name) to every node that knows the robot, and its actuator lag to the learner
-    (None: the files' own); a ``view_port`` to the live view (None: its file's).
+    (None: the files' own); a ``view_port`` to the live view and a ``plant_mismatch`` to the
+    simulator (None: their files').
     """
     lockstep = mode == 'lockstep'
     overrides: dict[str, dict[str, Any]] = {
@@ -190,6 +192,8 @@ def graph_overrides(
             out['actuator_lag_s'] = robot_config(robot).actuator_lag
     if view_port is not None and executable == 'live_view':
         out['port'] = int(view_port)
+    if plant_mismatch is not None and executable == 'db_sim':
+        out['plant_mismatch'] = plant_mismatch
     return out
 
 

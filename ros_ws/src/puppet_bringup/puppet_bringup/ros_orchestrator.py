@@ -175,6 +175,7 @@ class Orchestrator:
                     options.latency_budget_s,
                     options.robot,
                     options.view_port,
+                    options.plant_mismatch,
                 ),
                 group=self.group,
             )

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from db_sim_robot.errors import SimulationError
+from db_sim_robot.plant import load_mismatch
 from humanoid_description.errors import DescriptionError
 from humanoid_description.files import DEFAULT_ROBOT, robot_files
 from mocap_bridge.errors import MocapBridgeError
@@ -63,6 +65,9 @@ class RunOptions:
     tf: bool = False
     #: also serve the Foxglove live view on this port (``live_view``; None: no view)
     view_port: int | None = None
+    #: the simulated plant's difference from the description (``db_sim``'s
+    #: ``plant_mismatch``: ``exact``, ``realistic`` or a YAML file; None: its file's)
+    plant_mismatch: str | None = None
 
 
 #: The topics of a recorded trial bag that ``run_trials`` plays (``bag_replay``), and their types.
@@ -175,6 +180,12 @@ def arguments_parser() -> argparse.ArgumentParser:
         help='also publish /tf and /tf_static of the robot and the performer live (tf_publisher)',
     )
     parser.add_argument(
+        '--plant-mismatch',
+        metavar='NAME|FILE',
+        help='the simulated plant differs from the description the learner knows: exact '
+        "(db_sim.yaml's), realistic, or a YAML file of the same form (db_sim_robot/config/plant)",
+    )
+    parser.add_argument(
         '--view',
         nargs='?',
         type=int,
@@ -261,7 +272,13 @@ def run_options(args: argparse.Namespace) -> RunOptions:
         args.robot,
         args.tf,
         args.view,
+        args.plant_mismatch,
     )
+    try:
+        if args.plant_mismatch is not None:
+            load_mismatch(args.plant_mismatch)
+    except SimulationError as err:
+        raise BringupError(f'--plant-mismatch: {err}') from None
     try:
         robot_files(args.robot)
     except DescriptionError as err:

@@ -101,6 +101,7 @@ def test_paper_rule(trial_file: Path, tmp_path: Path) -> None:
         'lowpass_hz': 0.0,
         'actuator_lag_s': 0.0,
         'model_gain': 0.0,
+        'identify_lag': False,
     }
     assert len(summary['rms_rad']) == 1
 

@@ -2,23 +2,28 @@
 DB, with the shipped learning parameters (``config/learner.yaml``).
 
 Each trial is retargeted and limited as the graph does (``trial_pipeline``) and executed five
-times in lockstep (``offline.learn``), the first time without feedforward. Measured on the
-40 trials (rms over all 20 joints, [rad]; since the commands start from rest, issue 16):
+times in lockstep (``offline.learn``), the first time without feedforward, on the simulated DB
+with flow-limited actuators (issue 18: each joint's speed saturates below 1.05 times its
+limit) and the lag identified from each trial. Measured on the 40 trials (rms over all 20
+joints, [rad]):
 
-- without feedforward rms 0.037-0.063 (median 0.051);
-- rms[1] / rms[0] 0.172-0.326 (median 0.228), rms[2] / rms[0] 0.080-0.173 (median 0.108;
-  the worst is dg_rotateArmsBothBackward1Reps_010), rms[4] / rms[0] 0.046-0.139 (median
-  0.069);
-- after iteration 2 the error does not grow beyond it: max(rms[2:]) == rms[2] on every trial;
-  the largest rms[k + 1] / rms[k], k >= 1, is 1.00997 (tr_rotateArmsBothBackward1Reps_014,
-  iteration 4 against 3, at 0.007 rad: inside the test's 1 %, with little to spare);
+- without feedforward rms 0.037-0.067 (median 0.053);
+- rms[1] / rms[0] 0.177-0.309 (median 0.250), rms[2] / rms[0] 0.077-0.188 (median 0.121;
+  the worst is tr_rotateArmsBothBackward1Reps_015), rms[4] / rms[0] 0.048-0.136 (median
+  0.071);
+- the error never grows from iteration 1 on: the largest rms[k + 1] / rms[k], k >= 1, is 0.94
+  (mm_elbowToKnee1RepsLelbowStart_020); before the flow limit and the identified lag it was
+  1.00997, inside the test's 1 % with little to spare;
 - the lag of iteration 0 (median over the eight assessment joints, ``assessment.lag_ms``):
-  3.2-38.7 ms, median 16.7 ms; above 10 ms on 39 trials, the lowest of them 10.7 ms
-  (bk_grabHighR_006). The exception, dg_elbowToKnee1RepsLelbowStart_014 (1 s long), lags
-  3.2 ms: five of its eight joints show no delay, by the correlation peak and by the shift that
-  best aligns them alike (the servo's error there is sag, not lag); it is marked xfail, strict.
+  13.0-46.0 ms, median 20.7 ms, above 10 ms on all 40 (before the flow limit
+  dg_elbowToKnee1RepsLelbowStart_014 lagged 3.2 ms: an overshooting servo);
+- the executed speed stays within 1.05 times each joint's limit, with and without
+  feedforward (before the flow limit: up to 2.86 times);
+- on the ``realistic`` plant (masses and inertias ±20 %, lag 30 ms against the stated 20,
+  friction ×2, damping ×1.5; the learner keeps the description) rms[2] / rms[0] 0.104-0.227
+  (median 0.155), never growing;
 - the paper's rule alone (``LearningOptions()``) fails the 1/3 bar on all 40 trials:
-  rms[2] / rms[0] 0.53-1.26 (median 0.96), above 1 (worse than no learning) on 16 of them.
+  rms[2] / rms[0] 0.39-0.83 (median 0.60; before the flow limit 0.53-1.26, above 1 on 16).
 """
 
 from __future__ import annotations
@@ -30,6 +35,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from db_sim_robot.plant import load_mismatch
 from db_sim_robot.simulation import DBSimulation
 from humanoid_description.robot_yaml import load_robot_config
 from limit_filters.sample_input import hdm05_trials
@@ -42,8 +48,6 @@ from tracking_learner.robot_model import RobotDynamics
 
 TRIALS = hdm05_trials()
 ITERATIONS = 5
-#: Trials whose robot, without feedforward, lags by less than the 10 ms bar (see above).
-SHORT_LAG = {'HDM_dg_elbowToKnee1RepsLelbowStart_014_120'}
 
 
 @dataclass(frozen=True)
@@ -51,12 +55,16 @@ class Outcome:
     rms: list[float]  # per iteration, all joints [rad]
     lag_first: np.ndarray  # iteration 0, the eight assessment joints [ms]
     lag_last: np.ndarray  # the last iteration, the same joints [ms]
+    speed: list[float]  # per iteration, the largest executed joint speed / its limit
 
 
 @functools.cache
-def _robot(names: tuple[str, ...]) -> tuple[DBSimulation, RobotDynamics, list[int]]:
+def _robot(
+    names: tuple[str, ...], plant: str = 'exact'
+) -> tuple[DBSimulation, RobotDynamics, list[int]]:
     eight = [names.index(j) for j in load_robot_config().assessment_joints]
-    return DBSimulation(names), RobotDynamics(names), eight
+    sim = DBSimulation(names, plant=load_mismatch(plant))
+    return sim, RobotDynamics(names), eight  # (the learner: the description, always)
 
 
 @functools.cache
@@ -65,12 +73,18 @@ def _trial(path: Path) -> LimitedTrial:
 
 
 @functools.cache
-def outcome(path: Path) -> Outcome:
+def outcome(path: Path, plant: str = 'exact') -> Outcome:
     trial = _trial(path)
-    sim, dynamics, eight = _robot(trial.names)
+    sim, dynamics, eight = _robot(trial.names, plant)
     runs = learn(trial, ITERATIONS, learning_options(), sim, dynamics)
     lags = [lag_ms(trial.q_desired, run.position, trial.rate_hz)[eight] for run in runs]
-    return Outcome([rms_error(trial.q_desired, r.position) for r in runs], lags[0], lags[-1])
+    limit = sim.envelope.max_velocity
+    return Outcome(
+        [rms_error(trial.q_desired, r.position) for r in runs],
+        lags[0],
+        lags[-1],
+        [float(np.max(np.abs(r.velocity) / limit)) for r in runs],
+    )
 
 
 @functools.cache
@@ -86,17 +100,8 @@ def test_the_trials_are_there() -> None:
     assert len(TRIALS) == 40, 'the HDM05 trials are missing from data/mocap/hdm05/amc'
 
 
-def trial_params(marked: set[str] | None = None, reason: str = '') -> list:
-    return [
-        pytest.param(
-            path,
-            id=path.stem,
-            marks=pytest.mark.xfail(strict=True, reason=reason)
-            if marked and path.stem in marked
-            else (),
-        )
-        for path in TRIALS
-    ]
+def trial_params() -> list:
+    return [pytest.param(path, id=path.stem) for path in TRIALS]
 
 
 @pytest.mark.parametrize('path', trial_params())
@@ -113,9 +118,7 @@ def test_the_learned_error_does_not_grow(path: Path) -> None:
         assert rms[k + 1] <= 1.01 * rms[k], f'iteration {k + 1}: {rms[k + 1]} > 1.01 · {rms[k]}'
 
 
-@pytest.mark.parametrize(
-    'path', trial_params(SHORT_LAG, 'lags 3.0 ms without feedforward: its error is sag')
-)
+@pytest.mark.parametrize('path', trial_params())
 def test_without_feedforward_the_robot_lags(path: Path) -> None:
     result = outcome(path)
     assert np.nanmedian(result.lag_first) > 10.0, f'lag [ms] {np.round(result.lag_first, 1)}'
@@ -130,8 +133,8 @@ def test_learning_removes_the_lag(path: Path) -> None:
 
 def test_lag_over_the_trials() -> None:
     medians = np.array([np.nanmedian(outcome(path).lag_first) for path in TRIALS])
-    assert np.median(medians) > 15.0  # 17.3 ms measured
-    assert np.count_nonzero(medians > 10.0) >= len(TRIALS) - len(SHORT_LAG)
+    assert np.median(medians) > 15.0  # 20.7 ms measured
+    assert np.count_nonzero(medians > 10.0) == len(TRIALS)
 
 
 def test_the_papers_rule_alone_is_worse() -> None:
@@ -142,3 +145,23 @@ def test_the_papers_rule_alone_is_worse() -> None:
     assert len(failing) == len(TRIALS)  # measured: it fails on all 40
     for path in TRIALS:  # and the shipped rule does better on every trial
         assert outcome(path).rms[2] < paper[path.stem][2]
+
+
+@pytest.mark.parametrize('path', trial_params())
+def test_the_executed_speed_stays_within_5_percent_of_the_limit(path: Path) -> None:
+    """The flow-limited actuators (``db_sim_robot.simulation.saturated_speed``): without
+    feedforward (iteration 0) and with it, exact plant and mismatched alike."""
+    for plant in ('exact', 'realistic'):
+        speed = outcome(path, plant).speed
+        assert max(speed) <= 1.05, f'{plant}: speed / limit per iteration {np.round(speed, 3)}'
+
+
+@pytest.mark.parametrize('path', trial_params())
+def test_learning_on_a_plant_the_learner_does_not_know(path: Path) -> None:
+    """The ``realistic`` plant (masses and inertias ±20 %, lag 30 ms against the stated 20,
+    friction ×2, damping ×1.5) and the learner on the description: the error after two
+    iterations is at most a third of the first trial's, and it never grows over five."""
+    rms = outcome(path, 'realistic').rms
+    assert rms[2] <= rms[0] / 3, f'rms per iteration {np.round(rms, 4).tolist()}'
+    for k in range(ITERATIONS - 1):
+        assert rms[k + 1] <= 1.001 * rms[k], f'iteration {k + 1}: {rms[k + 1]} > {rms[k]}'

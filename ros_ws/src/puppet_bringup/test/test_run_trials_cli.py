@@ -21,3 +21,11 @@ def test_an_earlier_runs_files_are_refused(
     assert main(['--trials', str(AMC), '--out', str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert f'{tmp_path / folder} holds files of an earlier run' in err
+
+
+def test_an_unknown_plant_mismatch_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code = main(['--trials', str(AMC), '--out', str(tmp_path), '--plant-mismatch', 'heavy'])
+    assert code == 2
+    assert "--plant-mismatch: plant mismatch 'heavy'" in capsys.readouterr().err

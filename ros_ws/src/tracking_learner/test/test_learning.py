@@ -12,7 +12,7 @@ import pytest
 from puppet_graph.trial import frame_stamp_ns
 from tracking_learner.assessment import lag_ms, rms_error
 from tracking_learner.errors import LearningError
-from tracking_learner.learning import LearningOptions, next_feedforward
+from tracking_learner.learning import LearningOptions, identify_lag, next_feedforward
 from tracking_learner.learning_params import learning_options
 from tracking_learner.robot_model import RobotDynamics
 from tracking_learner.trial_memory import MIN_RECORDED, TrialMemory
@@ -94,6 +94,31 @@ def first_order_lag(u_fine: np.ndarray, lag_s: float, fine_rate: float) -> np.nd
     for k in range(1, len(u_fine)):
         a[k] = decay * a[k - 1] + (1 - decay) * u_fine[k - 1]
     return a
+
+
+@pytest.mark.parametrize('lag_s', [0.01, 0.02, 0.03, 0.06])
+def test_the_lag_is_identified_from_the_servo_command_and_the_applied_torque(
+    lag_s: float,
+) -> None:
+    """The servo's command u = k_p·e + k_v·ė + τ_ff from an error and a feedforward; the
+    actuators apply u through a first-order lag (12 kHz); sampled at 120 Hz, the lag comes
+    back within 10 %."""
+    up, n = 100, 360
+    fine = RATE * up
+    error_fine = 0.05 * sines(n * up, fine, 0.7, 1.3, 2.1)
+    ff_fine = 5.0 * sines(n * up, fine, 0.4, 0.9, 1.7)
+    kp, kv = np.array([300.0, 200.0, 100.0]), np.array([6.0, 4.0, 2.0])
+    e_rate = np.gradient(error_fine, 1 / fine, axis=0)
+    u_fine = kp * error_fine + kv * e_rate + ff_fine
+    a_fine = np.stack([first_order_lag(u_fine[:, j], lag_s, fine) for j in range(3)], axis=1)
+    got = identify_lag(error_fine[::up], ff_fine[::up], a_fine[::up], kp, kv, RATE)
+    assert abs(got - lag_s) < 0.1 * lag_s, got
+
+
+def test_no_change_of_torque_identifies_no_lag() -> None:
+    still = np.ones((50, 2))
+    assert identify_lag(np.zeros((50, 2)), still, still, [1.0, 1.0], [0.1, 0.1], RATE) == 0.0
+    assert identify_lag(np.zeros((2, 2)), still[:2], still[:2], [1.0, 1.0], [0, 0], RATE) == 0.0
 
 
 def test_actuator_lag_recovers_the_commanded_torque() -> None:
@@ -215,8 +240,9 @@ def test_valid_options() -> None:
 
 
 def test_shipped_options_are_the_yaml() -> None:
-    # config/learner.yaml: gain 1, a 9 Hz Q filter, the lag term and the model term at 0.8
-    assert learning_options() == LearningOptions(1.0, 9.0, 0.02, 0.8)
+    # config/learner.yaml: gain 1, a 9 Hz Q filter, the lag term (identified from each trial;
+    # 20 ms as stated) and the model term at 0.8
+    assert learning_options() == LearningOptions(1.0, 9.0, 0.02, 0.8, identify_lag=True)
 
 
 # --- assessment -----------------------------------------------------------------------------

@@ -42,7 +42,7 @@ from .trial_memory import TrialMemory
 
 @dataclass(frozen=True)
 class LearnerParams:
-    """Parameters of the ``learner`` node (the first four: :class:`LearningOptions`, where they
+    """Parameters of the ``learner`` node (the first five: :class:`LearningOptions`, where they
     are documented).
 
     Attributes:
@@ -59,6 +59,7 @@ class LearnerParams:
     lowpass_hz: float = option_field(LearningOptions, 'lowpass_hz')
     actuator_lag_s: float = option_field(LearningOptions, 'actuator_lag_s')
     model_gain: float = option_field(LearningOptions, 'model_gain')
+    identify_lag: bool = option_field(LearningOptions, 'identify_lag')
     robot: str = DEFAULT_ROBOT
     robot_description_file: str = ''
     save_dir: str = ''
@@ -70,7 +71,9 @@ class LearnerParams:
 
     @property
     def options(self) -> LearningOptions:
-        return LearningOptions(self.gain, self.lowpass_hz, self.actuator_lag_s, self.model_gain)
+        return LearningOptions(
+            self.gain, self.lowpass_hz, self.actuator_lag_s, self.model_gain, self.identify_lag
+        )
 
 
 class LearnerNode(rclpy.node.Node):
@@ -217,7 +220,8 @@ class LearnerNode(rclpy.node.Node):
         else:
             self.get_logger().info(
                 f'trial {trial.label} #{trial.iteration} over ({why}): learned from '
-                f'{trial.recorded} of {trial.frames} frames'
+                f'{trial.recorded} of {trial.frames} frames, actuator lag '
+                f'{self.memory.lag_s * 1e3:.1f} ms'
             )
 
     def close(self) -> None:

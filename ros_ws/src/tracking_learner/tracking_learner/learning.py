@@ -18,6 +18,15 @@ rate), with the tracking error ``e_k = q_des − q_k``. The next trial's feedfor
   next feedforward, not only the update, keeps what the servo cannot follow (above the
   cutoff) from building up over iterations: the error then converges instead of growing.
 
+**The lag, identified from each trial** (``identify_lag``, issue 18). A real robot's lag is not
+the one its documents state. The servo's torque command ``u = k_p·e + k_v·ė + τ_ff`` is known to
+the learner (the servo's gains, the tracking error, the feedforward it sent); the actuators lag
+behind it, ``a + T·ȧ = u``; so each trial gives ``T`` by least squares (:func:`identify_lag`),
+and the learning step uses that instead of ``actuator_lag_s``. Measured on the 40 HDM05 demo
+trials (``bench/bench_mismatch.py``): with the stated 20 ms against a plant of 30 ms, masses
+±20 %, friction ×2 (``realistic``) the RMS after two iterations was 0.206 of the first trial's
+(median; worst 0.270), identified 0.155 (0.227); against a 60 ms plant 0.513 and 0.365.
+
 With the defaults — ``γ = 1``, no filter, ``T = 0``, ``β = 0`` — this is the paper's rule,
 ``τ_ff,k+1(t) = τ_k(t)``: the torque recorded on trial ``k`` (feedback-error learning).
 Measured on the HDM05 trials (docs/assessment.md): the paper's rule alone does not
@@ -50,16 +59,20 @@ class LearningOptions:
         lowpass_hz: cutoff of the zero-phase low-pass filter F [Hz] (0 = no filter).
         actuator_lag_s: the actuator's lag T [s] (0 = learn from the applied torque).
         model_gain: weight β of the model term (0 = none).
+        identify_lag: identify T from each trial (:func:`identify_lag`) instead of taking
+            ``actuator_lag_s``.
     """
 
     gain: float = ranged(1.0, 0.0, 2.0, low_open=True, high_open=True, live=True)
     lowpass_hz: float = ranged(0.0, 0.0, live=True)
     actuator_lag_s: float = ranged(0.0, 0.0, live=True)
     model_gain: float = ranged(0.0, 0.0)  # not live: a model term needs the robot's dynamics
+    identify_lag: bool = False  # not live: it needs the servo's gains
 
     @property
     def uses_model(self) -> bool:
-        return self.model_gain != 0.0
+        """The rule needs the robot: its dynamics (the model term) or its servo gains."""
+        return self.model_gain != 0.0 or self.identify_lag
 
     def __post_init__(self) -> None:
         check_ranges(self, LearningError)
@@ -151,3 +164,40 @@ def _check_finite(key: str, value: FloatArray) -> None:
     if not np.isfinite(value).all():
         frame = int(np.argwhere(~np.isfinite(value))[0][0])
         raise LearningError(f'{key}: not finite at frame {frame}')
+
+
+def identify_lag(
+    error: npt.ArrayLike,
+    feedforward: npt.ArrayLike,
+    applied: npt.ArrayLike,
+    kp: npt.ArrayLike,
+    kv: npt.ArrayLike,
+    rate_hz: float,
+) -> float:
+    """The actuators' first-order lag T [s], from one trial.
+
+    The servo commanded ``u = k_p·e + k_v·ė + τ_ff`` (``ė`` by central differences of the
+    error); the actuators applied ``a``, with ``a + T·ȧ = u``. Per joint the least-squares
+    ``T = Σ ȧ·(u − a) / Σ ȧ²``; the result is the median over the joints whose applied torque
+    changed (0 if none did; never below 0). Measured on the DB (HDM05 trials): 18 ms for its
+    20 ms, 28 for 30, 59 for 60 (the frames sample the lag's transients at 120 Hz only).
+
+    Args:
+        error: ``(N, J)`` desired − executed [rad] at each frame.
+        feedforward: ``(N, J)`` the feedforward the trial ran with [N·m].
+        applied: ``(N, J)`` the torque the actuators applied [N·m].
+        kp, kv: ``(J,)`` the servo's gains [N·m/rad], [N·m·s/rad].
+        rate_hz: the frame rate [Hz].
+    """
+    e = np.asarray(error, dtype=np.float64)
+    a = np.asarray(applied, dtype=np.float64)
+    if len(a) < 3:
+        return 0.0
+    commanded = np.asarray(kp) * e + np.asarray(kv) * _rate(e, rate_hz) + np.asarray(feedforward)
+    a_rate = _rate(a, rate_hz)
+    power = np.sum(a_rate * a_rate, axis=0)
+    moved = power > 1e-9 * max(float(power.max()), 1e-300)
+    if not moved.any():
+        return 0.0
+    lags = np.sum(a_rate * (commanded - a), axis=0)[moved] / power[moved]
+    return max(0.0, float(np.median(lags)))

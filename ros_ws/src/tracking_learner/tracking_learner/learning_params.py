@@ -14,7 +14,7 @@ from .errors import LearningError
 from .learning import LearningOptions
 
 PACKAGE = 'tracking_learner'
-LEARNING_KEYS = ('gain', 'lowpass_hz', 'actuator_lag_s', 'model_gain')
+LEARNING_KEYS = ('gain', 'lowpass_hz', 'actuator_lag_s', 'model_gain', 'identify_lag')
 
 
 def config_file(name: str) -> Path:
@@ -35,15 +35,22 @@ def learning_options(path: str | Path | None = None, node: str = 'learner') -> L
     params = section.get('ros__parameters') if isinstance(section, dict) else None
     if not isinstance(params, dict):
         raise LearningError(f'{file}: expected {node}.ros__parameters')
-    values: dict[str, float] = {}
+    values: dict[str, float | bool] = {}
     for key in LEARNING_KEYS:
+        if key == 'identify_lag' and key not in params:
+            continue  # (an older file: the lag as stated)
         if key not in params:
             raise LearningError(f'{file}: {node}.ros__parameters.{key}: missing')
         value = params[key]
-        if isinstance(value, bool) or not isinstance(value, int | float):
+        if key == 'identify_lag':
+            if not isinstance(value, bool):
+                raise LearningError(f'{file}: {key}: expected true or false, got {value!r}')
+            values[key] = value
+        elif isinstance(value, bool) or not isinstance(value, int | float):
             raise LearningError(f'{file}: {key}: expected a number, got {value!r}')
-        values[key] = float(value)
+        else:
+            values[key] = float(value)
     try:
-        return LearningOptions(**values)
+        return LearningOptions(**values)  # type: ignore[arg-type]
     except LearningError as err:
         raise LearningError(f'{file}: {err}') from None

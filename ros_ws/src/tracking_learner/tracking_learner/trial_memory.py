@@ -18,8 +18,8 @@ import numpy.typing as npt
 from puppet_graph.trial import frame_stamp_ns
 
 from .errors import LearningError
-from .learning import LearningOptions, next_feedforward
-from .robot_model import RobotDynamics
+from .learning import LearningOptions
+from .robot_model import RobotDynamics, learned_feedforward
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -101,6 +101,7 @@ class TrialMemory:
         self.save_dir = save_dir
         self.learned: dict[str, FloatArray] = {}
         self.current: TrialRecording | None = None
+        self.lag_s = options.actuator_lag_s  # the lag the last learning step used [s]
 
     def start(
         self,
@@ -165,18 +166,10 @@ class TrialMemory:
             return None
         if trial.recorded < MIN_RECORDED * trial.frames:
             return trial, None
-        position = _fill(trial.position)
-        desired = _fill(trial.desired)
-        model: dict[str, FloatArray] = {}
-        if self.options.uses_model and self.dynamics is not None:
-            model = {
-                'error': desired - position,
-                'mass': self.dynamics.mass(position),
-                'damping': self.dynamics.damping,
-            }
-        ff = next_feedforward(
-            trial.feedforward, _fill(trial.effort), trial.rate_hz, self.options, **model
-        )
+        ff, self.lag_s = learned_feedforward(
+            self.options, self.dynamics, trial.feedforward, _fill(trial.effort),
+            _fill(trial.desired), _fill(trial.position), trial.rate_hz,
+        )  # fmt: skip
         self.learned[trial.label] = ff
         if self.save_dir is not None:
             self.save_dir.mkdir(parents=True, exist_ok=True)
