@@ -6,6 +6,10 @@
 - ``learn_s_per_trial_iteration``: wall time of ``offline.learn`` (5 iterations, shipped
   learning parameters, model term included) divided by the iterations, per HDM05 trial
   (retargeting and limits excluded); the median over the trials.
+- ``collision_check_ms_p99``: one self-collision check of a command
+  (``db_sim_robot.collision.SelfCollision.deepest``: MuJoCo's kinematics and collision on the
+  robot's collision geometry), p99 over every command of the trials, median over repeats
+  (goal <= 0.3 ms for the DB).
 """
 
 from __future__ import annotations
@@ -43,9 +47,22 @@ def bench_robot(repeats: int = 5, robot: str = 'db') -> dict[str, float]:
         start = time.perf_counter()
         learn(trial, 5, options, sim=sim)
         per_iteration.append((time.perf_counter() - start) / 5)
+    from db_sim_robot.collision import SelfCollision
+
+    check = SelfCollision(trials[0].names, robot_files(robot)[0], robot_config(robot))
+    p99 = []
+    for _ in range(repeats):
+        costs = []
+        for trial in trials:
+            for q in trial.q_desired:
+                start = time.perf_counter()
+                check.deepest(q)
+                costs.append(time.perf_counter() - start)
+        p99.append(float(np.percentile(costs, 99)) * 1e3)
     return {
         'sim_realtime_factor': round(statistics.median(factors), 1),
         'learn_s_per_trial_iteration': round(statistics.median(per_iteration), 4),
+        'collision_check_ms_p99': round(statistics.median(p99), 4),
     }
 
 

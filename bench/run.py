@@ -9,7 +9,8 @@ Figures:
         including forward kinematics / segment frames), one core.
     limits_batch_fps, limits_stream_ms_p99, lookahead_deviation_rad: bench/bench_limits.py.
     retarget_batch_fps, retarget_stream_ms_p99: retarget_core/bench_retarget.py.
-    sim_realtime_factor, learn_s_per_trial_iteration: bench/bench_robot.py.
+    sim_realtime_factor, learn_s_per_trial_iteration, collision_check_ms_p99:
+        bench/bench_robot.py.
     graph_latency_ms_p50/_p99/_max, graph_hop_latency_ms_p99, graph_robot_latency_ms_p99,
         relay_chain_latency_ms_p99, graph_latency_ratio_p99, frames_lost_120hz,
         frames_lost_1khz: bench/bench_graph.py (the live graph against a relay chain).

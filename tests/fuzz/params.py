@@ -139,6 +139,8 @@ VALUES: dict[str, dict[str, tuple[str, ...]]] = {
         'approach_speed': (*_NONNEG, 'huge'),
         'settle_s': _NONNEG,
         'plant_mismatch': _PATH,
+        'self_collision': (),
+        'self_collision_margin_m': _NONNEG,
     },
     'learner': {
         'gain': (*_POS, 'huge'),  # (0, 2)

@@ -74,6 +74,7 @@ from puppet_graph.joint_stream import Dropped, JointFrameChecker
 from puppet_graph.param_spec import check_ranges, ranged
 from puppet_graph.trial import TrialEvent
 
+from .collision import MARGIN_M, SelfCollision
 from .driver import LiveDriver, LockstepDriver
 from .errors import SimulationError
 from .plant import load_mismatch
@@ -118,6 +119,12 @@ class DBSimParams:
         plant_mismatch: how the simulated plant differs from the robot's description (the
             learner keeps the description): ``exact`` (none), ``realistic``, or a YAML file
             (:mod:`db_sim_robot.plant`).
+        self_collision: refuse (hold, count, log) a command that sinks one link into another
+            by more than ``self_collision_margin_m`` (:mod:`db_sim_robot.collision`). Off by
+            default until the chain repairs colliding frames upstream: 264 of the 9,533
+            offline HDM05 commands interpenetrate by more than 5 mm, and holding them lifted
+            six trials' learning above a third.
+        self_collision_margin_m: the interpenetration tolerated [m].
     """
 
     mode: str = 'lockstep'
@@ -134,6 +141,8 @@ class DBSimParams:
     approach_speed: float = ranged(0.5, 0.0, 1.0)
     settle_s: float = ranged(0.5, 0.0)
     plant_mismatch: str = 'exact'
+    self_collision: bool = False
+    self_collision_margin_m: float = ranged(MARGIN_M, 0.0)
 
     def __post_init__(self) -> None:
         check_ranges(self, SimulationError)
@@ -190,7 +199,12 @@ class DBSimNode(ros_io.StageNode):
         if not np.array_equal(self.sim.envelope.clip(initial), initial):
             raise SimulationError(f'initial_position: outside the position limits: {initial}')
         self.sim.reset(initial)
-        self.guard = CommandGuard(self.sim.envelope, self.sim.q)
+        collision = (
+            SelfCollision(names, urdf, config, p.self_collision_margin_m)
+            if p.self_collision
+            else None
+        )
+        self.guard = CommandGuard(self.sim.envelope, self.sim.q, collision)
         self.checker = JointFrameChecker(names, allow_extra=True)
         self.ff_checker = JointFrameChecker(names, allow_extra=True)
         self.feedforward: dict[int, np.ndarray] = {}

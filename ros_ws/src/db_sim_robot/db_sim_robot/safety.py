@@ -7,6 +7,12 @@ jump, a burst or the first command of a stream far from the robot's pose is appr
 the speed limit, never taken at once). Every correction is counted per reason and joint. The
 tolerance only keeps rounding noise of an already limited stream from being counted.
 
+With a :class:`db_sim_robot.collision.SelfCollision`, a command that would sink one link into
+another by more than its margin is refused: the guard holds the last safe command (zero
+velocity), counts it (``self_collision``, and per link pair) and remembers the deepest
+refused penetration (:attr:`CommandGuard.refused_depth`) — the last line of safety against
+self-collision; the repair belongs upstream.
+
 Acceleration limits (``max_acceleration``, SPEC §2.6) are *checked*, not enforced: the
 acceleration of a command is the change of its step velocity, ``(Δq_k/dt_k − Δq_{k−1}/dt_{k−1})
 / dt_k`` over executed commands, and each one beyond the limit is counted per joint
@@ -29,6 +35,8 @@ import numpy.typing as npt
 
 from humanoid_description.limits import LimitArrays
 
+from .collision import SelfCollision
+
 FloatArray = npt.NDArray[np.float64]
 
 #: Relative slack of the checks: a limited stream's rounding is not a violation.
@@ -37,7 +45,7 @@ TOLERANCE = 1e-9
 #: frames — and the step it allows — is off by up to 1 ns in 8.3 ms at 120 Hz (1.2e-7).
 STEP_TOLERANCE = 1e-6
 
-CLAMP_REASONS = ('position', 'velocity', 'step')
+CLAMP_REASONS = ('position', 'velocity', 'step', 'self_collision')
 #: What the guard checks and counts without changing the command.
 CHECK_REASONS = ('acceleration',)
 
@@ -48,10 +56,19 @@ class CommandGuard:
     Args:
         envelope: The robot's limits.
         start: Where the robot is [rad]: the first command's step is limited from here.
+        collision: Refuse commands that interpenetrate (None: no self-collision check).
     """
 
-    def __init__(self, envelope: LimitArrays, start: Sequence[float] | FloatArray) -> None:
+    def __init__(
+        self,
+        envelope: LimitArrays,
+        start: Sequence[float] | FloatArray,
+        collision: SelfCollision | None = None,
+    ) -> None:
         self.envelope = envelope
+        self.collision = collision
+        #: the deepest penetration of a refused command [m]
+        self.refused_depth = 0.0
         self.clamped: Counter[str] = Counter()  # frames clamped, per reason
         self.clamped_joints: Counter[str] = Counter()  # 'reason:joint' → frames
         #: commands beyond a checked limit (``acceleration:joint`` → frames), not changed
@@ -85,6 +102,14 @@ class CommandGuard:
         self._count('step', at_step)
         q_safe = self.last + limited
         qd_safe = env.clip_velocity(qd)
+        if self.collision is not None:
+            contact = self.collision.deepest(q_safe)
+            if contact.depth > self.collision.margin:
+                self.clamped['self_collision'] += 1
+                self.clamped_joints[f'self_collision:{contact.a}-{contact.b}'] += 1
+                self.refused_depth = max(self.refused_depth, contact.depth)
+                self._velocity = None
+                return self.last.copy(), np.zeros_like(qd_safe)
         self._count('velocity', np.abs(qd_safe - qd) > TOLERANCE * (1.0 + env.max_velocity))
         self._check_acceleration(limited, qd_safe, dt, at_range | at_step)
         self.last = q_safe
