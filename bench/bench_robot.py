@@ -7,9 +7,9 @@
   learning parameters, model term included) divided by the iterations, per HDM05 trial
   (retargeting and limits excluded); the median over the trials.
 - ``collision_check_ms_p99``: one self-collision check of a command
-  (``db_sim_robot.collision.SelfCollision.deepest``: MuJoCo's kinematics and collision on the
-  robot's collision geometry), p99 over every command of the trials, median over repeats
-  (goal <= 0.3 ms for the DB).
+  (``humanoid_description.collision.SelfCollision.deepest``: MuJoCo's kinematics and
+  collision on the robot's collision geometry), p99 over every command of the trials, median
+  over repeats (goal <= 0.3 ms for the DB).
 """
 
 from __future__ import annotations
@@ -47,7 +47,7 @@ def bench_robot(repeats: int = 5, robot: str = 'db') -> dict[str, float]:
         start = time.perf_counter()
         learn(trial, 5, options, sim=sim)
         per_iteration.append((time.perf_counter() - start) / 5)
-    from db_sim_robot.collision import SelfCollision
+    from humanoid_description.collision import SelfCollision
 
     check = SelfCollision(trials[0].names, robot_files(robot)[0], robot_config(robot))
     p99 = []

@@ -32,7 +32,7 @@ HEAVY = {
     'mujoco': {
         'humanoid_description/models.py',
         'db_sim_robot/simulation.py',
-        'db_sim_robot/collision.py',
+        'humanoid_description/collision.py',
         'puppet_bringup/report/filmstrip.py',
     },
     'pinocchio': {

@@ -112,6 +112,7 @@ VALUES: dict[str, dict[str, tuple[str, ...]]] = {
         'rate_hz': (*_POS, 'huge'),
         'recovery_s': _NONNEG,
         'idle_timeout_s': _POS,
+        'repair_self_collision': (),
     },
     'velocity_limiter': {
         'robot_description_file': _PATH,

@@ -2,9 +2,9 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 1633376389
+    nanoseconds: 1829448397
   starting_time:
-    nanoseconds_since_epoch: 1797903972577117167
+    nanoseconds_since_epoch: 1797905724385706785
   message_count: 556
   topics_with_message_count:
     - topic_metadata:
@@ -212,9 +212,9 @@ rosbag2_bagfile_information:
   files:
     - path: HDM_bd_rotateArmsBothBackward1Reps_001_120_iter0_0.mcap
       starting_time:
-        nanoseconds_since_epoch: 1797903972577117167
+        nanoseconds_since_epoch: 1797905724385706785
       duration:
-        nanoseconds: 1633376389
+        nanoseconds: 1829448397
       message_count: 556
   custom_data: ~
   ros_distro: jazzy

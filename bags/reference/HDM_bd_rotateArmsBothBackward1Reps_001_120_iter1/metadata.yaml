@@ -2,9 +2,9 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 1635158086
+    nanoseconds: 1750309262
   starting_time:
-    nanoseconds_since_epoch: 1797903974463787352
+    nanoseconds_since_epoch: 1797905727079794157
   message_count: 556
   topics_with_message_count:
     - topic_metadata:
@@ -212,9 +212,9 @@ rosbag2_bagfile_information:
   files:
     - path: HDM_bd_rotateArmsBothBackward1Reps_001_120_iter1_0.mcap
       starting_time:
-        nanoseconds_since_epoch: 1797903974463787352
+        nanoseconds_since_epoch: 1797905727079794157
       duration:
-        nanoseconds: 1635158086
+        nanoseconds: 1750309262
       message_count: 556
   custom_data: ~
   ros_distro: jazzy

@@ -2,9 +2,9 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 1901597830
+    nanoseconds: 1972732632
   starting_time:
-    nanoseconds_since_epoch: 1797903976746993256
+    nanoseconds_since_epoch: 1797905729674198580
   message_count: 754
   topics_with_message_count:
     - topic_metadata:
@@ -212,9 +212,9 @@ rosbag2_bagfile_information:
   files:
     - path: HDM_bk_rotateArmsBothBackward1Reps_006_120_iter0_0.mcap
       starting_time:
-        nanoseconds_since_epoch: 1797903976746993256
+        nanoseconds_since_epoch: 1797905729674198580
       duration:
-        nanoseconds: 1901597830
+        nanoseconds: 1972732632
       message_count: 754
   custom_data: ~
   ros_distro: jazzy

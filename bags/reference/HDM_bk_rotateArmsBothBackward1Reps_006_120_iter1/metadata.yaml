@@ -2,9 +2,9 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 1901812774
+    nanoseconds: 1975834774
   starting_time:
-    nanoseconds_since_epoch: 1797903978760049600
+    nanoseconds_since_epoch: 1797905731966634679
   message_count: 754
   topics_with_message_count:
     - topic_metadata:
@@ -212,9 +212,9 @@ rosbag2_bagfile_information:
   files:
     - path: HDM_bk_rotateArmsBothBackward1Reps_006_120_iter1_0.mcap
       starting_time:
-        nanoseconds_since_epoch: 1797903978760049600
+        nanoseconds_since_epoch: 1797905731966634679
       duration:
-        nanoseconds: 1901812774
+        nanoseconds: 1975834774
       message_count: 754
   custom_data: ~
   ros_distro: jazzy

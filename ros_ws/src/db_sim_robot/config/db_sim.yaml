@@ -17,5 +17,5 @@ db_sim:
                                  # the speed limits, then rest (0 = no move)
     settle_s: 0.5                # [s] lockstep: rest at a trial's first frame
     plant_mismatch: exact        # exact | realistic | a YAML file: the plant differs from the description
-    self_collision: false        # refuse (hold) commands that sink one link into another
+    self_collision: true         # refuse (hold) commands that sink one link into another
     self_collision_margin_m: 0.005  # [m] interpenetration tolerated

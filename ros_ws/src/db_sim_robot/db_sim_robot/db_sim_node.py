@@ -67,6 +67,7 @@ import numpy as np
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
+from humanoid_description.collision import MARGIN_M
 from humanoid_description.files import DEFAULT_ROBOT, robot_files
 from humanoid_description.robot_yaml import load_robot_config
 from puppet_graph import ros_io, topics
@@ -74,7 +75,6 @@ from puppet_graph.joint_stream import Dropped, JointFrameChecker
 from puppet_graph.param_spec import check_ranges, ranged
 from puppet_graph.trial import TrialEvent
 
-from .collision import MARGIN_M, SelfCollision
 from .driver import LiveDriver, LockstepDriver
 from .errors import SimulationError
 from .plant import load_mismatch
@@ -120,10 +120,8 @@ class DBSimParams:
             learner keeps the description): ``exact`` (none), ``realistic``, or a YAML file
             (:mod:`db_sim_robot.plant`).
         self_collision: refuse (hold, count, log) a command that sinks one link into another
-            by more than ``self_collision_margin_m`` (:mod:`db_sim_robot.collision`). Off by
-            default until the chain repairs colliding frames upstream: 264 of the 9,533
-            offline HDM05 commands interpenetrate by more than 5 mm, and holding them lifted
-            six trials' learning above a third.
+            by more than ``self_collision_margin_m`` (:mod:`humanoid_description.collision`):
+            the last line of safety; the ``joint_limit_scaler`` repairs such frames upstream.
         self_collision_margin_m: the interpenetration tolerated [m].
     """
 
@@ -141,7 +139,7 @@ class DBSimParams:
     approach_speed: float = ranged(0.5, 0.0, 1.0)
     settle_s: float = ranged(0.5, 0.0)
     plant_mismatch: str = 'exact'
-    self_collision: bool = False
+    self_collision: bool = True
     self_collision_margin_m: float = ranged(MARGIN_M, 0.0)
 
     def __post_init__(self) -> None:
@@ -192,19 +190,17 @@ class DBSimNode(ros_io.StageNode):
         urdf = p.robot_description_file or str(urdf_file)
         config = load_robot_config(p.robot_config_file or config_file, urdf)
         plant = load_mismatch(p.plant_mismatch)
-        self.sim = DBSimulation(urdf_path=urdf, config=config, plant=plant)
+        margin = p.self_collision_margin_m if p.self_collision else None
+        self.sim = DBSimulation(
+            urdf_path=urdf, config=config, plant=plant, self_collision_margin=margin
+        )
         names = self.sim.names
         self.names = names
         initial = p.initial(names)
         if not np.array_equal(self.sim.envelope.clip(initial), initial):
             raise SimulationError(f'initial_position: outside the position limits: {initial}')
         self.sim.reset(initial)
-        collision = (
-            SelfCollision(names, urdf, config, p.self_collision_margin_m)
-            if p.self_collision
-            else None
-        )
-        self.guard = CommandGuard(self.sim.envelope, self.sim.q, collision)
+        self.guard = CommandGuard(self.sim.envelope, self.sim.q, self.sim.self_collision)
         self.checker = JointFrameChecker(names, allow_extra=True)
         self.ff_checker = JointFrameChecker(names, allow_extra=True)
         self.feedforward: dict[int, np.ndarray] = {}

@@ -7,8 +7,8 @@ jump, a burst or the first command of a stream far from the robot's pose is appr
 the speed limit, never taken at once). Every correction is counted per reason and joint. The
 tolerance only keeps rounding noise of an already limited stream from being counted.
 
-With a :class:`db_sim_robot.collision.SelfCollision`, a command that would sink one link into
-another by more than its margin is refused: the guard holds the last safe command (zero
+With a :class:`humanoid_description.collision.SelfCollision`, a command that would sink one
+link into another by more than its margin is refused: the guard holds the last safe command (zero
 velocity), counts it (``self_collision``, and per link pair) and remembers the deepest
 refused penetration (:attr:`CommandGuard.refused_depth`) — the last line of safety against
 self-collision; the repair belongs upstream.
@@ -33,9 +33,8 @@ from collections.abc import Sequence
 import numpy as np
 import numpy.typing as npt
 
+from humanoid_description.collision import SelfCollision
 from humanoid_description.limits import LimitArrays
-
-from .collision import SelfCollision
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -37,6 +37,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from humanoid_description.collision import MARGIN_M, SelfCollision
 from humanoid_description.files import description_path
 from humanoid_description.limits import limit_arrays, load_limits, with_joint_limits
 from humanoid_description.models import mujoco_joint_addresses, mujoco_model
@@ -81,6 +82,9 @@ class DBSimulation:
             YAML).
         plant: How the simulated plant differs from the description (default: not at all).
         flow_limit: Saturate each joint's speed at its limit (:func:`saturated_speed`).
+        self_collision_margin: The interpenetration a command may have [m] before the guard
+            refuses it (:attr:`self_collision`, for :class:`db_sim_robot.safety.CommandGuard`;
+            None: no check).
     """
 
     def __init__(
@@ -90,6 +94,7 @@ class DBSimulation:
         config: RobotConfig | None = None,
         plant: PlantMismatch | None = None,
         flow_limit: bool = True,
+        self_collision_margin: float | None = MARGIN_M,
     ) -> None:
         if config is None:
             config = load_robot_config(urdf_path=urdf_path)
@@ -108,6 +113,12 @@ class DBSimulation:
         self._qadr, self._dadr, self._act = mujoco_joint_addresses(self.model, self.names)
         self.kp, self.kv = config.gain_vectors(self.names)
         self._speed_limit = self.envelope.max_velocity if flow_limit else None
+        #: the self-collision check of the commands (None: off)
+        self.self_collision = (
+            SelfCollision(self.names, urdf, config, self_collision_margin)
+            if self_collision_margin is not None
+            else None
+        )
         self.dt = float(self.model.opt.timestep)
         self.steps = 0
         #: the servo's torque command of the last step (before the actuator) [N·m]

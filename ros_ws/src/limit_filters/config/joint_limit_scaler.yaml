@@ -20,5 +20,6 @@ joint_limit_scaler:
                                  # at least this, once the input is back inside the limits
     idle_timeout_s: 0.75         # [s] flush the buffer after this long without input (more
                                  # than ik_mapper's 0.5 s: its idle flush comes first)
+    repair_self_collision: true  # move frames that sink one link into another out (Jacobian)
     # Limits can be tightened (never widened) in ros2_control's words, e.g.:
     # joint_limits.L_EB.max_position: 1.9

@@ -8,8 +8,9 @@ the robot description, tightened by ``joint_limits.*``.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import Any, ClassVar
 
 from puppet_graph import latency_budget, ros_io, topics
 from puppet_graph.param_spec import check_ranges, ranged
@@ -18,7 +19,7 @@ from .errors import LimitFiltersError
 from .filter_node import LimitFilterNode
 from .limits import ScalerOptions
 from .ros_limits import declare_limits, declare_robot
-from .streaming import StreamingJointLimitScaler
+from .streaming import StreamFrame, StreamingJointLimitScaler
 
 #: Sanity bounds of the parameters (a value beyond them is a typo, not a setting). A margin
 #: above 1 would widen each side of an excursion by more than the excursion's own length (the
@@ -51,6 +52,9 @@ class ScalerParams(latency_budget.BudgetedStage):
             once the input is back inside the limits [s].
         idle_timeout_s: flush the buffer after this long without input [s]; longer than the
             ik_mapper's (0.5 s), so that its idle flush reaches this node first.
+        repair_self_collision: move each output frame that sinks one link into another out
+            along the robot's Jacobian (:mod:`humanoid_description.collision`; the offline
+            chain does the same, ``trial_pipeline``), counted and logged.
     """
 
     STAGE: ClassVar[str] = 'joint_limit_scaler'
@@ -64,6 +68,7 @@ class ScalerParams(latency_budget.BudgetedStage):
     rate_hz: float = ranged(120.0, 0.0, MAX_RATE_HZ, low_open=True)
     recovery_s: float = ranged(0.25, 0.0, low_open=True)
     idle_timeout_s: float = ranged(0.75, 0.0, low_open=True)
+    repair_self_collision: bool = True
 
     def __post_init__(self) -> None:
         seen: set[str] = set()
@@ -106,11 +111,39 @@ class JointLimitScalerNode(LimitFilterNode):
             params.idle_timeout_s,
             with_velocity=False,
         )
+        self.collision: Any = None
+        self.repairs: Any = None
+        if params.repair_self_collision:  # (MuJoCo only then: the node loads light without)
+            from humanoid_description.collision import RepairReport, SelfCollision
+            from humanoid_description.files import robot_files
+            from humanoid_description.robot_yaml import load_robot_config
+
+            urdf_file, config_file = robot_files(self.get_parameter('robot').value)
+            urdf = self.get_parameter('robot_description_file').value or str(urdf_file)
+            config_path = self.get_parameter('robot_config_file').value or config_file
+            config = load_robot_config(config_path, urdf)
+            self.collision = SelfCollision(names, urdf, config)
+            self.repairs = RepairReport()
         self.get_logger().info(
             f'{len(names)} joints, mode {params.default_mode}, margin {params.margin:g}, '
             f'lookahead {params.lookahead_at(params.rate_hz):g} s at {params.rate_hz:g} Hz '
-            f'(latency budget {params.latency_budget_s:g} s)'
+            f'(latency budget {params.latency_budget_s:g} s), self-collision repair '
+            f'{"on" if self.collision is not None else "off"}'
         )
+
+    def _publish(self, frames: list[StreamFrame]) -> None:
+        if self.collision is not None:
+            low, high = self.limits.min_position, self.limits.max_position
+            frames = [
+                dataclasses.replace(f, q=self.collision.repaired(f.q, low, high, self.repairs))
+                for f in frames
+            ]
+        super()._publish(frames)
+
+    def close(self) -> None:
+        if self.repairs is not None:
+            self.get_logger().info(self.repairs.text())
+        super().close()
 
     def _set_live(self, params: ScalerParams) -> None:
         self.params = params

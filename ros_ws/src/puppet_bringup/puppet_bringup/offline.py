@@ -52,7 +52,8 @@ def execute(sim: DBSimulation, trial: LimitedTrial, feedforward: FloatArray) -> 
     """Run ``trial`` once on ``sim`` (reset to rest at the trial's first desired pose)."""
     sim.reset(trial.q_desired[0])
     period = 1.0 / trial.rate_hz
-    driver = LockstepDriver(sim, CommandGuard(sim.envelope, sim.q), period, STALE_TIMEOUT_S)
+    guard = CommandGuard(sim.envelope, sim.q, sim.self_collision)
+    driver = LockstepDriver(sim, guard, period, STALE_TIMEOUT_S)
     n = len(trial.q_desired)
     out = np.empty((3, n, len(trial.names)))
     for i in range(n):

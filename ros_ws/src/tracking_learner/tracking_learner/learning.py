@@ -25,7 +25,8 @@ behind it, ``a + T·ȧ = u``; so each trial gives ``T`` by least squares (:func:
 and the learning step uses that instead of ``actuator_lag_s``. Measured on the 40 HDM05 demo
 trials (``bench/bench_mismatch.py``): with the stated 20 ms against a plant of 30 ms, masses
 ±20 %, friction ×2 (``realistic``) the RMS after two iterations was 0.206 of the first trial's
-(median; worst 0.270), identified 0.155 (0.227); against a 60 ms plant 0.513 and 0.365.
+(median; worst 0.270), identified 0.155 (0.227); against a 60 ms plant 0.513 and 0.365
+(before the self-collision repair; with it 0.205 (0.270) and 0.153 (0.290)).
 
 With the defaults — ``γ = 1``, no filter, ``T = 0``, ``β = 0`` — this is the paper's rule,
 ``τ_ff,k+1(t) = τ_k(t)``: the torque recorded on trial ``k`` (feedback-error learning).

@@ -32,6 +32,29 @@ FloatArray = npt.NDArray[np.float64]
 
 #: Interpenetration tolerated [m]: what a pose may sink one link into another.
 MARGIN_M = 0.005
+#: A repaired pose keeps its links this far apart [m], so that the velocity limiter's
+#: smoothing after the repair does not pull it back in.
+CLEARANCE_M = 0.015
+
+
+@dataclass
+class RepairReport:
+    """What :meth:`SelfCollision.repaired` did so far: frames ``checked``, ``repaired`` (they
+    interpenetrated; moved out), ``left`` (still interpenetrating after the repair), the
+    deepest penetration ``before`` and ``after`` [m]."""
+
+    checked: int = 0
+    repaired: int = 0
+    left: int = 0
+    before: float = 0.0
+    after: float = 0.0
+
+    def text(self) -> str:
+        return (
+            f'{self.repaired} of {self.checked} frames repaired out of self-collision '
+            f'(deepest {self.before * 1e3:.1f} mm before, {self.after * 1e3:.1f} mm after; '
+            f'{self.left} left)'
+        )
 
 
 @dataclass(frozen=True)
@@ -75,12 +98,12 @@ class SelfCollision:
     ) -> None:
         model = mujoco_model(urdf_path, config)
         model.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
-        model.geom_margin[:] = 0.0
+        model.geom_margin[:] = CLEARANCE_M  # contacts from this distance on (the repair's)
         self.model = model
         self.data = mujoco.MjData(model)
         self.margin = float(margin)
         self.names = tuple(names)
-        self._qadr = mujoco_joint_addresses(model, self.names)[0]
+        self._qadr, self._dadr, _ = mujoco_joint_addresses(model, self.names)
         bodies = {int(b) for b in model.geom_bodyid}
         self.link = {
             b: mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) or '' for b in bodies
@@ -104,20 +127,80 @@ class SelfCollision:
 
     def deepest(self, q: npt.ArrayLike) -> Contact:
         """The deepest penetration of any checked pair at the pose ``q`` [rad]."""
+        found = self._deepest(q)
+        return found[0] if found and found[0].depth > 0.0 else Contact(0.0)
+
+    def _deepest(self, q: npt.ArrayLike) -> tuple[Contact, int] | None:
+        """The deepest checked contact at ``q`` and its index in ``data.contact``."""
         data = self.data
         data.qpos[self._qadr] = np.asarray(q, dtype=np.float64)
         mujoco.mj_kinematics(self.model, data)
         mujoco.mj_collision(self.model, data)
-        best = Contact(0.0)
+        best: tuple[Contact, int] | None = None
         body = self.model.geom_bodyid
         for k in range(data.ncon):
             contact = data.contact[k]
             a, b = int(body[contact.geom1]), int(body[contact.geom2])
             if a == b or frozenset((a, b)) in self.adjacent:
                 continue
-            if -contact.dist > best.depth:
-                best = Contact(float(-contact.dist), self.link[a], self.link[b])
+            if best is None or -contact.dist > best[0].depth:
+                best = (Contact(float(-contact.dist), self.link[a], self.link[b]), k)
         return best
+
+    def repair(
+        self,
+        q: npt.ArrayLike,
+        low: npt.ArrayLike,
+        high: npt.ArrayLike,
+        steps: int = 30,
+    ) -> tuple[FloatArray, Contact]:
+        """The pose ``q`` moved out of self-collision along the robot's Jacobian, and the
+        deepest contact left (depth <= margin: repaired).
+
+        At each step the deepest contact's two links separate along its normal ``n``: the
+        joints move by the least-norm ``Δq`` with ``n·(J_b − J_a) Δq = depth + clearance``
+        (:data:`CLEARANCE_M`: until every checked pair is that far apart),
+        ``J_a``, ``J_b`` the Jacobians of the contact point on either link (the joints both
+        links hang from cancel out: only the arms between them move); then the pose is
+        clipped into ``[low, high]``. Up to ``steps`` steps (a deeper or stuck contact is
+        left to the caller, reported).
+        """
+        pose = np.clip(np.asarray(q, dtype=np.float64), low, high)
+        model, data = self.model, self.data
+        jac_a, jac_b = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+        for _ in range(steps):
+            found = self._deepest(pose)
+            if found is None or found[0].depth <= -CLEARANCE_M + 1e-6:
+                break
+            contact = data.contact[found[1]]
+            a, b = (int(model.geom_bodyid[g]) for g in (contact.geom1, contact.geom2))
+            mujoco.mj_comPos(model, data)
+            mujoco.mj_jac(model, data, jac_a, None, contact.pos, a)
+            mujoco.mj_jac(model, data, jac_b, None, contact.pos, b)
+            normal = np.asarray(contact.frame[:3])  # from geom1's link toward geom2's
+            g = (normal @ (jac_b - jac_a))[self._dadr]
+            norm = float(g @ g)
+            if norm < 1e-12:
+                break
+            pose = np.clip(pose + g * ((found[0].depth + CLEARANCE_M) / norm), low, high)
+        return pose, self.deepest(pose)
+
+    def repaired(
+        self, q: npt.ArrayLike, low: npt.ArrayLike, high: npt.ArrayLike, report: RepairReport
+    ) -> FloatArray:
+        """``q`` if it does not interpenetrate, else :meth:`repair`'s pose; ``report``
+        counts it."""
+        pose = np.asarray(q, dtype=np.float64)
+        report.checked += 1
+        contact = self.deepest(pose)
+        if contact.depth <= self.margin:
+            return pose
+        fixed, left = self.repair(pose, low, high)
+        report.repaired += 1
+        report.left += left.depth > self.margin
+        report.before = max(report.before, contact.depth)
+        report.after = max(report.after, left.depth)
+        return fixed
 
     def interpenetrates(self, q: npt.ArrayLike) -> bool:
         """Whether the pose ``q`` sinks one checked link into another by more than the margin."""
