@@ -29,16 +29,13 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
-SETS = (
-    'rotateArmsBothBackward1Reps',
-    'elbowToKnee1RepsLelbowStart',
-    'grabHighR',
-    'throwBasketball',
-)
+sys.path.insert(0, str(ROOT / 'scripts'))
 ITERATIONS = 5
 
 
 def demo_trials() -> list[str]:
+    from demo import SETS  # the demo's motion sets
+
     return sorted(
         f for s in SETS for f in glob.glob(str(ROOT / 'data/mocap/hdm05/amc' / s / '*.amc'))
     )

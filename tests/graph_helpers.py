@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 
 from sensor_msgs.msg import JointState
 
@@ -24,3 +25,25 @@ def one_line(err: str) -> str:
     assert len(lines) == 1, err
     assert 'Traceback' not in err
     return lines[0]
+
+
+def assert_same_stage_frames(reference: Path, recorded: Path) -> None:
+    """Every stage topic of the ``recorded`` bag holds the ``reference`` bag's frames exactly:
+    the same stamps, positions, velocities and efforts (lockstep mode is deterministic)."""
+    import numpy as np
+
+    from puppet_bringup.ros_orchestrator import STAGE_TOPICS, frames_of
+
+    expected = frames_of(reference, STAGE_TOPICS)
+    got = frames_of(recorded, STAGE_TOPICS)
+    for topic in STAGE_TOPICS:
+        a, b = expected[topic], got[topic]
+        assert len(a) == len(b) > 0, topic
+        stamps = [(m.header.stamp.sec, m.header.stamp.nanosec) for m in a]  # type: ignore[attr-defined]
+        assert stamps == [(m.header.stamp.sec, m.header.stamp.nanosec) for m in b], topic  # type: ignore[attr-defined]
+        for field in ('position', 'velocity', 'effort'):
+            np.testing.assert_array_equal(
+                np.array([getattr(m, field) for m in a]),
+                np.array([getattr(m, field) for m in b]),
+                err_msg=f'{recorded.name} {topic} {field}',
+            )

@@ -18,8 +18,8 @@ import asyncio
 import time
 from pathlib import Path
 
-import numpy as np
 import pytest
+from graph_helpers import assert_same_stage_frames
 from launch_fixtures import graph_launch, launch_domain
 
 launch_pytest = pytest.importorskip('launch_pytest', reason='../shared/wheels not installed')
@@ -27,12 +27,10 @@ pytest.importorskip('launch_ros', reason='launch_ros (and composition_interfaces
 
 from launch import LaunchDescription  # noqa: E402
 
-from puppet_bringup.ros_orchestrator import STAGE_TOPICS, frames_of  # noqa: E402
 from puppet_graph.bag import bag_closed  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / 'bags' / 'reference' / 'HDM_bd_rotateArmsBothBackward1Reps_001_120_iter0'
-FIELDS = ('position', 'velocity', 'effort')
 
 out = launch_domain('launched_bag')
 
@@ -53,17 +51,5 @@ async def test_the_launched_graph_records_the_replayed_trial(out: Path) -> None:
 
 @pytest.mark.launch(fixture=graph, shutdown=True)
 def test_every_stage_reproduces_the_reference_and_the_learner_saved(out: Path) -> None:
-    expected = frames_of(REFERENCE, STAGE_TOPICS)
-    got = frames_of(out / 'bags' / REFERENCE.name, STAGE_TOPICS)
-    for topic in STAGE_TOPICS:
-        a, b = expected[topic], got[topic]
-        assert len(a) == len(b) > 0, topic
-        stamps = [(m.header.stamp.sec, m.header.stamp.nanosec) for m in a]  # type: ignore[attr-defined]
-        assert stamps == [(m.header.stamp.sec, m.header.stamp.nanosec) for m in b], topic  # type: ignore[attr-defined]
-        for field in FIELDS:
-            np.testing.assert_array_equal(
-                np.array([getattr(m, field) for m in a]),
-                np.array([getattr(m, field) for m in b]),
-                err_msg=f'{topic} {field}',
-            )
+    assert_same_stage_frames(REFERENCE, out / 'bags' / REFERENCE.name)
     assert list((out / 'feedforward').iterdir()), 'the learner saved nothing'

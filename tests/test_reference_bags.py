@@ -13,15 +13,14 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
+from graph_helpers import assert_same_stage_frames
 
-from puppet_bringup.ros_orchestrator import STAGE_TOPICS, frames_of, main
+from puppet_bringup.ros_orchestrator import main
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / 'bags' / 'reference'
 BAGS = sorted(p for p in REFERENCE.iterdir() if (p / 'metadata.yaml').exists())
-FIELDS = ('position', 'velocity', 'effort')
 
 
 @pytest.fixture(scope='module')
@@ -44,19 +43,7 @@ def test_there_are_reference_bags() -> None:
 
 @pytest.mark.parametrize('bag', [b.name for b in BAGS])
 def test_every_stage_reproduces_the_reference(rerun: Path, bag: str) -> None:
-    expected = frames_of(REFERENCE / bag, STAGE_TOPICS)
-    got = frames_of(rerun / 'bags' / bag, STAGE_TOPICS)
-    for topic in STAGE_TOPICS:
-        a, b = expected[topic], got[topic]
-        assert len(a) == len(b) > 0, topic
-        stamps = [(m.header.stamp.sec, m.header.stamp.nanosec) for m in a]  # type: ignore[attr-defined]
-        assert stamps == [(m.header.stamp.sec, m.header.stamp.nanosec) for m in b], topic  # type: ignore[attr-defined]
-        for field in FIELDS:
-            np.testing.assert_array_equal(
-                np.array([getattr(m, field) for m in a]),
-                np.array([getattr(m, field) for m in b]),
-                err_msg=f'{bag} {topic} {field}',
-            )
+    assert_same_stage_frames(REFERENCE / bag, rerun / 'bags' / bag)
 
 
 def test_learning_is_in_the_reference() -> None:
