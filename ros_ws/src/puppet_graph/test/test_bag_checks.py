@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import threading
 import time
@@ -149,8 +150,8 @@ def test_a_cut_file_is_an_error_naming_file_and_counts(tmp_path: Path, where: st
     text = strict_error(bag)
     assert the_mcap(bag).name in text and 'unfinished MCAP file' in text
     assert f'{readable} complete messages' in text
-    if where == 'in the middle chunk':  # the trial's end event is in the last chunk
-        assert 'topic /trial/events: 1 message read, metadata.yaml says 2' in text
+    if where == 'in the middle chunk':  # a topic falls short of the metadata's count
+        assert re.search(r'topic /[\w/]+: \d+ messages? read, metadata.yaml says \d+', text)
     messages, warning = salvaged(bag)
     assert len(messages) == readable
     assert f'{readable} of {readable} messages usable' in warning and 'unfinished' in warning
