@@ -12,6 +12,15 @@ pose ``q`` MuJoCo's narrow phase gives each checked pair's penetration depth; th
 On the DB: the forearms and hands against the thorax, the pelvis, the head and the other arm;
 the upper arms against the pelvis, the head and the other arm. One check costs
 ``bench/bench_robot.py``'s ``collision_check_ms_p99``.
+
+**The repair** (:meth:`SelfCollision.repair`; the ``joint_limit_scaler`` node and
+``trial_pipeline`` run it on each frame after the joint-angle scaling, the velocity limiter
+re-limits after it): the deepest contact's two links are pushed apart along its normal by the
+least-norm joint step through the Jacobians of the contact point, until every checked pair is
+:data:`CLEARANCE_M` apart (the limiter's smoothing then does not pull the frame back in: with
+a target at the margin, 12 of the HDM05 commands were back inside after three passes). The
+frame is clipped into the position limits at every step. A frame the repair cannot free is
+left as it is, counted (:class:`RepairReport`): ``db_sim``'s guard holds it.
 """
 
 from __future__ import annotations
@@ -73,10 +82,8 @@ def _root_link(urdf_path: str | Path) -> str:
 
     robot = ET.parse(urdf_path).getroot()
     children = {child.get('link') for child in robot.iter('child')}
-    roots = [
-        link.get('name') or '' for link in robot.iter('link') if link.get('name') not in children
-    ]
-    return roots[0] if roots else ''
+    names = [link.get('name') or '' for link in robot.iter('link')]
+    return next((name for name in names if name not in children), '')
 
 
 class SelfCollision:
@@ -201,7 +208,3 @@ class SelfCollision:
         report.before = max(report.before, contact.depth)
         report.after = max(report.after, left.depth)
         return fixed
-
-    def interpenetrates(self, q: npt.ArrayLike) -> bool:
-        """Whether the pose ``q`` sinks one checked link into another by more than the margin."""
-        return self.deepest(q).depth > self.margin
