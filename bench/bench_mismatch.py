@@ -50,6 +50,7 @@ def bench_mismatch(limit: int | None = None) -> dict[str, float]:
     from humanoid_description.robot_yaml import robot_config
     from puppet_bringup.offline import learn, shipped_options
     from puppet_bringup.trial_pipeline import limited_trial
+    from tracking_learner.assessment import rms_error
     from tracking_learner.learning import LearningOptions
 
     urdf, config = robot_files('db')[0], robot_config('db')
@@ -70,7 +71,7 @@ def bench_mismatch(limit: int | None = None) -> dict[str, float]:
         for trial in trials:
             sim = DBSimulation(trial.names, urdf, config, plant=plant)
             runs = learn(trial, ITERATIONS, options, sim)
-            rms = [float(np.sqrt(np.mean((trial.q_desired - r.position) ** 2))) for r in runs]
+            rms = [rms_error(trial.q_desired, r.position) for r in runs]
             ratios.append(rms[2] / rms[0])
             growing += any(b > a * 1.001 for a, b in zip(rms, rms[1:], strict=False))
             limit_v = sim.envelope.max_velocity

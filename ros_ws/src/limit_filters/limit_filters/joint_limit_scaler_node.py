@@ -18,7 +18,7 @@ from puppet_graph.param_spec import check_ranges, ranged
 from .errors import LimitFiltersError
 from .filter_node import LimitFilterNode
 from .limits import ScalerOptions
-from .ros_limits import declare_limits, declare_robot
+from .ros_limits import declare_limits, declare_robot, robot_paths
 from .streaming import StreamFrame, StreamingJointLimitScaler
 
 #: Sanity bounds of the parameters (a value beyond them is a typo, not a setting). A margin
@@ -115,14 +115,10 @@ class JointLimitScalerNode(LimitFilterNode):
         self.repairs: Any = None
         if params.repair_self_collision:  # (MuJoCo only then: the node loads light without)
             from humanoid_description.collision import RepairReport, SelfCollision
-            from humanoid_description.files import robot_files
             from humanoid_description.robot_yaml import load_robot_config
 
-            urdf_file, config_file = robot_files(self.get_parameter('robot').value)
-            urdf = self.get_parameter('robot_description_file').value or str(urdf_file)
-            config_path = self.get_parameter('robot_config_file').value or config_file
-            config = load_robot_config(config_path, urdf)
-            self.collision = SelfCollision(names, urdf, config)
+            urdf, config_path = robot_paths(self)
+            self.collision = SelfCollision(names, urdf, load_robot_config(config_path, urdf))
             self.repairs = RepairReport()
         self.get_logger().info(
             f'{len(names)} joints, mode {params.default_mode}, margin {params.margin:g}, '

@@ -38,26 +38,31 @@ LIMIT_DOCS = param_spec.field_docs(JointLimits)
 TIGHTEN_ONLY = "May only tighten the robot description's limit."
 
 
+def robot_paths(node: Node) -> tuple[str, str]:
+    """The URDF and the robot YAML that the node's ``robot``, ``robot_description_file`` and
+    ``robot_config_file`` parameters name (:func:`declare_robot` declares them)."""
+    try:
+        urdf_file, config_file = robot_files(node.get_parameter('robot').value)
+    except DescriptionError as err:
+        raise LimitFiltersError(f'robot: {err}') from None
+    urdf = node.get_parameter('robot_description_file').value or str(urdf_file)
+    return urdf, node.get_parameter('robot_config_file').value or str(config_file)
+
+
 def declare_robot(node: Node) -> tuple[RobotLimits, list[str]]:
     """Declare ``robot``, ``robot_description_file``, ``robot_config_file`` and ``joints``;
     load the robot."""
-    name = ros_io.declare_value(
+    ros_io.declare_value(
         node, 'robot', DEFAULT_ROBOT, "the robot by name (db, g1: humanoid_description's files)"
     )
-    urdf = ros_io.declare_value(
-        node, 'robot_description_file', '', "the robot's URDF ('' = the robot's)"
-    )
-    config = ros_io.declare_value(
+    ros_io.declare_value(node, 'robot_description_file', '', "the robot's URDF ('' = the robot's)")
+    ros_io.declare_value(
         node,
         'robot_config_file',
         '',
         "the robot's YAML: acceleration limits, k_s ('' = the robot's)",
     )
-    try:
-        urdf_file, config_file = robot_files(name)
-    except DescriptionError as err:
-        raise LimitFiltersError(f'robot: {err}') from None
-    robot = load_robot_limits(urdf or urdf_file, config or config_file)
+    robot = load_robot_limits(*robot_paths(node))
     joints: tuple[str, ...] = ros_io.declare_value(
         node, 'joints', (), 'the joints this stage filters, in this order ([] = all of the robot)'
     )

@@ -200,9 +200,9 @@ class LiveView:
         if topic in self._urdf:
             self._descriptions[topic].log({'data': self._urdf[topic]})
         elif topic == topics.TF_STATIC and self._frames:
-            static = [s for frames in self._frames.values() for s in frames.static]
-            values = np.array([np.concatenate((t, r)) for _, _, t, r in static])
-            self.tf_static.log(_transforms(0, [(p, c) for p, c, _, _ in static], values))
+            rows = [frames.static_rows() for frames in self._frames.values()]
+            pairs = [pair for tree_pairs, _ in rows for pair in tree_pairs]
+            self.tf_static.log(_transforms(0, pairs, np.concatenate([v for _, v in rows])))
 
     def joint_state(
         self,
@@ -239,10 +239,7 @@ class LiveView:
         order = self._order.get(key)
         try:
             if order is None:
-                missing = sorted(set(frames.names) - set(names))
-                if missing:
-                    raise TfError(f"not this URDF's joints (missing {missing[:3]})")
-                order = self._order[key] = np.array([names.index(n) for n in frames.names])
+                order = self._order[key] = frames.columns(names)
             translations, quaternions = frames.moving(np.asarray(position, float)[order])
         except (TfError, IndexError) as err:
             self._skip(topic, str(err))

@@ -9,7 +9,6 @@ most, and skipped.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -52,7 +51,7 @@ class LiveViewNode(Node):
         trees = graph_trees(self.resolve_topic_name)
         trees = trees if opts.performer else trees[:1]
         self.view = LiveView(trees, opts.host, opts.port)
-        self._reported = (0.0, 0)  # when, and how many skipped frames then
+        self._skips = ros_io.GrowingCountWarning(self)
         streams = {t.joint_states_topic for t in trees}
         streams |= {self.resolve_topic_name(topic) for topic in PLOTTED}
         for topic in sorted(streams):
@@ -83,12 +82,12 @@ class LiveViewNode(Node):
             msg.velocity,
             msg.effort,
         )
-        now, skipped = time.monotonic(), sum(self.view.skipped.values())
-        if skipped > self._reported[1] and now - self._reported[0] > 1.0:
-            self._reported = (now, skipped)
-            self.get_logger().warning(
+        self._skips.update(
+            sum(self.view.skipped.values()),
+            lambda: (
                 f'frames without transforms {self.view.skipped}; last reasons {self.view.errors}'
-            )
+            ),
+        )
 
     def close(self) -> None:
         self.get_logger().info(

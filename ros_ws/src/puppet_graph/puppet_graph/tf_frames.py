@@ -158,6 +158,25 @@ class TfFrames:
             self._turns[k] = bool(np.linalg.norm(column[3:]) > 1e-9)
             self._axis[k] = column[3:] if self._turns[k] else column[:3]
 
+    def columns(self, names: Sequence[str]) -> npt.NDArray[np.int64]:
+        """Where each of :attr:`names` is in a joint state's name list ``names``.
+
+        Raises:
+            TfError: The list is not this URDF's joints (in any order).
+        """
+        if sorted(names) != sorted(self.names):
+            missing = sorted(set(self.names) - set(names))[:3]
+            raise TfError(f"the joint state is not this URDF's joints (missing {missing})")
+        where = {name: k for k, name in enumerate(names)}
+        return np.array([where[n] for n in self.names], dtype=np.int64)
+
+    def static_rows(self) -> tuple[list[tuple[str, str]], FloatVector]:
+        """The fixed transforms as ``((parent, child) pairs, (E, 7) translation and
+        quaternion x y z w rows)``."""
+        pairs = [(parent, child) for parent, child, _, _ in self.static]
+        values = np.array([np.concatenate((t, r)) for _, _, t, r in self.static])
+        return pairs, values
+
     def moving(self, positions: npt.ArrayLike) -> tuple[FloatVector, FloatVector]:
         """``(translations (E, 3), quaternions x y z w (E, 4))`` of the moving links at the
         joint positions ``positions`` [rad, m], in the order of :attr:`names`.
@@ -343,10 +362,7 @@ class TfDeriver:
         """Where each of ``frames.names`` is in this joint state's name list (decoded with
         rosbags once per name list)."""
         names = list(cast(Any, self._store.deserialize_cdr(cdr, topics.JOINT_STATE)).name)
-        if sorted(names) != sorted(frames.names):
-            missing = sorted(set(frames.names) - set(names))[:3]
-            raise TfError(f"the joint state is not this URDF's joints (missing {missing})")
-        return np.array([names.index(n) for n in frames.names], dtype=np.int64)
+        return frames.columns(names)
 
     def _description(self, spec: TreeSpec, cdr: bytes) -> list[Derived]:
         try:
@@ -364,8 +380,7 @@ class TfDeriver:
             return []
         self._frames[spec.joint_states_topic] = frames
         self._layout[spec.joint_states_topic] = _TfMessageCdr(frames.moving_frames)
-        pairs = [(p, c) for p, c, _, _ in frames.static]
-        values = np.array([np.concatenate((t, r)) for _, _, t, r in frames.static])
+        pairs, values = frames.static_rows()
         self._static[spec.description_topic] = (pairs, values)
         cdr = _TfMessageCdr(pairs).fill(0, 0, values)
         return [(TF_STATIC_TOPIC, TF_MESSAGE, cdr, TF_STATIC_QOS)]

@@ -15,7 +15,6 @@ skipped.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 from rclpy.node import Node
@@ -63,7 +62,7 @@ class TfPublisherNode(Node):
         self.static_publisher = self.create_publisher(TFMessage, topics.TF_STATIC, TF_STATIC_QOS)
         self.sent: dict[str, int] = {t.prefix: 0 for t in self.trees}
         self._prefix = {t.joint_states_topic: t.prefix for t in self.trees}
-        self._reported = (0.0, 0)  # when, and how many skipped frames then
+        self._skips = ros_io.GrowingCountWarning(self)
         for tree in self.trees:
             for msgtype, topic, qos in (
                 (String, tree.description_topic, ros_io.LATCHED_QOS),
@@ -84,12 +83,10 @@ class TfPublisherNode(Node):
                 self.sent[self._prefix[topic]] += 1
             else:
                 self.static_publisher.publish(self.tf.static_union())
-        now, skipped = time.monotonic(), sum(self.tf.skipped.values())
-        if skipped > self._reported[1] and now - self._reported[0] > 1.0:
-            self._reported = (now, skipped)
-            self.get_logger().warning(
-                f'frames without transforms {self.tf.skipped}; last reasons {self.tf.errors}'
-            )
+        self._skips.update(
+            sum(self.tf.skipped.values()),
+            lambda: f'frames without transforms {self.tf.skipped}; last reasons {self.tf.errors}',
+        )
 
     def close(self) -> None:
         self.get_logger().info(

@@ -7,7 +7,7 @@ import math
 import threading
 import time
 from collections import Counter, deque
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -155,6 +155,23 @@ def count_drop(node: Node, drops: Counter[str], reason: str, detail: str) -> Non
     count = drops[reason]
     if count == 1 or count % 100 == 0:
         node.get_logger().warning(f'dropped ({reason}, {count} so far): {detail}')
+
+
+class GrowingCountWarning:
+    """Logs a count that grows (frames a node skipped) as a warning, at most once per
+    ``period_s`` — a bad stream is reported without flooding the log."""
+
+    def __init__(self, node: Node, period_s: float = 1.0) -> None:
+        self.node = node
+        self.period_s = period_s
+        self._last = (-math.inf, 0)  # when, and the count then
+
+    def update(self, count: int, text: Callable[[], str]) -> None:
+        """Log ``text()`` if ``count`` grew since the last warning and the period is over."""
+        now = time.monotonic()
+        if count > self._last[1] and now - self._last[0] > self.period_s:
+            self._last = (now, count)
+            self.node.get_logger().warning(text())
 
 
 class StageNode(Node):
