@@ -72,7 +72,9 @@ class PlantMismatch:
 
 
 def _range(value: Any, key: str, source: str) -> tuple[float, float]:
-    low, high = (value, value) if isinstance(value, int | float) else tuple(value)
+    bounds = [value, value] if not isinstance(value, list) else value
+    numbers = all(isinstance(v, int | float) and not isinstance(v, bool) for v in bounds)
+    low, high = bounds if numbers and len(bounds) == 2 else (math.nan, math.nan)
     if not (math.isfinite(low) and math.isfinite(high) and 0.0 < low <= high):
         raise SimulationError(
             f'{source}: {key}: expected a factor > 0 or [low, high], got {value!r}'

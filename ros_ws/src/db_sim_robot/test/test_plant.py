@@ -68,6 +68,8 @@ def test_the_shipped_mismatches_load_by_name() -> None:
     [
         ('mass_scale: [1.2, 0.8]\n', 'mass_scale'),
         ('mass_scale: -1\n', 'mass_scale'),
+        ('inertia_scale: heavy\n', 'inertia_scale'),
+        ('inertia_scale: [0.9, 1.1, 1.2]\n', 'inertia_scale'),
         ('lag_scale: 0\n', 'lag_scale'),
         ('friction_scale: .nan\n', 'friction_scale'),
         ('damping_scale: yes\n', 'damping_scale'),
