@@ -18,7 +18,7 @@ from puppet_graph.param_spec import check_ranges, ranged
 from .errors import LimitFiltersError
 from .filter_node import LimitFilterNode
 from .limits import ScalerOptions
-from .ros_limits import declare_limits, declare_robot, robot_paths
+from .ros_limits import ROBOT_PARAMETERS, declare_limits, declare_robot, robot_paths
 from .streaming import StreamFrame, StreamingJointLimitScaler
 
 #: Sanity bounds of the parameters (a value beyond them is a typo, not a setting). A margin
@@ -117,7 +117,9 @@ class JointLimitScalerNode(LimitFilterNode):
             from humanoid_description.collision import RepairReport, SelfCollision
             from humanoid_description.robot_yaml import load_robot_config
 
-            urdf, config_path = robot_paths(self)
+            urdf, config_path = robot_paths(
+                *(self.get_parameter(key).value for key in ROBOT_PARAMETERS)
+            )
             self.collision = SelfCollision(names, urdf, load_robot_config(config_path, urdf))
             self.repairs = RepairReport()
         self.get_logger().info(

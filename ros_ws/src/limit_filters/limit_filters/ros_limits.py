@@ -38,31 +38,37 @@ LIMIT_DOCS = param_spec.field_docs(JointLimits)
 TIGHTEN_ONLY = "May only tighten the robot description's limit."
 
 
-def robot_paths(node: Node) -> tuple[str, str]:
-    """The URDF and the robot YAML that the node's ``robot``, ``robot_description_file`` and
-    ``robot_config_file`` parameters name (:func:`declare_robot` declares them)."""
+#: The parameters :func:`declare_robot` declares for the robot's files, in
+#: :func:`robot_paths`' order.
+ROBOT_PARAMETERS = ('robot', 'robot_description_file', 'robot_config_file')
+
+
+def robot_paths(robot: str, urdf: str = '', config: str = '') -> tuple[str, str]:
+    """The URDF and the robot YAML that the parameters ``robot``, ``robot_description_file``
+    and ``robot_config_file`` name ('' = the robot's own files)."""
     try:
-        urdf_file, config_file = robot_files(node.get_parameter('robot').value)
+        urdf_file, config_file = robot_files(robot)
     except DescriptionError as err:
         raise LimitFiltersError(f'robot: {err}') from None
-    urdf = node.get_parameter('robot_description_file').value or str(urdf_file)
-    return urdf, node.get_parameter('robot_config_file').value or str(config_file)
+    return urdf or str(urdf_file), config or str(config_file)
 
 
 def declare_robot(node: Node) -> tuple[RobotLimits, list[str]]:
     """Declare ``robot``, ``robot_description_file``, ``robot_config_file`` and ``joints``;
     load the robot."""
-    ros_io.declare_value(
+    name = ros_io.declare_value(
         node, 'robot', DEFAULT_ROBOT, "the robot by name (db, g1: humanoid_description's files)"
     )
-    ros_io.declare_value(node, 'robot_description_file', '', "the robot's URDF ('' = the robot's)")
-    ros_io.declare_value(
+    urdf = ros_io.declare_value(
+        node, 'robot_description_file', '', "the robot's URDF ('' = the robot's)"
+    )
+    config = ros_io.declare_value(
         node,
         'robot_config_file',
         '',
         "the robot's YAML: acceleration limits, k_s ('' = the robot's)",
     )
-    robot = load_robot_limits(*robot_paths(node))
+    robot = load_robot_limits(*robot_paths(name, urdf, config))
     joints: tuple[str, ...] = ros_io.declare_value(
         node, 'joints', (), 'the joints this stage filters, in this order ([] = all of the robot)'
     )
